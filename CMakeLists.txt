@@ -1,0 +1,84 @@
+cmake_minimum_required(VERSION 3.25)
+project(artvs VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(ARTVS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ARTVS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ARTVS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(ARTVS_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(ARTVS_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d flann calib3d video tracking)
+find_package(dnnl REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings for our own targets only (not for third-party headers, which are SYSTEM includes).
+set(ARTVS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
+    -Woverloaded-virtual -Wnull-dereference -Wimplicit-fallthrough)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 reports a false -Wuninitialized inside its own AVX-512 intrinsics as inlined by Eigen (GCC bug 105593).
+  list(APPEND ARTVS_WARNINGS -Wno-uninitialized)
+endif()
+set(ARTVS_OPT_FLAGS "")
+if(ARTVS_NATIVE)
+  list(APPEND ARTVS_OPT_FLAGS -march=native)
+endif()
+if(ARTVS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The shared folder beside the checkout (paper, fixtures, Hollywood poster); tests skip when it is absent.
+set(ARTVS_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Path to the shared/ folder")
+
+function(artvs_module name)
+  # A module is one folder under src/artvs, built as one static library; DEPS are the modules it may use.
+  cmake_parse_arguments(M "" "" "DEPS;LIBS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+  add_library(artvs_${name} STATIC ${srcs})
+  target_include_directories(artvs_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_compile_options(artvs_${name} PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
+  target_link_libraries(artvs_${name} PUBLIC ${M_DEPS} ${M_LIBS})
+  set_target_properties(artvs_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+# Dependencies point one way: core <- engine, features <- matching <- servoing <- simulation <- benchmark <- apps.
+add_subdirectory(src/artvs/core)
+add_subdirectory(src/artvs/engine)
+add_subdirectory(src/artvs/features)
+add_subdirectory(src/artvs/matching)
+add_subdirectory(src/artvs/servoing)
+add_subdirectory(src/artvs/simulation)
+add_subdirectory(src/artvs/benchmark)
+
+# The one library users link: everything above.
+add_library(artvs INTERFACE)
+target_link_libraries(artvs INTERFACE artvs_benchmark)
+add_library(artvs::artvs ALIAS artvs)
+
+add_subdirectory(apps/artvs)
+
+if(ARTVS_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(ARTVS_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+if(ARTVS_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,5 @@
+file(GLOB app_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+add_executable(artvs_cli ${app_srcs})
+set_target_properties(artvs_cli PROPERTIES OUTPUT_NAME artvs RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_compile_options(artvs_cli PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
+target_link_libraries(artvs_cli PRIVATE artvs CLI11::CLI11 yaml-cpp)

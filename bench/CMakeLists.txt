@@ -1,0 +1,10 @@
+# One Google Benchmark program per bench_*.cpp file.
+file(GLOB bench_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
+foreach(src ${bench_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
+  target_compile_definitions(${name} PRIVATE ARTVS_SHARED_DIR="${ARTVS_SHARED_DIR}")
+  target_link_libraries(${name} PRIVATE artvs benchmark::benchmark)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endforeach()

@@ -1,0 +1,1 @@
+artvs_module(benchmark DEPS artvs_simulation LIBS yaml-cpp)

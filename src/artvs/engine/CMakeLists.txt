@@ -1,0 +1,1 @@
+artvs_module(engine DEPS artvs_core LIBS DNNL::dnnl)

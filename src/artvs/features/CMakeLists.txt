@@ -1,0 +1,1 @@
+artvs_module(features DEPS artvs_core artvs_engine)

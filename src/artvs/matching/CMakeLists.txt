@@ -1,0 +1,1 @@
+artvs_module(matching DEPS artvs_features)

@@ -1,0 +1,1 @@
+artvs_module(servoing DEPS artvs_matching)

@@ -1,0 +1,54 @@
+#pragma once
+// The IBVS control law shared by every method (paper eq. 1-2, METHOD.md section 6): interaction matrix at the
+// current points and depths, SVD pseudo-inverse, gain, exponential smoothing and per-component clipping.
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "artvs/core/correspondence.h"
+#include "artvs/core/types.h"
+
+namespace artvs {
+
+struct IbvsParams {
+  double gain = 0.2;            // lambda: 0.2 in simulation, 0.1 on the robot
+  double ema_alpha = 0.8;       // weight of the NEW velocity: v_ema = a v + (1 - a) v_ema_prev
+  double clip = 1.0;            // per-component limit of the published command (m/s, rad/s)
+  double min_depth = 1e-3;      // depths outside [min_depth, max_depth] (and NaN) drop their correspondence
+  double max_depth = 50.0;
+  int min_points = 4;           // fewer valid points: skip the iteration, publish zero
+  double pinv_tolerance = 1e-6; // singular values below tolerance * largest are treated as zero
+};
+
+// Interaction matrix (2K x 6) of K normalised points x, y at depths Z (current-point depth).
+Eigen::MatrixXd interactionMatrix(const Eigen::VectorXd& x, const Eigen::VectorXd& y, const Eigen::VectorXd& Z);
+
+// Moore-Penrose pseudo-inverse by SVD with a relative singular-value tolerance.
+Eigen::MatrixXd pseudoInverse(const Eigen::MatrixXd& A, double relative_tolerance);
+
+struct IbvsOutput {
+  Twist raw = Twist::Zero();      // -lambda L+ e before smoothing
+  Twist command = Twist::Zero();  // smoothed and clipped: what is sent to the robot
+  int used = 0;                   // correspondences that entered the law
+  int dropped_depth = 0;          // correspondences dropped for invalid depth
+  bool valid = false;             // false: iteration skipped, command is zero
+  std::string reason;             // why it was skipped
+};
+
+// Stateful only through the exponential moving average; one controller per run.
+class IbvsController {
+ public:
+  IbvsController(const CameraIntrinsics& camera, const IbvsParams& params = {});
+  // Velocity from correspondences in pixels and the current depth map (CV_32F metres, current-image size).
+  IbvsOutput update(const Correspondences& matches, const cv::Mat& depth);
+  void reset() { has_ema_ = false; ema_.setZero(); }
+  const IbvsParams& params() const { return params_; }
+
+ private:
+  CameraIntrinsics camera_;
+  IbvsParams params_;
+  bool has_ema_ = false;
+  Twist ema_ = Twist::Zero();
+};
+
+}  // namespace artvs

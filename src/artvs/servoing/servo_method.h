@@ -1,0 +1,46 @@
+#pragma once
+// The interface every servoing method implements (oracle, classical, ViT-VS, ART-VS): given the desired frame once
+// and the current frame each iteration, produce correspondences in original-image pixels. The control law
+// (ibvs.h) is independent of where the correspondences come from.
+#include <optional>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "artvs/core/correspondence.h"
+#include "artvs/core/types.h"
+
+namespace artvs {
+
+// One camera frame: 8-bit BGR image and float32 depth in metres (Z along the optical axis; 0 or NaN = invalid).
+struct Frame {
+  cv::Mat image;
+  cv::Mat depth;
+  std::optional<Pose> ground_truth_wMc;  // set by the simulator only; used by the oracle method
+};
+
+enum class Phase { Coarse = 0, Tiled = 1 };
+
+struct MethodStep {
+  Correspondences matches;
+  Phase phase = Phase::Coarse;
+  int candidates = 0;      // matches found before sampling (best buddies, cross-checked matches)
+  double detect_s = 0;     // time in the backbone or feature detector
+  double match_s = 0;      // time in matching and sampling
+};
+
+class ServoMethod {
+ public:
+  virtual ~ServoMethod() = default;
+  virtual std::string name() const = 0;
+  // Called once per run with the desired (goal) frame; resets all per-run state.
+  virtual void setDesired(const Frame& desired) = 0;
+  // In-plane rotation alignment (METHOD.md section 4): the angle a in {0, 90, 180, 270} degrees by which the current
+  // image must be rotated (about its centre, measured from image x towards image y) to look most like the desired
+  // image; the caller then rolls the camera by -a about its optical axis. nullopt: the method skips this step.
+  virtual std::optional<int> alignRotation(const Frame& /*current*/) { return std::nullopt; }
+  // Correspondences for one servo iteration.
+  virtual MethodStep match(const Frame& current) = 0;
+};
+
+}  // namespace artvs

@@ -1,0 +1,1 @@
+artvs_module(simulation DEPS artvs_servoing)

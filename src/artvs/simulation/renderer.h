@@ -1,0 +1,31 @@
+#pragma once
+// Renders the poster scene from a camera pose: per-pixel ray/plane intersection with mipmapped bilinear texture
+// sampling (so that distant posters do not alias), RGB8 plus float32 depth (metres along the optical axis).
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "artvs/simulation/scene.h"
+
+namespace artvs {
+
+struct RenderedFrame {
+  cv::Mat image;  // CV_8UC3 BGR
+  cv::Mat depth;  // CV_32F metres; NaN where the ray misses the ground
+};
+
+class Renderer {
+ public:
+  // Builds the texture's mipmap pyramid once; `scene.texture` may be a perturbed copy (one renderer per texture).
+  Renderer(const PosterScene& scene, const CameraIntrinsics& camera);
+  RenderedFrame render(const Pose& wMc) const;
+  const CameraIntrinsics& camera() const { return camera_; }
+  const PosterScene& scene() const { return scene_; }
+
+ private:
+  PosterScene scene_;
+  CameraIntrinsics camera_;
+  std::vector<cv::Mat> mipmaps_;
+};
+
+}  // namespace artvs
