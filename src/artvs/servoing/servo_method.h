@@ -2,6 +2,7 @@
 // The interface every servoing method implements (oracle, classical, ViT-VS, ART-VS): given the desired frame once
 // and the current frame each iteration, produce correspondences in original-image pixels. The control law
 // (ibvs.h) is independent of where the correspondences come from.
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -33,8 +34,9 @@ class ServoMethod {
  public:
   virtual ~ServoMethod() = default;
   virtual std::string name() const = 0;
-  // Called once per run with the desired (goal) frame; resets all per-run state.
-  virtual void setDesired(const Frame& desired) = 0;
+  // Called once per run with the desired (goal) frame; resets all per-run state. Every random draw of the run
+  // (correspondence sampling) comes from a generator seeded with `seed`.
+  virtual void setDesired(const Frame& desired, uint64_t seed) = 0;
   // In-plane rotation alignment (METHOD.md section 4): the angle a in {0, 90, 180, 270} degrees by which the current
   // image must be rotated (about its centre, measured from image x towards image y) to look most like the desired
   // image; the caller then rolls the camera by -a about its optical axis. nullopt: the method skips this step.
