@@ -1,0 +1,196 @@
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "artvs/core/geometry.h"
+#include "artvs/core/random.h"
+#include "artvs/servoing/ibvs.h"
+
+#ifdef ARTVS_HAVE_VISP
+#include <visp3/visual_features/vpFeaturePoint.h>
+#include <visp3/vs/vpServo.h>
+#endif
+
+using namespace artvs;
+
+namespace {
+
+CameraIntrinsics testCamera() { return {1130.1787, 1130.1787, 720, 540, 1440, 1080}; }
+
+struct Scenario {
+  Correspondences matches;
+  cv::Mat depth;
+};
+
+// Random correspondences with a smooth random depth map.
+Scenario randomScenario(uint64_t seed, int k) {
+  Rng rng(seed);
+  Scenario s;
+  s.depth = cv::Mat(1080, 1440, CV_32F);
+  const double a = rng.uniform(-1e-4, 1e-4), b = rng.uniform(-1e-4, 1e-4), c = rng.uniform(0.3, 0.9);
+  for (int v = 0; v < s.depth.rows; ++v)
+    for (int u = 0; u < s.depth.cols; ++u) s.depth.at<float>(v, u) = static_cast<float>(c + a * u + b * v);
+  for (int i = 0; i < k; ++i) {
+    Correspondence m;
+    m.current = {rng.uniform(10, 1430), rng.uniform(10, 1070)};
+    m.desired = m.current + Eigen::Vector2d(rng.uniform(-80, 80), rng.uniform(-80, 80));
+    s.matches.push_back(m);
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST(Ibvs, InteractionMatrixRowsFollowTheTextbook) {
+  Eigen::VectorXd x(1), y(1), Z(1);
+  x << 0.2;
+  y << -0.1;
+  Z << 0.5;
+  const Eigen::MatrixXd L = interactionMatrix(x, y, Z);
+  Eigen::Matrix<double, 2, 6> expected;
+  expected << -2, 0, 0.4, -0.02, -1.04, -0.1, 0, -2, -0.2, 1.01, 0.02, -0.2;
+  EXPECT_LT((L - expected).norm(), 1e-12);
+}
+
+TEST(Ibvs, PseudoInverseOfFullRankMatrixIsLeftInverse) {
+  Rng rng(1);
+  Eigen::MatrixXd A(12, 6);
+  for (int i = 0; i < A.size(); ++i) A.data()[i] = rng.normal();
+  const Eigen::MatrixXd P = pseudoInverse(A, 1e-6);
+  EXPECT_LT((P * A - Eigen::MatrixXd::Identity(6, 6)).norm(), 1e-10);
+}
+
+TEST(Ibvs, ZeroErrorGivesZeroVelocity) {
+  auto s = randomScenario(3, 24);
+  for (auto& m : s.matches) m.desired = m.current;
+  IbvsController ctrl(testCamera());
+  const auto out = ctrl.update(s.matches, s.depth);
+  ASSERT_TRUE(out.valid);
+  EXPECT_LT(out.raw.norm(), 1e-12);
+}
+
+TEST(Ibvs, MatchesVispServoEyeInHandCurrent) {
+#ifndef ARTVS_HAVE_VISP
+  GTEST_SKIP() << "ViSP not available: reference comparison skipped";
+#else
+  const CameraIntrinsics cam = testCamera();
+  for (uint64_t seed = 0; seed < 20; ++seed) {
+    auto s = randomScenario(seed, 24);
+    IbvsParams p;
+    p.gain = 0.2;
+    IbvsController ctrl(cam, p);
+    const auto ours = ctrl.update(s.matches, s.depth);
+    ASSERT_TRUE(ours.valid);
+
+    vpServo task;
+    task.setServo(vpServo::EYEINHAND_CAMERA);
+    task.setInteractionMatrixType(vpServo::CURRENT, vpServo::PSEUDO_INVERSE);
+    task.setLambda(p.gain);
+    task.setPseudoInverseThreshold(p.pinv_tolerance);
+    std::vector<vpFeaturePoint> cur(s.matches.size()), des(s.matches.size());
+    for (size_t i = 0; i < s.matches.size(); ++i) {
+      const auto& m = s.matches[i];
+      const Eigen::Vector2d xc = cam.normalise(m.current), xd = cam.normalise(m.desired);
+      const double Z = s.depth.at<float>(static_cast<int>(std::lround(m.current.y())),
+                                         static_cast<int>(std::lround(m.current.x())));
+      cur[i].buildFrom(xc.x(), xc.y(), Z);
+      des[i].buildFrom(xd.x(), xd.y(), Z);
+      task.addFeature(cur[i], des[i]);
+    }
+    const vpColVector v = task.computeControlLaw();
+    ASSERT_EQ(v.size(), 6u);
+    Twist ref;
+    for (unsigned i = 0; i < 6; ++i) ref[i] = v[i];
+    // First call of a run: the command is the raw law (no smoothing history), as long as it is inside the clip.
+    EXPECT_LT((ours.raw - ref).norm() / ref.norm(), 1e-9) << "seed " << seed;
+  }
+#endif
+}
+
+TEST(Ibvs, EmaWeightsTheNewValueAndResets) {
+  auto s1 = randomScenario(5, 24), s2 = randomScenario(6, 24);
+  IbvsParams p;
+  p.clip = 1e9;
+  IbvsController ctrl(testCamera(), p);
+  const auto a = ctrl.update(s1.matches, s1.depth);
+  EXPECT_TRUE(a.command.isApprox(a.raw));
+  const auto b = ctrl.update(s2.matches, s2.depth);
+  EXPECT_TRUE(b.command.isApprox(0.8 * b.raw + 0.2 * a.command));
+  ctrl.reset();
+  const auto c = ctrl.update(s2.matches, s2.depth);
+  EXPECT_TRUE(c.command.isApprox(c.raw));
+}
+
+TEST(Ibvs, CommandIsClippedPerComponent) {
+  auto s = randomScenario(8, 24);
+  for (auto& m : s.matches) m.desired = m.current + Eigen::Vector2d(900, 0);
+  IbvsParams p;
+  p.gain = 50;
+  IbvsController ctrl(testCamera(), p);
+  const auto out = ctrl.update(s.matches, s.depth);
+  ASSERT_TRUE(out.valid);
+  EXPECT_GT(out.raw.cwiseAbs().maxCoeff(), 1.0);
+  EXPECT_LE(out.command.cwiseAbs().maxCoeff(), 1.0);
+}
+
+TEST(Ibvs, InvalidDepthDropsPointsAndSkipsBelowFour) {
+  auto s = randomScenario(9, 6);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  s.depth.setTo(nan);
+  IbvsController ctrl(testCamera());
+  auto out = ctrl.update(s.matches, s.depth);
+  EXPECT_FALSE(out.valid);
+  EXPECT_EQ(out.dropped_depth, 6);
+  EXPECT_TRUE(out.command.isZero());
+  EXPECT_FALSE(out.reason.empty());
+
+  // Four good points are enough; zeros and out-of-image points are dropped.
+  auto t = randomScenario(10, 6);
+  const auto& m0 = t.matches[0];
+  t.depth.at<float>(static_cast<int>(std::lround(m0.current.y())), static_cast<int>(std::lround(m0.current.x()))) = 0.0f;
+  t.matches[1].current = {-50, 20};
+  out = ctrl.update(t.matches, t.depth);
+  EXPECT_TRUE(out.valid);
+  EXPECT_EQ(out.used, 4);
+  EXPECT_EQ(out.dropped_depth, 2);
+}
+
+TEST(Ibvs, EmptyInputsGiveZeroCommandNotACrash) {
+  IbvsController ctrl(testCamera());
+  EXPECT_FALSE(ctrl.update({}, cv::Mat()).valid);
+  EXPECT_FALSE(ctrl.update({}, cv::Mat::zeros(10, 10, CV_32F)).valid);
+  EXPECT_FALSE(ctrl.update(randomScenario(1, 24).matches, cv::Mat::zeros(10, 10, CV_8U)).valid);
+}
+
+TEST(Ibvs, ClosedLoopOnExactPointsConverges) {
+  // Four 3D points seen from a displaced camera: iterating the law with exact projections drives the error to zero.
+  const CameraIntrinsics cam = testCamera();
+  std::vector<Eigen::Vector3d> world = {{-0.1, -0.1, 0}, {0.1, -0.1, 0}, {0.1, 0.1, 0}, {-0.1, 0.12, 0}};
+  Pose desired = Pose::Identity();
+  desired.translation() << 0, 0, -0.5;
+  Pose current = desired;
+  current.translation() += Eigen::Vector3d(0.05, -0.03, -0.1);
+  current.linear() = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  IbvsParams p;
+  p.ema_alpha = 1.0;
+  p.gain = 0.5;
+  IbvsController ctrl(cam, p);
+  for (int it = 0; it < 200; ++it) {
+    Correspondences cs;
+    cv::Mat depth(cam.height, cam.width, CV_32F, cv::Scalar(0));
+    for (const auto& X : world) {
+      const Eigen::Vector3d pc = current.inverse() * X, pd = desired.inverse() * X;
+      Correspondence m;
+      m.current = cam.project(pc);
+      m.desired = cam.project(pd);
+      depth.at<float>(static_cast<int>(std::lround(m.current.y())), static_cast<int>(std::lround(m.current.x()))) =
+          static_cast<float>(pc.z());
+      cs.push_back(m);
+    }
+    const auto out = ctrl.update(cs, depth);
+    ASSERT_TRUE(out.valid);
+    current = integrateBodyTwist(current, out.command, 0.5);
+  }
+  EXPECT_LT((current.translation() - desired.translation()).norm(), 2e-3);
+}
