@@ -1,0 +1,67 @@
+#include "artvs/matching/best_buddies.h"
+
+namespace artvs {
+
+PatchMatches bestBuddies(const Eigen::MatrixXf& similarity) {
+  const Eigen::Index nd = similarity.rows(), nc = similarity.cols();
+  if (nd == 0 || nc == 0) return {};
+  // One pass over the column-major matrix gives both argmaxes: per column directly, per row by running maxima.
+  Eigen::VectorXf row_best = similarity.col(0);
+  Eigen::VectorXi row_arg = Eigen::VectorXi::Zero(nd);
+  Eigen::VectorXi col_arg(nc);
+  for (Eigen::Index j = 0; j < nc; ++j) {
+    Eigen::Index i_best = 0;
+    similarity.col(j).maxCoeff(&i_best);  // first maximum: lowest index on ties
+    col_arg(j) = static_cast<int>(i_best);
+    if (j == 0) continue;
+    // Strictly greater: the lowest column wins ties.
+    const auto better = similarity.col(j).array() > row_best.array();
+    row_arg = better.select(static_cast<int>(j), row_arg);
+    row_best = better.select(similarity.col(j), row_best);
+  }
+  PatchMatches out;
+  for (Eigen::Index i = 0; i < nd; ++i) {
+    const int j = row_arg(i);
+    if (col_arg(j) == i) out.push_back({static_cast<int>(i), j, similarity(i, j)});
+  }
+  return out;
+}
+
+PatchMatches sampleMatches(const PatchMatches& matches, int k, Rng& rng) {
+  PatchMatches out;
+  for (const int idx : rng.sampleWithoutReplacement(static_cast<int>(matches.size()), k))
+    out.push_back(matches[static_cast<size_t>(idx)]);
+  return out;
+}
+
+PatchGeometry PatchGeometry::forInput(int cols, int patch_size, int input_width, int input_height, int width,
+                                      int height) {
+  PatchGeometry g;
+  g.cols = cols;
+  g.patch_size = patch_size;
+  g.scale = {static_cast<double>(width) / input_width, static_cast<double>(height) / input_height};
+  return g;
+}
+
+Eigen::Vector2d PatchGeometry::pixel(int index) const {
+  const int r = index / cols, c = index % cols;
+  const Eigen::Vector2d input((c + 0.5) * patch_size + offset.x(), (r + 0.5) * patch_size + offset.y());
+  return input.cwiseProduct(scale);
+}
+
+Correspondences toCorrespondences(const PatchMatches& matches, const PatchGeometry& desired,
+                                  const PatchGeometry& current, int tile) {
+  Correspondences out;
+  out.reserve(matches.size());
+  for (const PatchMatch& m : matches) {
+    Correspondence c;
+    c.desired = desired.pixel(m.desired);
+    c.current = current.pixel(m.current);
+    c.score = m.cosine;
+    c.tile = tile;
+    out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace artvs

@@ -1,0 +1,106 @@
+#include "artvs/matching/tiling.h"
+
+#include <algorithm>
+
+#include <opencv2/imgproc.hpp>
+
+#include "artvs/core/error.h"
+
+namespace artvs {
+namespace {
+
+int ceilDiv(int a, int b) { return (a + b - 1) / b; }
+
+void checkTileSize(int tile_size) {
+  if (tile_size <= 0) throw Error("tiling: tile size must be positive");
+}
+
+}  // namespace
+
+cv::Rect TileGrid::tileRect(int t) const {
+  return {(t % cols) * tile_size, (t / cols) * tile_size, tile_size, tile_size};
+}
+
+PatchGeometry TileGrid::patchGeometry(int t, int patch_size) const {
+  const cv::Rect r = tileRect(t);
+  PatchGeometry g = PatchGeometry::forInput(tile_size / patch_size, patch_size, canvas().width, canvas().height,
+                                            image.width, image.height);
+  g.offset = {r.x, r.y};
+  return g;
+}
+
+int tileGridSide(cv::Size image, int tile_size) {
+  checkTileSize(tile_size);
+  return std::max({ceilDiv(image.width, tile_size), ceilDiv(image.height, tile_size), 1});
+}
+
+TileGrid squareTileGrid(cv::Size image, int tile_size, int side_override) {
+  const int n = side_override > 0 ? side_override : tileGridSide(image, tile_size);
+  return {n, n, tile_size, image};
+}
+
+TileGrid roiTileGrid(cv::Size roi, int tile_size) {
+  checkTileSize(tile_size);
+  return {std::max(1, ceilDiv(roi.width, tile_size)), std::max(1, ceilDiv(roi.height, tile_size)), tile_size, roi};
+}
+
+cv::Mat resizeAntialiased(const cv::Mat& image, cv::Size size) {
+  if (image.size() == size) return image;
+  const auto filter = [](int from, int to) { return to < from ? cv::INTER_AREA : cv::INTER_CUBIC; };
+  const int fx = filter(image.cols, size.width), fy = filter(image.rows, size.height);
+  cv::Mat out;
+  if (fx == fy) {
+    cv::resize(image, out, size, 0, 0, fx);
+  } else {  // one axis shrinks, the other grows: one pass per axis so each gets its own filter
+    cv::Mat tmp;
+    cv::resize(image, tmp, {size.width, image.rows}, 0, 0, fx);
+    cv::resize(tmp, out, size, 0, 0, fy);
+  }
+  return out;
+}
+
+std::vector<cv::Mat> cutTiles(const cv::Mat& image, const TileGrid& grid) {
+  const cv::Mat canvas = resizeAntialiased(image, grid.canvas());
+  std::vector<cv::Mat> tiles;
+  tiles.reserve(static_cast<size_t>(grid.count()));
+  for (int t = 0; t < grid.count(); ++t) tiles.push_back(canvas(grid.tileRect(t)).clone());
+  return tiles;
+}
+
+int tileQuota(int k, int tiles) { return std::max(4, tiles > 0 ? k / tiles : k); }
+
+std::vector<TiledPatchMatch> selectTiledMatches(const std::vector<PatchMatches>& per_tile, int k, Rng& rng) {
+  const int quota = tileQuota(k, static_cast<int>(per_tile.size()));
+  std::vector<TiledPatchMatch> pool;
+  for (size_t t = 0; t < per_tile.size(); ++t)
+    for (const PatchMatch& m : sampleMatches(per_tile[t], quota, rng)) pool.push_back({static_cast<int>(t), m});
+  std::stable_sort(pool.begin(), pool.end(),
+                   [](const TiledPatchMatch& a, const TiledPatchMatch& b) { return a.match.cosine > b.match.cosine; });
+  if (pool.size() > static_cast<size_t>(std::max(k, 0))) pool.resize(static_cast<size_t>(std::max(k, 0)));
+  return pool;
+}
+
+TiledMatching matchTiles(const std::vector<FeatureGrid>& desired, const std::vector<FeatureGrid>& current,
+                         const TileGrid& desired_grid, const TileGrid& current_grid, int patch_size, int k,
+                         Binning binning, Rng& rng) {
+  const size_t n = static_cast<size_t>(current_grid.count());
+  if (desired.size() != n || current.size() != n || desired_grid.count() != current_grid.count())
+    throw Error("tiling: desired and current tile counts differ from the grid");
+  TiledMatching out;
+  std::vector<PatchMatches> per_tile(n);
+  const int side = current_grid.tile_size / patch_size;
+  for (size_t t = 0; t < n; ++t) {
+    if (desired[t].cols != side || current[t].cols != side || desired[t].rows != side || current[t].rows != side)
+      throw Error("tiling: a tile's feature grid is not (S / patch size) patches square");
+    per_tile[t] = bestBuddies(patchSimilarity(desired[t], current[t], binning));
+    out.candidates += static_cast<int>(per_tile[t].size());
+  }
+  for (const TiledPatchMatch& m : selectTiledMatches(per_tile, k, rng)) {
+    const auto c = toCorrespondences({m.match}, desired_grid.patchGeometry(m.tile, patch_size),
+                                     current_grid.patchGeometry(m.tile, patch_size), m.tile);
+    out.matches.push_back(c.front());
+  }
+  return out;
+}
+
+}  // namespace artvs
