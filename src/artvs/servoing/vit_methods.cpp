@@ -1,0 +1,170 @@
+#include "artvs/servoing/vit_methods.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "artvs/core/error.h"
+#include "artvs/core/timer.h"
+#include "artvs/matching/best_buddies.h"
+
+namespace artvs {
+namespace {
+
+void checkParams(const VitMethodParams& p, const Backbone& b) {
+  const int ps = b.patchSize();
+  if ((p.input.width != 0 || p.input.height != 0) &&
+      (p.input.width <= 0 || p.input.height <= 0 || p.input.width % ps != 0 || p.input.height % ps != 0))
+    throw Error("ViT method: input size must be positive multiples of the patch size " + std::to_string(ps));
+  if (p.k <= 0 || p.k_align <= 0) throw Error("ViT method: k and k_align must be positive");
+  if (!(p.tau > 0)) throw Error("ViT method: tau must be positive");
+  if (p.grid < 0) throw Error("ViT method: grid must be 0 (paper eq. 5) or positive");
+  if (p.min_matches < 1) throw Error("ViT method: min_matches must be at least 1");
+}
+
+std::shared_ptr<Backbone> requireBackbone(std::shared_ptr<Backbone> b) {
+  if (!b) throw Error("ViT method: no backbone");
+  return b;
+}
+
+// The single-pass network input for an image of `image` size (METHOD.md section 2 preprocessing).
+cv::Size singlePassInput(const VitMethodParams& p, const Backbone& b, cv::Size image) {
+  if (p.input.width > 0) return p.input;
+  const int s = b.nativeSize(), ps = b.patchSize();
+  if (!p.preserve_aspect || image.width == image.height) return {s, s};
+  const auto longSide = [&](int num, int den) {
+    return std::max(ps, static_cast<int>(std::lround(static_cast<double>(s) * num / den / ps)) * ps);
+  };
+  return image.width > image.height ? cv::Size(longSide(image.width, image.height), s)
+                                    : cv::Size(s, longSide(image.height, image.width));
+}
+
+void checkImage(const cv::Mat& image, const char* what) {
+  if (image.empty() || image.type() != CV_8UC3) throw Error(std::string("ViT method: ") + what + " image must be 8-bit BGR");
+}
+
+// One single pass: global best buddies between desired and current grids, K sampled, mapped to original pixels.
+MethodStep singlePassStep(Backbone& backbone, const FeatureGrid& desired, cv::Size desired_size, const cv::Mat& current,
+                          cv::Size input, const VitMethodParams& p, Rng& rng) {
+  MethodStep step;
+  step.phase = Phase::Coarse;
+  Stopwatch clock;
+  const FeatureGrid grid = backbone.extract(std::vector<cv::Mat>{current}, input).front();
+  step.detect_s = clock.seconds();
+  clock.restart();
+  const PatchMatches buddies = bestBuddies(patchSimilarity(desired, grid, p.binning));
+  step.candidates = static_cast<int>(buddies.size());
+  if (step.candidates >= p.min_matches) {
+    const int ps = backbone.patchSize();
+    step.matches = toCorrespondences(
+        sampleMatches(buddies, p.k, rng),
+        PatchGeometry::forInput(desired.cols, ps, input.width, input.height, desired_size.width, desired_size.height),
+        PatchGeometry::forInput(grid.cols, ps, input.width, input.height, current.cols, current.rows));
+  }
+  step.match_s = clock.seconds();
+  return step;
+}
+
+int alignWith(Backbone& backbone, const FeatureGrid& desired, const cv::Mat& current, cv::Size input,
+              const VitMethodParams& p, Rng& rng) {
+  checkImage(current, "current");
+  return alignRotation(backbone, desired, current, {input, p.k_align, p.binning, p.alignment_score}, rng).angle;
+}
+
+}  // namespace
+
+// ---- ViT-VS ----
+
+VitVsMethod::VitVsMethod(std::shared_ptr<Backbone> backbone, VitMethodParams params)
+    : backbone_(requireBackbone(std::move(backbone))), params_(params) {
+  checkParams(params_, *backbone_);
+}
+
+void VitVsMethod::setDesired(const Frame& desired, uint64_t seed) {
+  checkImage(desired.image, "desired");
+  rng_ = Rng(seed);
+  desired_size_ = desired.image.size();
+  input_ = singlePassInput(params_, *backbone_, desired_size_);
+  desired_ = backbone_->extract(std::vector<cv::Mat>{desired.image}, input_).front();
+}
+
+std::optional<int> VitVsMethod::alignRotation(const Frame& current) {
+  if (desired_.empty()) throw Error("vitvs: alignRotation before setDesired");
+  return alignWith(*backbone_, desired_, current.image, input_, params_, rng_);
+}
+
+MethodStep VitVsMethod::match(const Frame& current) {
+  if (desired_.empty()) throw Error("vitvs: match before setDesired");
+  checkImage(current.image, "current");
+  return singlePassStep(*backbone_, desired_, desired_size_, current.image, input_, params_, rng_);
+}
+
+// ---- ART-VS ----
+
+ArtVsMethod::ArtVsMethod(std::shared_ptr<Backbone> backbone, VitMethodParams params)
+    : backbone_(requireBackbone(std::move(backbone))), params_(params) {
+  checkParams(params_, *backbone_);
+}
+
+void ArtVsMethod::setDesired(const Frame& desired, uint64_t seed) {
+  checkImage(desired.image, "desired");
+  rng_ = Rng(seed);
+  desired_image_ = desired.image.clone();
+  input_ = singlePassInput(params_, *backbone_, desired_image_.size());
+  desired_coarse_ = backbone_->extract(std::vector<cv::Mat>{desired_image_}, input_).front();
+  const int s = backbone_->nativeSize();
+  desired_tiles_ = params_.preserve_aspect && params_.grid == 0 ? roiTileGrid(desired_image_.size(), s)
+                                                                : squareTileGrid(desired_image_.size(), s, params_.grid);
+  desired_tile_features_.clear();
+  phase_ = Phase::Coarse;
+  e0_.reset();
+}
+
+std::optional<int> ArtVsMethod::alignRotation(const Frame& current) {
+  if (desired_coarse_.empty()) throw Error("artvs: alignRotation before setDesired");
+  if (phase_ == Phase::Coarse) e0_.reset();
+  return alignWith(*backbone_, desired_coarse_, current.image, input_, params_, rng_);
+}
+
+MethodStep ArtVsMethod::match(const Frame& current) {
+  if (desired_coarse_.empty()) throw Error("artvs: match before setDesired");
+  checkImage(current.image, "current");
+  return phase_ == Phase::Coarse ? matchCoarse(current.image) : matchTiled(current.image);
+}
+
+MethodStep ArtVsMethod::matchCoarse(const cv::Mat& current) {
+  MethodStep step =
+      singlePassStep(*backbone_, desired_coarse_, desired_image_.size(), current, input_, params_, rng_);
+  if (step.matches.empty()) return step;  // a skipped iteration neither sets e_0 nor switches
+  // Paper eq. 6 and section "Coarse Phase": e_0 at the first successful iteration, one switch when e_t/e_0 < tau.
+  const double e = meanPixelError(step.matches);
+  if (!e0_) {
+    e0_ = e;
+  } else if (e < params_.tau * *e0_) {
+    phase_ = Phase::Tiled;  // permanent; this step's matches are still the coarse ones
+  }
+  return step;
+}
+
+MethodStep ArtVsMethod::matchTiled(const cv::Mat& current) {
+  MethodStep step;
+  step.phase = Phase::Tiled;
+  Stopwatch clock;
+  // Desired tiles are encoded once (METHOD.md section 5: the reference recomputes them every iteration).
+  if (desired_tile_features_.empty())
+    desired_tile_features_ = backbone_->extract(cutTiles(desired_image_, desired_tiles_),
+                                                {desired_tiles_.tile_size, desired_tiles_.tile_size});
+  TileGrid current_tiles = desired_tiles_;
+  current_tiles.image = current.size();
+  const std::vector<FeatureGrid> tiles =
+      backbone_->extract(cutTiles(current, current_tiles), {current_tiles.tile_size, current_tiles.tile_size});
+  step.detect_s = clock.seconds();
+  clock.restart();
+  TiledMatching m = matchTiles(desired_tile_features_, tiles, desired_tiles_, current_tiles, backbone_->patchSize(),
+                               params_.k, params_.binning, rng_);
+  step.candidates = m.candidates;
+  if (static_cast<int>(m.matches.size()) >= params_.min_matches) step.matches = std::move(m.matches);
+  step.match_s = clock.seconds();
+  return step;
+}
+
+}  // namespace artvs

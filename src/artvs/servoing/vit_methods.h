@@ -1,0 +1,79 @@
+#pragma once
+// The two ViT servoing methods (METHOD.md sections 3-5 and 8): ViT-VS (one single pass, global best buddies) and
+// ART-VS (coarse single pass until e_t / e_0 < tau, then tiled refinement with tile-local matching).
+#include <memory>
+#include <optional>
+
+#include "artvs/core/random.h"
+#include "artvs/engine/backbone.h"
+#include "artvs/features/dense_descriptors.h"
+#include "artvs/matching/tiling.h"
+#include "artvs/servoing/rotation_alignment.h"
+#include "artvs/servoing/servo_method.h"
+
+namespace artvs {
+
+struct VitMethodParams {
+  // Single-pass input (ViT-VS; ART-VS's coarse phase), sides multiples of the patch size, e.g. 308 x 308,
+  // 518 x 518 or 1440 x 1072. 0 x 0: the backbone's native S x S.
+  cv::Size input{0, 0};
+  int k = 24;        // correspondences per iteration
+  int k_align = 48;  // pairs per angle in rotation alignment
+  double tau = 0.20; // ART-VS switches to tiles once e_t / e_0 < tau
+  int grid = 0;      // ART-VS tiles per side; 0: paper eq. 5
+  Binning binning = Binning::LogHierarchy1;
+  AlignmentScore alignment_score = AlignmentScore::SelectedPairs;
+  // Off (the reference): the 4:3 image is squashed to S x S and tiled n x n. On: the native input keeps the image
+  // aspect (short side S, long side rounded to a multiple of the patch size) and tiles are ceil(W/S) x ceil(H/S).
+  bool preserve_aspect = false;
+  int min_matches = 4;  // fewer: empty correspondences (the caller publishes zero velocity)
+};
+
+// ViT-VS: single pass at params.input, global best buddies, K random pairs per iteration.
+class VitVsMethod : public ServoMethod {
+ public:
+  explicit VitVsMethod(std::shared_ptr<Backbone> backbone, VitMethodParams params = {});
+  std::string name() const override { return "vitvs"; }
+  void setDesired(const Frame& desired, uint64_t seed) override;
+  std::optional<int> alignRotation(const Frame& current) override;
+  MethodStep match(const Frame& current) override;
+
+ private:
+  std::shared_ptr<Backbone> backbone_;
+  VitMethodParams params_;
+  Rng rng_{0};
+  cv::Size desired_size_, input_;
+  FeatureGrid desired_;
+};
+
+// ART-VS: coarse phase at native S, one permanent switch to the tiled refinement phase.
+class ArtVsMethod : public ServoMethod {
+ public:
+  explicit ArtVsMethod(std::shared_ptr<Backbone> backbone, VitMethodParams params = {});
+  std::string name() const override { return "artvs"; }
+  void setDesired(const Frame& desired, uint64_t seed) override;
+  // Also restarts the e_0 measurement while still coarse: e_0 is taken after alignment.
+  std::optional<int> alignRotation(const Frame& current) override;
+  MethodStep match(const Frame& current) override;
+
+  Phase phase() const { return phase_; }
+  // e_0: mean pixel error at the first successful coarse iteration after alignment; unset before it.
+  std::optional<double> initialError() const { return e0_; }
+
+ private:
+  MethodStep matchCoarse(const cv::Mat& current);
+  MethodStep matchTiled(const cv::Mat& current);
+
+  std::shared_ptr<Backbone> backbone_;
+  VitMethodParams params_;
+  Rng rng_{0};
+  cv::Mat desired_image_;
+  cv::Size input_;
+  FeatureGrid desired_coarse_;
+  TileGrid desired_tiles_;
+  std::vector<FeatureGrid> desired_tile_features_;  // cached at the first tiled iteration
+  Phase phase_ = Phase::Coarse;
+  std::optional<double> e0_;
+};
+
+}  // namespace artvs

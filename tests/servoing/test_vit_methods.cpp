@@ -1,0 +1,216 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "artvs/core/error.h"
+#include "artvs/servoing/vit_methods.h"
+
+using namespace artvs;
+
+namespace {
+
+// 512 x 512 test images made of 32 x 32 blocks of 16 px; block (bx, by) carries the identity of a desired block in
+// its colour (B = 8 bx, G = 8 by) or is "junk" (R = 255).
+constexpr int kBlocks = 32, kBlockPx = 16, kSide = kBlocks * kBlockPx;
+
+// A test double with exact matching: the token of a patch is the one-hot code of the block under its centre (zero
+// for junk), so best buddies are exactly the patches that show the same desired block. Counts its calls.
+class BlockCodeBackbone : public Backbone {
+ public:
+  struct Call {
+    size_t batch;
+    cv::Size input;
+  };
+  std::vector<Call> calls;
+
+  std::string name() const override { return "block-code"; }
+  int patchSize() const override { return 16; }
+  int nativeSize() const override { return 256; }
+  int tokenDim() const override { return kBlocks * kBlocks; }
+
+  std::vector<FeatureGrid> extract(const std::vector<cv::Mat>& images, cv::Size input) override {
+    calls.push_back({images.size(), input});
+    std::vector<FeatureGrid> out;
+    for (const cv::Mat& img : images) {
+      FeatureGrid g(input.height / 16, input.width / 16, tokenDim());
+      for (int r = 0; r < g.rows; ++r)
+        for (int c = 0; c < g.cols; ++c) {
+          // Patch centre in the input, read in the original image (what resizing then sampling would see).
+          const int x = static_cast<int>((c + 0.5) * 16 * img.cols / input.width);
+          const int y = static_cast<int>((r + 0.5) * 16 * img.rows / input.height);
+          const cv::Vec3b px = img.at<cv::Vec3b>(y, x);
+          if (px[2] == 255) continue;
+          g.token(r, c)[px[0] / 8 + kBlocks * (px[1] / 8)] = 1.0f;
+        }
+      out.push_back(std::move(g));
+    }
+    return out;
+  }
+};
+
+// Block (bx, by) shows desired block (bx + sx, by + sy), junk where that falls outside.
+cv::Mat shiftedImage(int sx, int sy) {
+  cv::Mat img(kSide, kSide, CV_8UC3);
+  for (int by = 0; by < kBlocks; ++by)
+    for (int bx = 0; bx < kBlocks; ++bx) {
+      const int dx = bx + sx, dy = by + sy;
+      const bool inside = dx >= 0 && dx < kBlocks && dy >= 0 && dy < kBlocks;
+      const cv::Scalar colour = inside ? cv::Scalar(8 * dx, 8 * dy, 0) : cv::Scalar(0, 0, 255);
+      img(cv::Rect(bx * kBlockPx, by * kBlockPx, kBlockPx, kBlockPx)).setTo(colour);
+    }
+  return img;
+}
+
+Frame frame(const cv::Mat& image) { return Frame{image, cv::Mat(), std::nullopt}; }
+
+VitMethodParams exactParams() {
+  VitMethodParams p;
+  p.binning = Binning::None;  // one-hot tokens: binning would blur the exact codes at edges
+  return p;
+}
+
+}  // namespace
+
+TEST(VitVsMethod, MatchesShiftedViewExactlyInOriginalPixels) {
+  auto backbone = std::make_shared<BlockCodeBackbone>();
+  VitVsMethod m(backbone, exactParams());
+  EXPECT_EQ(m.name(), "vitvs");
+  m.setDesired(frame(shiftedImage(0, 0)), 1);
+  // Current patch c (centre 16 + 32 c) shows desired block 1 + 2 c + 4, i.e. desired patch c + 2: 64 px to the right.
+  const MethodStep step = m.match(frame(shiftedImage(4, 0)));
+  EXPECT_EQ(step.phase, Phase::Coarse);
+  EXPECT_EQ(step.candidates, 14 * 16);  // the two rightmost patch columns show junk
+  ASSERT_EQ(step.matches.size(), 24u);
+  for (const Correspondence& c : step.matches) {
+    EXPECT_DOUBLE_EQ(c.desired.x() - c.current.x(), 64.0);
+    EXPECT_DOUBLE_EQ(c.desired.y(), c.current.y());
+    EXPECT_DOUBLE_EQ(std::fmod(c.current.x() - 16.0, 32.0), 0.0);  // patch centres, sub-pixel exact
+    EXPECT_FLOAT_EQ(static_cast<float>(c.score), 1.0f);
+  }
+  // Desired encoded once in setDesired, one call per iteration, at the native size.
+  ASSERT_EQ(backbone->calls.size(), 2u);
+  EXPECT_EQ(backbone->calls[1].input, cv::Size(256, 256));
+}
+
+TEST(VitVsMethod, FewerThanFourPairsGiveNoCorrespondences) {
+  auto backbone = std::make_shared<BlockCodeBackbone>();
+  VitVsMethod m(backbone, exactParams());
+  m.setDesired(frame(shiftedImage(0, 0)), 1);
+  const MethodStep step = m.match(frame(shiftedImage(kBlocks, 0)));  // all junk: only the tie pair (0, 0) survives
+  EXPECT_LT(step.candidates, 4);
+  EXPECT_TRUE(step.matches.empty());
+}
+
+TEST(VitVsMethod, SameSeedSameSamplesAndInputSizeIsHonoured) {
+  VitMethodParams p = exactParams();
+  p.input = {512, 512};
+  auto run = [&](uint64_t seed) {
+    auto backbone = std::make_shared<BlockCodeBackbone>();
+    VitVsMethod m(backbone, p);
+    m.setDesired(frame(shiftedImage(0, 0)), seed);
+    const MethodStep s = m.match(frame(shiftedImage(2, 0)));
+    EXPECT_EQ(backbone->calls.back().input, cv::Size(512, 512));
+    return s.matches;
+  };
+  const Correspondences a = run(7), b = run(7), c = run(8);
+  ASSERT_EQ(a.size(), 24u);
+  bool differs = false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].current, b[i].current);
+    differs |= a[i].current != c[i].current;
+  }
+  EXPECT_TRUE(differs);
+  EXPECT_DOUBLE_EQ(a[0].desired.x() - a[0].current.x(), 32.0);  // 2 blocks of 16 px at full resolution
+}
+
+TEST(VitVsMethod, RejectsInputNotMultipleOfPatch) {
+  VitMethodParams p;
+  p.input = {300, 300};
+  EXPECT_THROW(VitVsMethod(std::make_shared<BlockCodeBackbone>(), p), Error);
+}
+
+TEST(ArtVsMethod, SwitchesOncePermanentlyWhenErrorFallsBelowTau) {
+  auto backbone = std::make_shared<BlockCodeBackbone>();
+  ArtVsMethod m(backbone, exactParams());
+  EXPECT_EQ(m.name(), "artvs");
+  m.setDesired(frame(shiftedImage(0, 0)), 3);
+  ASSERT_EQ(backbone->calls.size(), 1u);
+
+  MethodStep s = m.match(frame(shiftedImage(4, 0)));  // e = 64 px: e_0
+  EXPECT_EQ(s.phase, Phase::Coarse);
+  ASSERT_TRUE(m.initialError().has_value());
+  EXPECT_DOUBLE_EQ(*m.initialError(), 64.0);
+  EXPECT_DOUBLE_EQ(meanPixelError(s.matches), 64.0);
+
+  s = m.match(frame(shiftedImage(2, 0)));  // e = 32: ratio 0.5, stay coarse
+  EXPECT_EQ(s.phase, Phase::Coarse);
+  EXPECT_EQ(m.phase(), Phase::Coarse);
+
+  s = m.match(frame(shiftedImage(0, 0)));  // e = 0 < 0.2 e_0: this step is coarse, the next ones tiled
+  EXPECT_EQ(s.phase, Phase::Coarse);
+  EXPECT_EQ(m.phase(), Phase::Tiled);
+  EXPECT_DOUBLE_EQ(*m.initialError(), 64.0);
+
+  const size_t calls_before_tiles = backbone->calls.size();
+  s = m.match(frame(shiftedImage(0, 0)));
+  EXPECT_EQ(s.phase, Phase::Tiled);
+  // 512 / 256 -> 2 x 2 tiles of 16 x 16 patches, one block per patch: every patch is its own buddy.
+  EXPECT_EQ(s.candidates, 4 * 256);
+  ASSERT_EQ(s.matches.size(), 24u);
+  for (const Correspondence& c : s.matches) {
+    EXPECT_NEAR((c.current - c.desired).norm(), 0.0, 1e-9);
+    EXPECT_GE(c.tile, 0);
+    EXPECT_LT(c.tile, 4);
+  }
+
+  // A large error again does not switch back.
+  s = m.match(frame(shiftedImage(4, 0)));
+  EXPECT_EQ(s.phase, Phase::Tiled);
+  EXPECT_EQ(m.phase(), Phase::Tiled);
+  ASSERT_FALSE(s.matches.empty());
+  for (const Correspondence& c : s.matches) EXPECT_DOUBLE_EQ(c.desired.x() - c.current.x(), 64.0);
+
+  // Desired tiles were encoded exactly once: first tiled iteration = desired tiles + current tiles, then only
+  // the current tiles, each a single batch of 4 at S x S.
+  ASSERT_EQ(backbone->calls.size(), calls_before_tiles + 3);
+  for (size_t i = calls_before_tiles; i < backbone->calls.size(); ++i) {
+    EXPECT_EQ(backbone->calls[i].batch, 4u);
+    EXPECT_EQ(backbone->calls[i].input, cv::Size(256, 256));
+  }
+}
+
+TEST(ArtVsMethod, InitialErrorIsTheFirstSuccessfulIteration) {
+  auto backbone = std::make_shared<BlockCodeBackbone>();
+  ArtVsMethod m(backbone, exactParams());
+  m.setDesired(frame(shiftedImage(0, 0)), 3);
+  MethodStep s = m.match(frame(shiftedImage(kBlocks, 0)));  // fails: no e_0
+  EXPECT_TRUE(s.matches.empty());
+  EXPECT_FALSE(m.initialError().has_value());
+  s = m.match(frame(shiftedImage(0, 2)));  // e = 32 (vertical)
+  ASSERT_TRUE(m.initialError().has_value());
+  EXPECT_DOUBLE_EQ(*m.initialError(), 32.0);
+  s = m.match(frame(shiftedImage(0, 0)));
+  EXPECT_EQ(m.phase(), Phase::Tiled);
+
+  // setDesired starts a new run: coarse again, e_0 forgotten, desired tiles re-encoded.
+  m.setDesired(frame(shiftedImage(0, 0)), 4);
+  EXPECT_EQ(m.phase(), Phase::Coarse);
+  EXPECT_FALSE(m.initialError().has_value());
+}
+
+TEST(ArtVsMethod, HonoursTauAndGridOverride) {
+  VitMethodParams p = exactParams();
+  p.tau = 0.6;  // 32 / 64 = 0.5 < 0.6 switches
+  p.grid = 4;   // 4 x 4 tiles of 256 on a 1024 canvas
+  auto backbone = std::make_shared<BlockCodeBackbone>();
+  ArtVsMethod m(backbone, p);
+  m.setDesired(frame(shiftedImage(0, 0)), 5);
+  m.match(frame(shiftedImage(4, 0)));
+  m.match(frame(shiftedImage(2, 0)));
+  EXPECT_EQ(m.phase(), Phase::Tiled);
+  const MethodStep s = m.match(frame(shiftedImage(0, 0)));
+  EXPECT_EQ(backbone->calls.back().batch, 16u);
+  // 16 tiles: quota max(4, 24 / 16) = 4 per tile, pooled top 24.
+  EXPECT_EQ(s.matches.size(), 24u);
+  for (const Correspondence& c : s.matches) EXPECT_NEAR((c.current - c.desired).norm(), 0.0, 1e-9);
+}
