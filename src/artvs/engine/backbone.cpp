@@ -1,0 +1,29 @@
+#include "artvs/engine/backbone.h"
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "artvs/core/error.h"
+#include "artvs/engine/builtin_backbone.h"
+#include "artvs/engine/vit_backbone.h"
+
+namespace artvs {
+
+std::unique_ptr<Backbone> openBackbone(const std::string& spec, const BackboneOptions& options) {
+  if (spec == "builtin") return makeBuiltinBackbone(options);
+  std::error_code ec;
+  if (std::filesystem::exists(spec, ec)) return openViTBackbone(spec, options);
+  // A bare model name ("dinov3_vits16", "dinov2-small") is looked up under $ARTVS_WEIGHTS_DIR.
+  const char* weights_dir = std::getenv("ARTVS_WEIGHTS_DIR");
+  const bool bare_name = !spec.empty() && spec.find('/') == std::string::npos;
+  if (bare_name && weights_dir && *weights_dir) {
+    const std::filesystem::path candidate = std::filesystem::path(weights_dir) / spec;
+    if (std::filesystem::exists(candidate, ec)) return openViTBackbone(candidate.string(), options);
+    throw Error("backbone '" + spec + "' not found: neither a path nor a folder under ARTVS_WEIGHTS_DIR (" +
+                candidate.string() + ")");
+  }
+  throw Error("backbone '" + spec + "' not found: not \"builtin\", not an existing checkpoint path" +
+              std::string(bare_name ? ", and ARTVS_WEIGHTS_DIR is not set" : ""));
+}
+
+}  // namespace artvs

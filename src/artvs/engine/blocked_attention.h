@@ -1,0 +1,29 @@
+#pragma once
+// Multi-head attention softmax(q k^T) v over tiles of queries and keys with a running (online) softmax, so that the
+// heads x N x N score tensor is never held for large N (flash-attention style; products through oneDNN).
+#include <cstdint>
+
+#include "artvs/engine/compute_buffer.h"
+#include "artvs/engine/dnnl_linear.h"
+
+namespace artvs {
+
+class BlockedAttention {
+ public:
+  // q, k, v: [batch * heads, tokens, head_dim] of `type` (f32 or bf16), q already scaled by head_dim^-0.5.
+  // out: [batch, tokens, heads * head_dim] of `type` (heads merged back, ready for the output projection).
+  void run(const void* q, const void* k, const void* v, int batch, int heads, int tokens, int head_dim, DnnlType type,
+           void* out);
+
+  // Tile sizes (tokens); small inputs run as a single tile per head.
+  static constexpr int kQueryBlock = 256;
+  static constexpr int kKeyBlock = 512;
+  // Score elements per tile group: several (image, head) pairs share one batched product when N is small.
+  static constexpr int64_t kScoresPerTile = 1 << 19;
+
+ private:
+  BatchMatmulCache matmuls_;
+  ComputeBuffer scores_, probs_, acc_, row_max_, row_sum_;
+};
+
+}  // namespace artvs

@@ -1,0 +1,112 @@
+#include "artvs/engine/dnnl_linear.h"
+
+#include <string>
+#include <vector>
+
+#include "artvs/core/error.h"
+
+namespace artvs {
+
+using dnnl::memory;
+using Tag = memory::format_tag;
+
+dnnl::engine& dnnlEngine() {
+  static dnnl::engine engine(dnnl::engine::kind::cpu, 0);
+  return engine;
+}
+
+dnnl::stream& dnnlStream() {
+  static dnnl::stream stream(dnnlEngine());
+  return stream;
+}
+
+PackedLinear::PackedLinear(const float* weight, const float* bias, int in, int out, DnnlType compute, DnnlType dst,
+                           Epilogue epilogue)
+    : in_(in), out_(out), compute_(compute), dst_(dst), epilogue_(epilogue) {
+  // oneDNN's weights are logically [in, out]; PyTorch's row-major [out, in] is that matrix in "ba" order.
+  const memory::desc plain({in, out}, memory::data_type::f32, Tag::ba);
+  const memory::desc any({in, out}, compute, Tag::any);
+  // The packed layout is chosen for a representative row count; other counts reuse it when oneDNN accepts it.
+  const auto pd = describe(1024, any);
+  memory source(plain, dnnlEngine(), const_cast<float*>(weight));
+  packed_ = memory(pd.weights_desc(), dnnlEngine());
+  dnnl::reorder(source, packed_).execute(dnnlStream(), source, packed_);
+  bias_ = memory(memory::desc({1, out}, memory::data_type::f32, Tag::ab), dnnlEngine());
+  std::vector<float> zeros;
+  if (!bias) zeros.assign(static_cast<size_t>(out), 0.0f);
+  const float* b = bias ? bias : zeros.data();
+  std::copy(b, b + out, static_cast<float*>(bias_.get_data_handle()));
+  dnnlStream().wait();
+}
+
+dnnl::matmul::primitive_desc PackedLinear::describe(int rows, const memory::desc& weights_md) const {
+  const memory::desc src({rows, in_}, compute_, Tag::ab);
+  const memory::desc dst({rows, out_}, dst_, Tag::ab);
+  const memory::desc bias({1, out_}, memory::data_type::f32, Tag::ab);
+  dnnl::post_ops ops;
+  if (epilogue_ == Epilogue::Gelu) ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_gelu_erf, 0.0f, 0.0f);
+  if (epilogue_ == Epilogue::AddToDst) ops.append_sum(1.0f);
+  dnnl::primitive_attr attr;
+  attr.set_post_ops(ops);
+  return dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, weights_md, bias, dst), attr, dnnlEngine());
+}
+
+PackedLinear::Compiled& PackedLinear::compiled(int rows) {
+  auto it = by_rows_.find(rows);
+  if (it != by_rows_.end()) return it->second;
+  Compiled c;
+  try {
+    c.matmul = dnnl::matmul(describe(rows, packed_.get_desc()));
+    c.weights = packed_;
+  } catch (const dnnl::error&) {
+    // This row count wants another packing: derive it once from the packed weights and keep it.
+    const auto pd = describe(rows, memory::desc({in_, out_}, compute_, Tag::any));
+    c.matmul = dnnl::matmul(pd);
+    if (pd.weights_desc() == packed_.get_desc()) {
+      c.weights = packed_;
+    } else {
+      c.weights = memory(pd.weights_desc(), dnnlEngine());
+      dnnl::reorder(packed_, c.weights).execute(dnnlStream(), packed_, c.weights);
+    }
+  }
+  return by_rows_.emplace(rows, std::move(c)).first->second;
+}
+
+void PackedLinear::run(const void* src, void* dst, int rows) {
+  if (rows <= 0) return;
+  Compiled& c = compiled(rows);
+  memory src_mem(memory::desc({rows, in_}, compute_, Tag::ab), dnnlEngine(), const_cast<void*>(src));
+  memory dst_mem(memory::desc({rows, out_}, dst_, Tag::ab), dnnlEngine(), dst);
+  c.matmul.execute(dnnlStream(), {{DNNL_ARG_SRC, src_mem}, {DNNL_ARG_WEIGHTS, c.weights}, {DNNL_ARG_BIAS, bias_},
+                                  {DNNL_ARG_DST, dst_mem}});
+  dnnlStream().wait();
+}
+
+void BatchMatmulCache::run(const StridedMatrix& a, const void* a_ptr, const StridedMatrix& b, const void* b_ptr,
+                           const StridedMatrix& c, void* c_ptr, bool accumulate) {
+  const auto key = std::make_tuple(a.dims, a.strides, a.type, b.dims, b.strides, b.type, c.dims, c.strides, c.type, accumulate);
+  auto it = cache_.find(key);
+  if (it == cache_.end()) {
+    const memory::desc amd(a.dims, a.type, a.strides), bmd(b.dims, b.type, b.strides), cmd(c.dims, c.type, c.strides);
+    dnnl::primitive_attr attr;
+    if (accumulate) {
+      dnnl::post_ops ops;
+      ops.append_sum(1.0f);
+      attr.set_post_ops(ops);
+    }
+    Entry e;
+    e.matmul = dnnl::matmul(dnnl::matmul::primitive_desc(dnnl::matmul::desc(amd, bmd, cmd), attr, dnnlEngine()));
+    e.a = memory(amd, dnnlEngine(), DNNL_MEMORY_NONE);
+    e.b = memory(bmd, dnnlEngine(), DNNL_MEMORY_NONE);
+    e.c = memory(cmd, dnnlEngine(), DNNL_MEMORY_NONE);
+    it = cache_.emplace(key, std::move(e)).first;
+  }
+  Entry& e = it->second;
+  e.a.set_data_handle(const_cast<void*>(a_ptr));
+  e.b.set_data_handle(const_cast<void*>(b_ptr));
+  e.c.set_data_handle(c_ptr);
+  e.matmul.execute(dnnlStream(), {{DNNL_ARG_SRC, e.a}, {DNNL_ARG_WEIGHTS, e.b}, {DNNL_ARG_DST, e.c}});
+  dnnlStream().wait();
+}
+
+}  // namespace artvs

@@ -1,0 +1,71 @@
+#pragma once
+// Matrix products through oneDNN's matmul primitive: one CPU engine and stream for the process, Linear layers whose
+// weights are packed once into the layout oneDNN prefers (format_tag::any) with bias, GELU or the residual add fused.
+#include <map>
+#include <tuple>
+
+#include <oneapi/dnnl/dnnl.hpp>
+
+namespace artvs {
+
+using DnnlType = dnnl::memory::data_type;
+
+dnnl::engine& dnnlEngine();
+dnnl::stream& dnnlStream();
+
+// y = x W^T + b over `rows` rows, W given as PyTorch [out, in] float32, multiplied in `compute` (f32 or bf16).
+class PackedLinear {
+ public:
+  enum class Epilogue {
+    None,      // dst = x W^T + b
+    Gelu,      // dst = gelu_erf(x W^T + b)
+    AddToDst,  // dst += x W^T + b (the residual connection, in place)
+  };
+  PackedLinear() = default;
+  PackedLinear(const float* weight, const float* bias, int in, int out, DnnlType compute, DnnlType dst, Epilogue epilogue);
+
+  // src: [rows, in] of the compute type; dst: [rows, out] of the dst type, both dense row-major.
+  void run(const void* src, void* dst, int rows);
+  int in() const { return in_; }
+  int out() const { return out_; }
+
+ private:
+  struct Compiled {
+    dnnl::matmul matmul;
+    dnnl::memory weights;  // packed_ itself unless this row count wanted another layout
+  };
+  dnnl::matmul::primitive_desc describe(int rows, const dnnl::memory::desc& weights_md) const;
+  Compiled& compiled(int rows);
+
+  int in_ = 0, out_ = 0;
+  DnnlType compute_ = DnnlType::f32, dst_ = DnnlType::f32;
+  Epilogue epilogue_ = Epilogue::None;
+  dnnl::memory packed_, bias_;
+  std::map<int, Compiled> by_rows_;
+};
+
+// A batched product C[b] (+)= A[b] B[b] on strided views (the attention blocks); primitives cached by shape.
+struct StridedMatrix {
+  dnnl::memory::dims dims, strides;  // {batch, rows, cols} and their element strides
+  DnnlType type;
+  auto key() const { return std::tie(dims, strides, type); }
+};
+
+class BatchMatmulCache {
+ public:
+  // accumulate: C += A B (sum post-op) instead of C = A B.
+  void run(const StridedMatrix& a, const void* a_ptr, const StridedMatrix& b, const void* b_ptr, const StridedMatrix& c,
+           void* c_ptr, bool accumulate);
+
+ private:
+  struct Entry {
+    dnnl::matmul matmul;
+    dnnl::memory a, b, c;
+  };
+  std::map<std::tuple<dnnl::memory::dims, dnnl::memory::dims, DnnlType, dnnl::memory::dims, dnnl::memory::dims, DnnlType,
+                      dnnl::memory::dims, dnnl::memory::dims, DnnlType, bool>,
+           Entry>
+      cache_;
+};
+
+}  // namespace artvs

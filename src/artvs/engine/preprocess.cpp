@@ -1,0 +1,39 @@
+#include "artvs/engine/preprocess.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include "artvs/core/error.h"
+
+namespace artvs {
+
+ImageTensor preprocessImage(const cv::Mat& bgr, cv::Size input) {
+  if (bgr.empty()) throw Error("preprocessImage: empty image");
+  if (bgr.type() != CV_8UC3) throw Error("preprocessImage: expected an 8-bit 3-channel BGR image (CV_8UC3)");
+  if (input.width <= 0 || input.height <= 0) throw Error("preprocessImage: input size must be positive");
+  cv::Mat resized = bgr;
+  if (bgr.size() != input) {
+    // INTER_AREA averages when shrinking (antialiased); INTER_CUBIC when enlarging. Mixed cases (one axis shrinks,
+    // the other grows) use INTER_AREA, which then interpolates along the enlarged axis.
+    const bool enlarging = input.width >= bgr.cols && input.height >= bgr.rows;
+    cv::resize(bgr, resized, input, 0, 0, enlarging ? cv::INTER_CUBIC : cv::INTER_AREA);
+  }
+  static constexpr float kMean[3] = {0.485f, 0.456f, 0.406f};
+  static constexpr float kStd[3] = {0.229f, 0.224f, 0.225f};
+  ImageTensor t;
+  t.height = input.height;
+  t.width = input.width;
+  const size_t plane = static_cast<size_t>(t.height) * t.width;
+  t.chw.resize(3 * plane);
+  for (int y = 0; y < t.height; ++y) {
+    const uint8_t* row = resized.ptr<uint8_t>(y);
+    for (int x = 0; x < t.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const int bgr_channel = 2 - c;  // OpenCV stores B, G, R
+        const float value = static_cast<float>(row[3 * x + bgr_channel]) / 255.0f;
+        t.chw[static_cast<size_t>(c) * plane + static_cast<size_t>(y) * t.width + x] = (value - kMean[c]) / kStd[c];
+      }
+  }
+  return t;
+}
+
+}  // namespace artvs

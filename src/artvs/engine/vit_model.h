@@ -1,0 +1,70 @@
+#pragma once
+// The pre-norm ViT with LayerScale (BACKBONES.md "Common structure") for DINOv2, DINOv2 with registers and DINOv3:
+// weights packed for oneDNN once at construction, a forward pass over a batch of equally sized images.
+#include <cstddef>  // before feature_grid.h, which uses size_t without including it
+#include <map>
+#include <utility>
+#include <vector>
+
+#include "artvs/core/feature_grid.h"
+#include "artvs/engine/backbone.h"
+#include "artvs/engine/blocked_attention.h"
+#include "artvs/engine/compute_buffer.h"
+#include "artvs/engine/dnnl_linear.h"
+#include "artvs/engine/position_encoding.h"
+#include "artvs/engine/vit_config.h"
+#include "artvs/engine/vit_weights.h"
+
+namespace artvs {
+
+class ViTModel {
+ public:
+  // threads: OpenMP threads for oneDNN and our loops (0: all cores). pos_interp: DINOv2's position-embedding resize.
+  ViTModel(const ViTConfig& config, const ViTWeights& weights, Precision precision, PosInterp pos_interp, int threads);
+
+  const ViTConfig& config() const { return config_; }
+  Precision precision() const { return precision_; }
+
+  // images: normalised RGB planes [3, height, width], all the same size (multiples of the patch size).
+  // Returns the final-normed patch tokens of each image, [height / p, width / p, D].
+  std::vector<FeatureGrid> forward(const std::vector<const float*>& images, int height, int width);
+
+  // Debugging: the tokens entering layer 0 for one image, [prefix + patches, D], prefix first.
+  std::vector<float> embed(const float* image, int height, int width);
+
+ private:
+  struct Layer {
+    std::vector<float> norm1_w, norm1_b, norm2_w, norm2_b;
+    PackedLinear qkv;   // q, k, v fused into one [3D, D] product
+    PackedLinear proj;  // output projection, LayerScale 1 folded in, adds into the residual stream
+    PackedLinear fc1;   // GELU fused
+    PackedLinear fc2;   // LayerScale 2 folded in, adds into the residual stream
+  };
+
+  void setThreads() const;
+  // Patch embedding + prefix tokens + position embedding for `images` into tokens [B, T, D] (f32).
+  void embedTokens(const std::vector<const float*>& images, int height, int width, float* tokens);
+  const std::vector<float>& patchPositions(int hp, int wp);
+  const RopeTable& rope(int hp, int wp);
+  // qkv [B, T, 3D] f32 -> q, k, v [B * H, T, hd] of the compute type (RoPE on patch tokens, q scaled).
+  void splitHeads(const float* qkv, int batch, int tokens, int hp, int wp, void* q, void* k, void* v);
+  void layerNorm(const float* x, size_t rows, const std::vector<float>& w, const std::vector<float>& b, void* out) const;
+
+  ViTConfig config_;
+  Precision precision_;
+  PosInterp pos_interp_;
+  int threads_;
+  DnnlType compute_;
+
+  std::vector<float> cls_token_, register_tokens_, position_embeddings_;
+  PackedLinear patch_embed_;
+  std::vector<Layer> layers_;
+  std::vector<float> norm_w_, norm_b_;
+
+  std::map<std::pair<int, int>, std::vector<float>> patch_positions_;  // resized embedding per grid
+  std::map<std::pair<int, int>, RopeTable> ropes_;                     // RoPE tables per grid
+  BlockedAttention attention_;
+  ComputeBuffer patches_, hidden_, normed_, qkv_, q_, k_, v_, context_, mlp_;
+};
+
+}  // namespace artvs
