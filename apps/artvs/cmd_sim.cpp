@@ -1,10 +1,49 @@
+// artvs sim: simulated servoing trials on the poster scene, one JSON line per trial.
+#include <iostream>
+
+#include "artvs/benchmark/sim_settings.h"
 #include "commands.h"
 
 namespace artvs::cli {
 
 void addSimCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("sim", "(not yet implemented)");
-  cmd->callback([] { throw CLI::RuntimeError("artvs sim: not yet implemented", 2); });
+  auto* cmd = app.add_subcommand("sim", "Run simulated servoing trials (the paper's benchmark protocol)");
+  auto settings = std::make_shared<SimSettings>();
+  auto preset = std::make_shared<std::string>();
+  auto flags = std::make_shared<std::vector<std::pair<std::string, CLI::Option*>>>();
+  auto values = std::make_shared<std::map<std::string, std::string>>();
+  auto indices = std::make_shared<std::vector<int>>();
+  cmd->add_option("--config", *preset, "YAML preset (configs/*.yaml); flags override it")->check(CLI::ExistingFile);
+  for (const auto& [key, help] : simSettingKeys()) {
+    std::string flag = "--" + key;
+    for (auto& ch : flag) if (ch == '_') ch = '-';
+    if (key == "perturb" || key == "binning") continue;  // boolean switches below
+    if (key == "index") {
+      flags->emplace_back(key, cmd->add_option("--index", *indices, "run only these trial indices (replay)"));
+      continue;
+    }
+    flags->emplace_back(key, cmd->add_option(flag, (*values)[key], help));
+  }
+  auto* perturb = cmd->add_flag("--perturb", std::string("perturb the current images' texture"));
+  auto* no_binning = cmd->add_flag("--no-binning", std::string("disable the 3x3 descriptor binning"));
+  auto* quiet = cmd->add_flag("--quiet", std::string("no progress output"));
+  cmd->callback([=] {
+    SimSettings s;
+    if (!preset->empty()) s = loadSimSettingsYaml(*preset);
+    for (const auto& [key, opt] : *flags)
+      if (opt->count() && key != "index") s[key] = (*values)[key];
+    if (perturb->count()) s["perturb"] = "true";
+    if (no_binning->count()) s["binning"] = "false";
+    SimRunConfig config = simRunConfigFrom(s);
+    if (!indices->empty()) {
+      config.indices = *indices;
+      validate(config);
+    }
+    config.progress = !quiet->count();
+    const SimRunSummary sum = runSimulation(config);
+    std::cerr << "sim: " << sum.converged << "/" << sum.trials << " converged, " << sum.iterations << " iterations, "
+              << (sum.compute_s > 0 ? static_cast<double>(sum.iterations) / sum.compute_s : 0.0) << " effective FPS\n";
+  });
 }
 
 }  // namespace artvs::cli

@@ -1,0 +1,40 @@
+# Two entry points for a fresh Debian 12 machine: `make demo` and `make test`. Everything else is plain CMake.
+BUILD ?= build
+JOBS ?= $(shell nproc)
+CMAKE_FLAGS ?=
+DEMO_OUT ?= reports/demo
+
+.PHONY: deps configure build demo test bench asan fuzz clean
+
+deps:
+	@./scripts/install-deps.sh
+
+configure: deps
+	@test -f $(BUILD)/build.ninja || cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+
+build: configure
+	@cmake --build $(BUILD) -j $(JOBS)
+
+# A short simulated servoing run on the built-in defaults (default poster, built-in backbone), then a report.
+demo: build
+	@./scripts/demo.sh $(BUILD) $(DEMO_OUT)
+
+test: build
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+bench: build
+	@./scripts/run-benchmarks.sh $(BUILD)
+
+# Unit tests under AddressSanitizer + UndefinedBehaviorSanitizer (what CI runs besides `make test`); test suites
+# named *Slow (long closed-loop runs) are left to the optimised build.
+asan: deps
+	@test -f build-asan/build.ninja || cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DARTVS_SANITIZE=ON -DARTVS_BUILD_BENCH=OFF
+	@cmake --build build-asan -j $(JOBS)
+	@cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS) -E "Slow\."
+
+fuzz: deps
+	@./scripts/run-fuzz.sh
+
+clean:
+	rm -rf $(BUILD) build-asan build-fuzz

@@ -1,0 +1,34 @@
+#include "artvs/benchmark/method_factory.h"
+
+#include "artvs/core/error.h"
+#include "artvs/servoing/classical_method.h"
+#include "artvs/simulation/oracle_method.h"
+
+namespace artvs {
+
+bool isVitMethod(const std::string& name) { return name == "vitvs" || name == "artvs"; }
+
+bool isKnownMethod(const std::string& name) {
+  return name == "oracle" || name == "sift" || name == "orb" || name == "akaze" || isVitMethod(name);
+}
+
+MethodFactory::MethodFactory(const MethodConfig& config) : config_(config) {
+  if (!isKnownMethod(config.name))
+    throw Error("unknown method '" + config.name + "' (expected oracle, sift, orb, akaze, vitvs or artvs)");
+  if (config.max_matches < 4) throw Error("the number of correspondences K must be at least 4");
+  if (config.tau <= 0 || config.tau >= 1) throw Error("tau must lie in (0, 1)");
+  if (config.grid < 0) throw Error("grid must be positive (or 0 for the formula)");
+  if (isVitMethod(config.name)) backbone_ = openBackbone(config.backbone, config.backbone_options);
+}
+
+std::unique_ptr<ServoMethod> MethodFactory::make(const PosterScene& scene, const CameraIntrinsics& camera) const {
+  if (config_.name == "oracle") return std::make_unique<OracleMethod>(scene, camera, config_.max_matches);
+  if (config_.name == "sift" || config_.name == "orb" || config_.name == "akaze") {
+    ClassicalParams p;
+    p.max_matches = config_.max_matches;
+    return std::make_unique<ClassicalMethod>(classicalKindFromName(config_.name), p);
+  }
+  throw Error("method '" + config_.name + "' is not available in this build yet");
+}
+
+}  // namespace artvs

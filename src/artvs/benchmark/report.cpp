@@ -1,0 +1,156 @@
+#include "artvs/benchmark/report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "artvs/core/error.h"
+
+namespace artvs {
+
+std::pair<double, double> wilsonInterval(int k, int n, double z) {
+  if (n <= 0) return {0.0, 0.0};
+  const double p = static_cast<double>(k) / n, z2 = z * z;
+  const double centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+  const double half = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / (1.0 + z2 / n);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+std::vector<nlohmann::json> readTrialRecords(const std::vector<std::string>& paths) {
+  std::vector<nlohmann::json> out;
+  for (const auto& path : paths) {
+    std::ifstream in(path);
+    if (!in) throw Error("cannot read " + path);
+    std::string line;
+    int n = 0;
+    while (std::getline(in, line)) {
+      ++n;
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(line);
+      } catch (const nlohmann::json::exception& e) {
+        throw Error(path + ":" + std::to_string(n) + ": not a JSON object (" + e.what() + ")");
+      }
+      for (const char* key : {"index", "label", "perturbed", "converged", "iterations", "et_cm", "er_deg", "compute_s"})
+        if (!j.contains(key)) throw Error(path + ":" + std::to_string(n) + ": missing field '" + key + "'");
+      out.push_back(std::move(j));
+    }
+  }
+  return out;
+}
+
+namespace {
+
+void meanStd(const std::vector<double>& v, double& mean, double& sd) {
+  mean = sd = 0;
+  if (v.empty()) return;
+  for (double x : v) mean += x;
+  mean /= static_cast<double>(v.size());
+  for (double x : v) sd += (x - mean) * (x - mean);
+  // Population standard deviation, as NumPy's default (ddof = 0) that the reference tables use.
+  sd = std::sqrt(sd / static_cast<double>(v.size()));
+}
+
+}  // namespace
+
+std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records) {
+  std::vector<std::pair<std::string, bool>> order;
+  std::map<std::pair<std::string, bool>, std::vector<const nlohmann::json*>> groups;
+  std::map<std::pair<std::string, bool>, int> duplicates;
+  std::map<std::pair<std::string, bool>, std::set<int>> seen;
+  for (const auto& j : records) {
+    const auto key = std::make_pair(j["label"].get<std::string>(), j["perturbed"].get<bool>());
+    if (!groups.count(key)) order.push_back(key);
+    if (!seen[key].insert(j["index"].get<int>()).second) {
+      ++duplicates[key];
+      continue;
+    }
+    groups[key].push_back(&j);
+  }
+  std::vector<ReportRow> rows;
+  for (const auto& key : order) {
+    ReportRow r;
+    r.label = key.first;
+    r.perturbed = key.second;
+    r.duplicates = duplicates[key];
+    std::vector<double> et, er;
+    double iters = 0, compute = 0, switch_sum = 0;
+    for (const auto* j : groups[key]) {
+      ++r.trials;
+      iters += (*j)["iterations"].get<double>();
+      compute += (*j)["compute_s"].get<double>();
+      if ((*j)["converged"].get<bool>()) {
+        ++r.converged;
+        et.push_back((*j)["et_cm"].get<double>());
+        er.push_back((*j)["er_deg"].get<double>());
+      }
+      const int sw = j->value("switch_iteration", -1);
+      if (sw >= 0) {
+        ++r.switched;
+        switch_sum += sw;
+      }
+      r.peak_rss_mb = std::max(r.peak_rss_mb, j->value("peak_rss_mb", 0.0));
+    }
+    const auto [lo, hi] = wilsonInterval(r.converged, r.trials);
+    r.rate = r.trials ? 100.0 * r.converged / r.trials : 0;
+    r.rate_lo = 100 * lo;
+    r.rate_hi = 100 * hi;
+    meanStd(et, r.et_mean, r.et_std);
+    meanStd(er, r.er_mean, r.er_std);
+    r.iterations_mean = r.trials ? iters / r.trials : 0;
+    r.switch_mean = r.switched ? switch_sum / r.switched : -1;
+    r.effective_fps = compute > 0 ? iters / compute : 0;
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+std::string reportMarkdown(const std::vector<ReportRow>& rows) {
+  std::ostringstream s;
+  s << "| Method | Perturbed | Trials | Converged [%] (95% CI) | Position [cm] | Orientation [deg] | Iterations | "
+       "Switch it. | FPS | Peak RSS [MB] |\n";
+  s << "|---|---|---|---|---|---|---|---|---|---|\n";
+  char buf[512];
+  for (const auto& r : rows) {
+    std::string sw = "-";
+    if (r.switched) {
+      char b[64];
+      std::snprintf(b, sizeof b, "%.0f (%d)", r.switch_mean, r.switched);
+      sw = b;
+    }
+    std::snprintf(buf, sizeof buf, "| %s | %s | %d | %.1f (%.1f-%.1f) | %.2f +- %.2f | %.2f +- %.2f | %.0f | %s | %.1f | %.0f |\n",
+                  r.label.c_str(), r.perturbed ? "yes" : "no", r.trials, r.rate, r.rate_lo, r.rate_hi, r.et_mean,
+                  r.et_std, r.er_mean, r.er_std, r.iterations_mean, sw.c_str(), r.effective_fps, r.peak_rss_mb);
+    s << buf;
+  }
+  return s.str();
+}
+
+std::string reportCsv(const std::vector<ReportRow>& rows) {
+  std::ostringstream s;
+  s << "label,perturbed,trials,converged,rate,rate_lo,rate_hi,et_mean,et_std,er_mean,er_std,iterations_mean,"
+       "switch_mean,switched,effective_fps,peak_rss_mb\n";
+  for (const auto& r : rows)
+    s << r.label << ',' << (r.perturbed ? 1 : 0) << ',' << r.trials << ',' << r.converged << ',' << r.rate << ','
+      << r.rate_lo << ',' << r.rate_hi << ',' << r.et_mean << ',' << r.et_std << ',' << r.er_mean << ',' << r.er_std
+      << ',' << r.iterations_mean << ',' << r.switch_mean << ',' << r.switched << ',' << r.effective_fps << ','
+      << r.peak_rss_mb << '\n';
+  return s.str();
+}
+
+nlohmann::json reportJson(const std::vector<ReportRow>& rows) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& r : rows)
+    a.push_back({{"label", r.label}, {"perturbed", r.perturbed}, {"trials", r.trials}, {"converged", r.converged},
+                 {"rate", r.rate}, {"rate_lo", r.rate_lo}, {"rate_hi", r.rate_hi}, {"et_mean", r.et_mean},
+                 {"et_std", r.et_std}, {"er_mean", r.er_mean}, {"er_std", r.er_std},
+                 {"iterations_mean", r.iterations_mean}, {"switch_mean", r.switch_mean}, {"switched", r.switched},
+                 {"effective_fps", r.effective_fps}, {"peak_rss_mb", r.peak_rss_mb}, {"duplicates", r.duplicates}});
+  return a;
+}
+
+}  // namespace artvs

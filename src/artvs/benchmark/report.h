@@ -1,0 +1,39 @@
+#pragma once
+// Table I from trial JSONL files: convergence rate with a 95% Wilson interval, final position and orientation
+// errors (mean +- std over converged trials), iterations, phase switch, effective FPS and peak memory.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace artvs {
+
+// Wilson score interval for k successes out of n at z = 1.96; {0, 0} for n = 0.
+std::pair<double, double> wilsonInterval(int k, int n, double z = 1.959963984540054);
+
+struct ReportRow {
+  std::string label;
+  bool perturbed = false;
+  int trials = 0, converged = 0;
+  double rate = 0, rate_lo = 0, rate_hi = 0;     // percent
+  double et_mean = 0, et_std = 0, er_mean = 0, er_std = 0;  // over converged trials
+  double iterations_mean = 0;
+  double switch_mean = -1;                       // mean first tiled iteration over trials that switched
+  int switched = 0;
+  double effective_fps = 0;                      // total iterations / total compute seconds
+  double peak_rss_mb = 0;
+  int duplicates = 0;                            // repeated trial indices dropped while merging
+};
+
+// Reads JSONL files (shards of one or several runs); a malformed line is an Error naming file and line.
+std::vector<nlohmann::json> readTrialRecords(const std::vector<std::string>& paths);
+
+// Groups by (label, perturbed), keeping the first record of each trial index, in first-seen order.
+std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records);
+
+std::string reportMarkdown(const std::vector<ReportRow>& rows);
+std::string reportCsv(const std::vector<ReportRow>& rows);
+nlohmann::json reportJson(const std::vector<ReportRow>& rows);
+
+}  // namespace artvs

@@ -1,0 +1,170 @@
+#include "artvs/benchmark/sim_runner.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "artvs/core/error.h"
+#include "artvs/core/memory.h"
+#include "artvs/core/random.h"
+#include "artvs/core/timer.h"
+#include "artvs/simulation/poses.h"
+#include "artvs/simulation/scene.h"
+
+namespace artvs {
+
+void validate(const SimRunConfig& c) {
+  if (c.trials <= 0 || c.trials % 4 != 0) throw Error("--trials must be a positive multiple of 4 (got " + std::to_string(c.trials) + ")");
+  if (c.first < 0 || c.first > c.trials) throw Error("--first must lie in [0, trials]");
+  if (c.stride < 1) throw Error("--stride must be at least 1");
+  if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count) throw Error("--shard must be I/N with 0 <= I < N");
+  for (int i : c.indices)
+    if (i < 0 || i >= c.trials) throw Error("trial index " + std::to_string(i) + " outside [0, trials)");
+  if (c.trial.max_iterations < 1) throw Error("--max-iterations must be at least 1");
+  if (!isKnownMethod(c.method.name)) throw Error("unknown method '" + c.method.name + "'");
+}
+
+std::vector<int> selectTrialIndices(const SimRunConfig& c) {
+  std::vector<int> base;
+  if (!c.indices.empty()) {
+    base = c.indices;
+  } else {
+    const int end = c.first > 0 ? c.first : c.trials;
+    for (int i = 0; i < end; i += c.stride) base.push_back(i);
+  }
+  std::vector<int> out;
+  for (size_t k = 0; k < base.size(); ++k)
+    if (static_cast<int>(k % static_cast<size_t>(c.shard_count)) == c.shard_index) out.push_back(base[k]);
+  return out;
+}
+
+uint64_t perturbationSeed(uint64_t run_seed, int index) { return Rng::forStream(run_seed, 2 * static_cast<uint64_t>(index)).next(); }
+uint64_t methodSeed(uint64_t run_seed, int index) { return Rng::forStream(run_seed, 2 * static_cast<uint64_t>(index) + 1).next(); }
+
+nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double peak_rss_mb) {
+  nlohmann::json j;
+  j["index"] = r.index;
+  j["method"] = c.method.name;
+  j["label"] = c.label.empty() ? c.method.name : c.label;
+  j["perturbed"] = c.perturb;
+  j["overflow"] = c.perturbation.overflow == Overflow::Wrap ? "wrap" : "clip";
+  j["clock"] = c.trial.clock.toString();
+  j["seed"] = c.seed;
+  j["trials"] = c.trials;
+  j["converged"] = r.converged;
+  j["stop_reason"] = r.stop_reason;
+  j["iterations"] = r.iterations;
+  j["et0_cm"] = r.et0_cm;
+  j["er0_deg"] = r.er0_deg;
+  j["et_cm"] = r.et_cm;
+  j["er_deg"] = r.er_deg;
+  j["rotation_deg"] = r.rotation_deg;
+  j["switch_iteration"] = r.switch_iteration;
+  j["skipped_iterations"] = r.skipped_iterations;
+  j["compute_s"] = r.compute_s;
+  j["detect_s"] = r.detect_s;
+  j["match_s"] = r.match_s;
+  j["control_s"] = r.control_s;
+  j["align_s"] = r.align_s;
+  j["peak_rss_mb"] = peak_rss_mb;
+  if (isVitMethod(c.method.name)) {
+    j["backbone"] = c.method.backbone;
+    j["tau"] = c.method.tau;
+    j["grid"] = c.method.grid;
+  }
+  return j;
+}
+
+namespace {
+
+void writeTrace(const std::string& dir, const TrialResult& r) {
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/trial_" + std::to_string(r.index) + ".csv";
+  std::ofstream out(path);
+  if (!out) throw Error("cannot write trace " + path);
+  out << "iteration,et_cm,er_deg,vx,vy,vz,wx,wy,wz,matches,candidates,phase,mean_px,compute_s\n";
+  for (const auto& t : r.trace) {
+    out << t.iteration << ',' << t.et_cm << ',' << t.er_deg;
+    for (int i = 0; i < 6; ++i) out << ',' << t.command[i];
+    out << ',' << t.matches << ',' << t.candidates << ',' << t.phase << ',' << t.mean_px << ',' << t.compute_s << '\n';
+  }
+}
+
+std::string formatDuration(double s) {
+  char buf[32];
+  const int t = static_cast<int>(s);
+  std::snprintf(buf, sizeof buf, "%dh%02dm%02ds", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
+}
+
+}  // namespace
+
+SimRunSummary runSimulation(const SimRunConfig& config) {
+  validate(config);
+  const std::vector<int> indices = selectTrialIndices(config);
+  PoseSamplerParams pp;
+  pp.count = config.trials;
+  const std::vector<InitialPose> poses = sampleInitialPoses(pp);
+
+  const PosterScene scene = loadPosterScene(config.poster);
+  const CameraIntrinsics camera = simulationCamera();
+  const Pose desired_wMc = desiredCameraPose();
+  const Renderer clean(scene, camera);
+  RenderedFrame d = clean.render(desired_wMc);
+  const Frame desired{d.image, d.depth, desired_wMc};
+  const MethodFactory factory(config.method);
+  SimRunConfig with_label = config;
+  if (with_label.label.empty()) with_label.label = config.method.name;
+
+  std::ofstream file;
+  std::ostream* out = &std::cout;
+  if (!config.out_path.empty()) {
+    const auto parent = std::filesystem::path(config.out_path).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    file.open(config.out_path, std::ios::app);
+    if (!file) throw Error("cannot open output file " + config.out_path);
+    out = &file;
+  }
+  const bool tty = isatty(STDERR_FILENO);
+  SimRunSummary summary;
+  Stopwatch total;
+  for (size_t k = 0; k < indices.size(); ++k) {
+    const int index = indices[k];
+    std::unique_ptr<Renderer> perturbed;
+    if (config.perturb) {
+      Rng rng(perturbationSeed(config.seed, index));
+      PosterScene p = scene;
+      p.texture = perturbTexture(scene.texture, rng, config.perturbation);
+      perturbed = std::make_unique<Renderer>(p, camera);
+    }
+    auto method = factory.make(scene, camera);
+    TrialResult r = runTrial(*method, desired, desired_wMc, perturbed ? *perturbed : clean,
+                             poses[static_cast<size_t>(index)].wMc, methodSeed(config.seed, index), config.trial);
+    r.index = index;
+    r.perturbed = config.perturb;
+    const double peak_mb = static_cast<double>(peakResidentBytes()) / (1024.0 * 1024.0);
+    *out << trialToJson(r, with_label, peak_mb).dump() << '\n';
+    out->flush();
+    if (!config.trace_dir.empty()) writeTrace(config.trace_dir, r);
+    ++summary.trials;
+    summary.converged += r.converged ? 1 : 0;
+    summary.compute_s += r.compute_s;
+    summary.iterations += r.iterations;
+    if (config.progress) {
+      const double elapsed = total.seconds();
+      const double eta = elapsed / static_cast<double>(k + 1) * static_cast<double>(indices.size() - k - 1);
+      std::fprintf(stderr, "%s[%zu/%zu] trial %d %s: %s after %d it, et %.2f cm, er %.2f deg | converged %d/%d | eta %s%s",
+                   tty ? "\r\033[K" : "", k + 1, indices.size(), index, with_label.label.c_str(),
+                   r.converged ? "converged" : r.stop_reason.c_str(), r.iterations, r.et_cm, r.er_deg,
+                   summary.converged, summary.trials, formatDuration(eta).c_str(), tty ? "" : "\n");
+      std::fflush(stderr);
+    }
+  }
+  if (config.progress && tty) std::fprintf(stderr, "\n");
+  return summary;
+}
+
+}  // namespace artvs

@@ -1,0 +1,55 @@
+#pragma once
+// The simulation benchmark: poses x one method x one condition -> one JSON object per trial (JSONL), with progress.
+// Any single trial can be replayed alone from (seed, index).
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "artvs/benchmark/method_factory.h"
+#include "artvs/simulation/perturbation.h"
+#include "artvs/simulation/trial.h"
+
+namespace artvs {
+
+struct SimRunConfig {
+  MethodConfig method;
+  std::string label;            // row name in reports (default: the method name)
+  int trials = 500;             // N: size of the pose set (the set depends on N)
+  int first = 0;                // > 0: only the first M poses of the N
+  int stride = 1;               // keep every S-th pose
+  std::vector<int> indices;     // non-empty: exactly these trial indices (replay)
+  bool perturb = false;
+  PerturbationParams perturbation;
+  uint64_t seed = 0;
+  std::string poster;           // empty: the default poster
+  TrialConfig trial;
+  int shard_index = 0, shard_count = 1;
+  std::string out_path;         // JSONL file; empty: standard output
+  std::string trace_dir;        // non-empty: one CSV trace per trial there
+  bool progress = true;
+};
+
+// The trial indices a run visits, after first / stride / explicit indices / sharding.
+std::vector<int> selectTrialIndices(const SimRunConfig& config);
+
+// The generators of trial `index`: one for the perturbation, one for the method.
+uint64_t perturbationSeed(uint64_t run_seed, int index);
+uint64_t methodSeed(uint64_t run_seed, int index);
+
+nlohmann::json trialToJson(const TrialResult& result, const SimRunConfig& config, double peak_rss_mb);
+
+struct SimRunSummary {
+  int trials = 0, converged = 0;
+  double compute_s = 0;
+  long iterations = 0;
+};
+
+// Runs every selected trial in order, writing each JSON line as soon as the trial ends.
+SimRunSummary runSimulation(const SimRunConfig& config);
+
+// Checks a configuration for impossible values; throws Error naming the option.
+void validate(const SimRunConfig& config);
+
+}  // namespace artvs

@@ -1,0 +1,161 @@
+#include "artvs/benchmark/sim_settings.h"
+
+#include <cmath>
+
+#include <yaml-cpp/yaml.h>
+
+#include "artvs/core/error.h"
+
+namespace artvs {
+
+const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
+  static const std::vector<std::pair<std::string, std::string>> keys = {
+      {"method", "oracle | sift | orb | akaze | vitvs | artvs"},
+      {"label", "row name in reports (default: method)"},
+      {"backbone", "ViT methods: builtin or a checkpoint folder"},
+      {"precision", "backbone precision: f32 | bf16"},
+      {"pos_interp", "DINOv2 position-embedding resize: hf | official"},
+      {"threads", "backbone threads (0: all cores)"},
+      {"trials", "size N of the pose set (multiple of 4; the set depends on N)"},
+      {"first", "only the first M poses of the N"},
+      {"stride", "keep every S-th pose"},
+      {"index", "run only this trial index (replay)"},
+      {"perturb", "perturb the current images' texture (true/false)"},
+      {"overflow", "8-bit overflow of the perturbation: wrap | clip"},
+      {"seed", "run seed (perturbations, correspondence sampling)"},
+      {"poster", "poster image (default: Solvay 1927 from visp-images-data)"},
+      {"clock", "fixed | wall | fps:F"},
+      {"max_iterations", "iteration cap"},
+      {"gain", "IBVS gain lambda"},
+      {"matches", "correspondences K per iteration"},
+      {"tau", "ART-VS phase switch threshold"},
+      {"grid", "ART-VS tile grid n (0: from the image size)"},
+      {"size", "ViT-VS single-pass input WxH or S (default: backbone native)"},
+      {"binning", "3x3 descriptor binning (true/false)"},
+      {"align_score", "rotation alignment score: selected | all"},
+      {"shard", "I/N: run the I-th of N interleaved parts"},
+      {"out", "JSONL output file (appends)"},
+      {"trace", "folder for per-iteration CSV traces"},
+  };
+  return keys;
+}
+
+namespace {
+
+bool isKey(const std::string& k) {
+  for (const auto& [key, _] : simSettingKeys())
+    if (key == k) return true;
+  return false;
+}
+
+long toInt(const std::string& key, const std::string& v) {
+  size_t pos = 0;
+  long x = 0;
+  try {
+    x = std::stol(v, &pos);
+  } catch (...) {
+    pos = 0;
+  }
+  if (pos == 0 || pos != v.size()) throw Error("setting '" + key + "': '" + v + "' is not an integer");
+  return x;
+}
+
+double toDouble(const std::string& key, const std::string& v) {
+  size_t pos = 0;
+  double x = 0;
+  try {
+    x = std::stod(v, &pos);
+  } catch (...) {
+    pos = 0;
+  }
+  if (pos == 0 || pos != v.size() || !std::isfinite(x)) throw Error("setting '" + key + "': '" + v + "' is not a number");
+  return x;
+}
+
+bool toBool(const std::string& key, const std::string& v) {
+  if (v == "true" || v == "1" || v == "yes" || v == "on") return true;
+  if (v == "false" || v == "0" || v == "no" || v == "off") return false;
+  throw Error("setting '" + key + "': '" + v + "' is not true or false");
+}
+
+}  // namespace
+
+SimSettings loadSimSettingsYaml(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw Error("cannot read preset " + path + ": " + e.what());
+  }
+  SimSettings s;
+  if (root.IsNull()) return s;
+  if (!root.IsMap()) throw Error("preset " + path + " is not a YAML mapping");
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    if (!isKey(key)) throw Error("preset " + path + ": unknown key '" + key + "'");
+    if (!kv.second.IsScalar()) throw Error("preset " + path + ": key '" + key + "' must be a scalar");
+    s[key] = kv.second.as<std::string>();
+  }
+  return s;
+}
+
+SimRunConfig simRunConfigFrom(const SimSettings& settings) {
+  SimRunConfig c;
+  for (const auto& [key, v] : settings) {
+    if (key == "method") c.method.name = v;
+    else if (key == "label") c.label = v;
+    else if (key == "backbone") c.method.backbone = v;
+    else if (key == "precision") {
+      if (v == "f32") c.method.backbone_options.precision = Precision::F32;
+      else if (v == "bf16") c.method.backbone_options.precision = Precision::BF16;
+      else throw Error("setting 'precision': expected f32 or bf16, got '" + v + "'");
+    } else if (key == "pos_interp") {
+      if (v == "hf") c.method.backbone_options.pos_interp = PosInterp::Hf;
+      else if (v == "official") c.method.backbone_options.pos_interp = PosInterp::Official;
+      else throw Error("setting 'pos_interp': expected hf or official, got '" + v + "'");
+    } else if (key == "threads") c.method.backbone_options.threads = static_cast<int>(toInt(key, v));
+    else if (key == "trials") c.trials = static_cast<int>(toInt(key, v));
+    else if (key == "first") c.first = static_cast<int>(toInt(key, v));
+    else if (key == "stride") c.stride = static_cast<int>(toInt(key, v));
+    else if (key == "index") c.indices.push_back(static_cast<int>(toInt(key, v)));
+    else if (key == "perturb") c.perturb = toBool(key, v);
+    else if (key == "overflow") {
+      if (v == "wrap") c.perturbation.overflow = Overflow::Wrap;
+      else if (v == "clip") c.perturbation.overflow = Overflow::Clip;
+      else throw Error("setting 'overflow': expected wrap or clip, got '" + v + "'");
+    } else if (key == "seed") c.seed = static_cast<uint64_t>(toInt(key, v));
+    else if (key == "poster") c.poster = v;
+    else if (key == "clock") c.trial.clock = SimClock::parse(v);
+    else if (key == "max_iterations") c.trial.max_iterations = static_cast<int>(toInt(key, v));
+    else if (key == "gain") c.trial.ibvs.gain = toDouble(key, v);
+    else if (key == "matches") c.method.max_matches = static_cast<int>(toInt(key, v));
+    else if (key == "tau") c.method.tau = toDouble(key, v);
+    else if (key == "grid") c.method.grid = static_cast<int>(toInt(key, v));
+    else if (key == "size") {
+      const auto x = v.find('x');
+      const int w = static_cast<int>(toInt(key, x == std::string::npos ? v : v.substr(0, x)));
+      const int h = x == std::string::npos ? w : static_cast<int>(toInt(key, v.substr(x + 1)));
+      if (w <= 0 || h <= 0) throw Error("setting 'size': expected WxH or S with positive sides, got '" + v + "'");
+      c.method.input_width = w;
+      c.method.input_height = h;
+    } else if (key == "binning") c.method.binning = toBool(key, v);
+    else if (key == "align_score") {
+      if (v == "selected") c.method.align_all_buddies = false;
+      else if (v == "all") c.method.align_all_buddies = true;
+      else throw Error("setting 'align_score': expected selected or all, got '" + v + "'");
+    } else if (key == "shard") {
+      const auto slash = v.find('/');
+      if (slash == std::string::npos) throw Error("setting 'shard': expected I/N, got '" + v + "'");
+      c.shard_index = static_cast<int>(toInt(key, v.substr(0, slash)));
+      c.shard_count = static_cast<int>(toInt(key, v.substr(slash + 1)));
+    } else if (key == "out") c.out_path = v;
+    else if (key == "trace") {
+      c.trace_dir = v;
+      c.trial.record_trace = true;
+    } else throw Error("unknown setting '" + key + "'");
+  }
+  validate(c);
+  return c;
+}
+
+}  // namespace artvs

@@ -1,0 +1,114 @@
+#include "artvs/simulation/trial.h"
+
+#include <cmath>
+
+#include "artvs/core/geometry.h"
+#include "artvs/core/timer.h"
+
+namespace artvs {
+
+bool judgeConverged(double et_cm, double er_deg, double et0_cm, double er0_deg) {
+  const bool relative = et0_cm > 0 && er0_deg > 0 && et_cm / et0_cm < 0.1 && er_deg / er0_deg < 0.1;
+  const bool absolute = et_cm < 1.0 && er_deg < 1.0;
+  return relative || absolute;
+}
+
+namespace {
+
+Frame renderFrame(const Renderer& renderer, const Pose& wMc) {
+  RenderedFrame r = renderer.render(wMc);
+  return Frame{std::move(r.image), std::move(r.depth), wMc};
+}
+
+}  // namespace
+
+TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc, const Renderer& current_renderer,
+                     const Pose& initial_wMc, uint64_t seed, const TrialConfig& config) {
+  TrialResult res;
+  res.method = method.name();
+  res.et0_cm = translationErrorCm(initial_wMc, desired_wMc);
+  res.er0_deg = rotationErrorDeg(initial_wMc, desired_wMc);
+
+  method.setDesired(desired, seed);
+  IbvsController control(current_renderer.camera(), config.ibvs);
+  Pose wMc = initial_wMc;
+
+  // In-plane rotation alignment (METHOD.md section 4): in simulation an instantaneous roll by -a.
+  if (config.rotation_alignment) {
+    Stopwatch sw;
+    if (const auto a = method.alignRotation(renderFrame(current_renderer, wMc))) {
+      res.rotation_deg = *a;
+      wMc = rollAboutOpticalAxis(wMc, -*a * M_PI / 180.0);
+    }
+    res.align_s = sw.seconds();
+  }
+
+  int pose_settled = 0, pixel_settled = 0, velocity_settled = 0, failures = 0;
+  bool diverged = false;
+  res.stop_reason = "max_iterations";
+  for (int it = 0; it < config.max_iterations; ++it) {
+    const Frame frame = renderFrame(current_renderer, wMc);
+    Stopwatch sw;
+    const MethodStep step = method.match(frame);
+    const double method_s = sw.seconds();
+    sw.restart();
+    const IbvsOutput out = control.update(step.matches, frame.depth);
+    const double control_s = sw.seconds();
+    const double compute_s = method_s + control_s;
+    res.compute_s += compute_s;
+    res.detect_s += step.detect_s;
+    res.match_s += method_s - step.detect_s;
+    res.control_s += control_s;
+    res.iterations = it + 1;
+    if (step.phase == Phase::Tiled && res.switch_iteration < 0) res.switch_iteration = it;
+
+    if (out.valid) {
+      failures = 0;
+    } else {
+      ++res.skipped_iterations;
+      if (++failures >= config.max_consecutive_failures) {
+        res.stop_reason = "no_matches";
+        break;
+      }
+    }
+    wMc = integrateBodyTwist(wMc, out.command, config.clock.step(compute_s));
+    res.et_cm = translationErrorCm(wMc, desired_wMc);
+    res.er_deg = rotationErrorDeg(wMc, desired_wMc);
+    const double mean_px = meanPixelError(step.matches);
+    if (config.record_trace) {
+      res.trace.push_back({it, res.et_cm, res.er_deg, out.command, static_cast<int>(step.matches.size()),
+                           step.candidates, static_cast<int>(step.phase), mean_px, compute_s});
+    }
+    if (res.et_cm > config.divergence_factor * res.et0_cm) {
+      diverged = true;
+      res.stop_reason = "diverged";
+      break;
+    }
+    pose_settled = (res.et_cm < 0.1 && res.er_deg < 0.1) ? pose_settled + 1 : 0;
+    pixel_settled = (out.valid && mean_px <= 0.5) ? pixel_settled + 1 : 0;
+    velocity_settled = (out.valid && out.command.cwiseAbs().maxCoeff() < config.velocity_settled) ? velocity_settled + 1 : 0;
+    if (it + 1 >= config.early_stop_after) {
+      if (pose_settled >= config.pose_settled_iterations) {
+        res.stop_reason = "converged_pose";
+        break;
+      }
+      if (pixel_settled >= config.pixel_settled_iterations) {
+        res.stop_reason = "converged_pixels";
+        break;
+      }
+      if (velocity_settled >= config.velocity_settled_iterations) {
+        res.stop_reason = "velocity_settled";
+        break;
+      }
+    }
+  }
+  if (res.iterations == 0) {
+    res.et_cm = translationErrorCm(wMc, desired_wMc);
+    res.er_deg = rotationErrorDeg(wMc, desired_wMc);
+  }
+  // Early stops are judged like every other ending (the reference marks them converged without checking).
+  res.converged = !diverged && res.stop_reason != "no_matches" && judgeConverged(res.et_cm, res.er_deg, res.et0_cm, res.er0_deg);
+  return res;
+}
+
+}  // namespace artvs

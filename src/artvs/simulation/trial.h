@@ -1,0 +1,67 @@
+#pragma once
+// One simulated servoing trial (SIMULATION.md "Time" and "Ending a trial and judging it"): render -> method ->
+// IBVS law -> integrate the camera pose -> judge, until convergence, divergence or the iteration cap.
+// A trial is a value: build it, run it, discard it; nothing carries over to the next one.
+#include <string>
+#include <vector>
+
+#include "artvs/servoing/ibvs.h"
+#include "artvs/servoing/servo_method.h"
+#include "artvs/simulation/clock.h"
+#include "artvs/simulation/renderer.h"
+
+namespace artvs {
+
+struct TrialConfig {
+  int max_iterations = 1500;
+  SimClock clock;
+  IbvsParams ibvs;
+  bool rotation_alignment = true;     // used when the method offers it
+  bool record_trace = false;
+  // Judging rules.
+  double divergence_factor = 3.0;     // et > factor * et0 -> diverged
+  int early_stop_after = 300;         // early stops only after this many iterations
+  int pose_settled_iterations = 50;   // et < 0.1 cm and er < 0.1 deg for this many iterations
+  int pixel_settled_iterations = 10;  // mean feature error <= 0.5 px for this many iterations
+  int velocity_settled_iterations = 100;
+  double velocity_settled = 1e-4;     // every component of the command below this
+  int max_consecutive_failures = 10;  // iterations without enough matches -> abort
+};
+
+struct IterationTrace {
+  int iteration = 0;
+  double et_cm = 0, er_deg = 0;
+  Twist command = Twist::Zero();
+  int matches = 0, candidates = 0;
+  int phase = 0;
+  double mean_px = 0;
+  double compute_s = 0;
+};
+
+struct TrialResult {
+  int index = 0;
+  std::string method;
+  bool perturbed = false;
+  bool converged = false;
+  std::string stop_reason;  // converged_pose, converged_pixels, velocity_settled, max_iterations, diverged, no_matches
+  int iterations = 0;
+  double et0_cm = 0, er0_deg = 0;        // of the sampled pose, before rotation alignment
+  double et_cm = 0, er_deg = 0;          // final
+  int rotation_deg = 0;                  // chosen alignment angle a (the camera rolled by -a)
+  int switch_iteration = -1;             // first tiled iteration, -1 if never
+  int skipped_iterations = 0;            // iterations with a zero command (too few matches)
+  double compute_s = 0;                  // method + control time over all iterations (rendering excluded)
+  double detect_s = 0, match_s = 0, control_s = 0;
+  double align_s = 0;
+  std::vector<IterationTrace> trace;
+};
+
+// Runs one trial. `desired` is the goal frame (rendered from the clean texture at the desired pose) and
+// `current_renderer` renders the (possibly perturbed) scene. The method is set up here with `seed`.
+TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc, const Renderer& current_renderer,
+                     const Pose& initial_wMc, uint64_t seed, const TrialConfig& config);
+
+// The success rule: not diverged and ((et/et0 < 0.1 and er/er0 < 0.1) or (et < 1 cm and er < 1 deg)).
+bool judgeConverged(double et_cm, double er_deg, double et0_cm, double er0_deg);
+
+}  // namespace artvs
