@@ -1,0 +1,85 @@
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "artvs/benchmark/report.h"
+#include "artvs/core/error.h"
+
+using namespace artvs;
+
+TEST(Report, WilsonIntervalKnownValues) {
+  // Reference values of the Wilson score interval at z = 1.96 (e.g. statsmodels proportion_confint method="wilson").
+  auto [lo, hi] = wilsonInterval(477, 500);
+  EXPECT_NEAR(lo, 0.93192, 1e-4);
+  EXPECT_NEAR(hi, 0.96915, 1e-4);
+  std::tie(lo, hi) = wilsonInterval(0, 10);
+  EXPECT_NEAR(lo, 0.0, 1e-12);
+  EXPECT_NEAR(hi, 0.27753, 1e-4);
+  std::tie(lo, hi) = wilsonInterval(10, 10);
+  EXPECT_NEAR(lo, 0.72247, 1e-4);
+  EXPECT_NEAR(hi, 1.0, 1e-12);
+  std::tie(lo, hi) = wilsonInterval(0, 0);
+  EXPECT_EQ(lo, 0.0);
+  EXPECT_EQ(hi, 0.0);
+}
+
+namespace {
+nlohmann::json record(int index, const std::string& label, bool perturbed, bool converged, double et, double er,
+                      int iterations, double compute_s, int sw = -1) {
+  return {{"index", index}, {"label", label}, {"perturbed", perturbed}, {"converged", converged}, {"et_cm", et},
+          {"er_deg", er}, {"iterations", iterations}, {"compute_s", compute_s}, {"switch_iteration", sw},
+          {"peak_rss_mb", 100.0 + index}};
+}
+}  // namespace
+
+TEST(Report, SummariseGroupsAndAveragesConvergedOnly) {
+  std::vector<nlohmann::json> recs = {
+      record(0, "orb", false, true, 1.0, 0.5, 100, 1.0),   record(1, "orb", false, true, 3.0, 1.5, 300, 1.0),
+      record(2, "orb", false, false, 50.0, 40.0, 1500, 8.0), record(0, "orb", true, true, 2.0, 1.0, 200, 2.0, 50),
+      record(0, "orb", false, true, 9.0, 9.0, 10, 1.0),    // a repeated trial from another shard: dropped
+  };
+  const auto rows = summarise(recs);
+  ASSERT_EQ(rows.size(), 2u);
+  const auto& r = rows[0];
+  EXPECT_EQ(r.label, "orb");
+  EXPECT_FALSE(r.perturbed);
+  EXPECT_EQ(r.trials, 3);
+  EXPECT_EQ(r.converged, 2);
+  EXPECT_EQ(r.duplicates, 1);
+  EXPECT_NEAR(r.rate, 200.0 / 3.0, 1e-9);
+  EXPECT_NEAR(r.et_mean, 2.0, 1e-12);
+  EXPECT_NEAR(r.et_std, 1.0, 1e-12);  // population std of {1, 3}
+  EXPECT_NEAR(r.er_mean, 1.0, 1e-12);
+  EXPECT_NEAR(r.effective_fps, 1900.0 / 10.0, 1e-9);
+  EXPECT_NEAR(r.peak_rss_mb, 102.0, 1e-12);
+  EXPECT_EQ(r.switched, 0);
+  EXPECT_TRUE(rows[1].perturbed);
+  EXPECT_EQ(rows[1].switched, 1);
+  EXPECT_NEAR(rows[1].switch_mean, 50.0, 1e-12);
+  const std::string md = reportMarkdown(rows);
+  EXPECT_NE(md.find("| orb | no | 3 | 66.7"), std::string::npos) << md;
+  EXPECT_NE(reportCsv(rows).find("orb,1,1,1,100"), std::string::npos);
+}
+
+TEST(Report, MalformedLinesAreErrorsNamingFileAndLine) {
+  const auto dir = std::filesystem::temp_directory_path() / "artvs_report_test";
+  std::filesystem::create_directories(dir);
+  const auto path = (dir / "bad.jsonl").string();
+  {
+    std::ofstream out(path);
+    out << record(0, "x", false, true, 1, 1, 1, 1).dump() << "\n{not json\n";
+  }
+  try {
+    readTrialRecords({path});
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.jsonl:2"), std::string::npos) << e.what();
+  }
+  {
+    std::ofstream out(path);
+    out << R"({"index": 0, "label": "x"})" << "\n";
+  }
+  EXPECT_THROW(readTrialRecords({path}), Error);
+  EXPECT_THROW(readTrialRecords({(dir / "missing.jsonl").string()}), Error);
+}
