@@ -1,0 +1,73 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "artvs/core/error.h"
+#include "artvs/engine/builtin_backbone.h"
+#include "artvs/features/dense_descriptors.h"
+#include "artvs/matching/best_buddies.h"
+
+using namespace artvs;
+
+namespace {
+
+const char* kKlimt = "/usr/share/visp-images-data/ViSP-images/Klimt/Klimt.png";
+
+cv::Mat klimtOrSkip() {
+  if (!std::filesystem::exists(kKlimt)) return {};
+  return cv::imread(kKlimt, cv::IMREAD_COLOR);
+}
+
+// Share of best buddies between a 256 x 256 crop and the same crop moved by (dx, dy) pixels whose displacement is
+// within `tolerance` pixels of the true shift (half-patch shifts leave at least 8 px per axis).
+double correctShare(Backbone& b, const cv::Mat& photo, int dx, int dy, Binning binning, double tolerance) {
+  const cv::Mat d = photo(cv::Rect(64, 64, 256, 256)), c = photo(cv::Rect(64 + dx, 64 + dy, 256, 256));
+  const auto grids = b.extract({d, c}, {256, 256});
+  const PatchMatches bb = bestBuddies(patchSimilarity(grids[0], grids[1], binning));
+  const PatchGeometry g = PatchGeometry::forInput(16, 16, 256, 256, 256, 256);
+  int ok = 0;
+  for (const PatchMatch& m : bb)
+    ok += (g.pixel(m.desired) - g.pixel(m.current) - Eigen::Vector2d(dx, dy)).norm() <= tolerance;
+  return bb.empty() ? 0.0 : static_cast<double>(ok) / static_cast<double>(bb.size());
+}
+
+}  // namespace
+
+TEST(BuiltinBackbone, GridFollowsInputSizeAndPatch16) {
+  auto b = makeBuiltinBackbone();
+  EXPECT_EQ(b->patchSize(), 16);
+  EXPECT_EQ(b->nativeSize(), 256);
+  cv::Mat img(240, 320, CV_8UC3);
+  cv::randu(img, 0, 255);
+  const auto grids = b->extract({img, img}, {320, 192});
+  ASSERT_EQ(grids.size(), 2u);
+  EXPECT_EQ(grids[0].rows, 12);
+  EXPECT_EQ(grids[0].cols, 20);
+  EXPECT_EQ(grids[0].dim, b->tokenDim());
+  EXPECT_EQ(grids[0].data, grids[1].data);  // deterministic
+  EXPECT_THROW(b->extract({img}, {300, 192}), Error);
+  BuiltinBackboneParams p;
+  p.colour_weight = 0.5;
+  p.scales = {3.0};
+  EXPECT_EQ(makeBuiltinBackbone(p)->tokenDim(), 128 + 3);
+  BackboneOptions bf16;
+  bf16.precision = Precision::BF16;
+  EXPECT_THROW(makeBuiltinBackbone(bf16), Error);
+}
+
+TEST(BuiltinBackbone, BestBuddiesFollowATranslation) {
+  const cv::Mat photo = klimtOrSkip();
+  if (photo.empty()) GTEST_SKIP() << "visp-images-data not installed";
+  // Default (oriented gradients, windows of 4 and 8 patches): nearly every buddy right, even for half-patch shifts.
+  auto b = makeBuiltinBackbone();
+  EXPECT_GT(correctShare(*b, photo, 48, 32, Binning::LogHierarchy1, 1.0), 0.9);
+  EXPECT_GT(correctShare(*b, photo, 40, 24, Binning::LogHierarchy1, 12.0), 0.9);
+  // The SIFT variant, at its best window (2 patches), on whole-patch shifts.
+  BuiltinBackboneParams sift;
+  sift.kind = BuiltinDescriptor::Sift;
+  sift.scales = {2.0};
+  auto s = makeBuiltinBackbone(sift);
+  EXPECT_GT(correctShare(*s, photo, 48, 32, Binning::LogHierarchy1, 1.0), 0.85);
+}
