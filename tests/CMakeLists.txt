@@ -11,7 +11,8 @@ function(artvs_test_module name)
   target_include_directories(test_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(test_${name} PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
   target_compile_definitions(test_${name} PRIVATE ARTVS_SHARED_DIR="${ARTVS_SHARED_DIR}"
-                                                  ARTVS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+                                                  ARTVS_BINARY_DIR="${PROJECT_BINARY_DIR}"
+                                                  ARTVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(test_${name} PRIVATE artvs GTest::gtest GTest::gtest_main ${ARGN})
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()

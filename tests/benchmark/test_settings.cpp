@@ -102,3 +102,17 @@ TEST(SimRunner, SelectionFirstStrideShard) {
   EXPECT_NE(perturbationSeed(3, 17), perturbationSeed(3, 18));
   EXPECT_NE(perturbationSeed(3, 17), methodSeed(3, 17));
 }
+
+TEST(SimSettings, EveryShippedPresetLoads) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(ARTVS_SOURCE_DIR) / "configs")) {
+    if (e.path().extension() != ".yaml") continue;
+    ++n;
+    SimRunConfig c;
+    ASSERT_NO_THROW(c = simRunConfigFrom(loadSimSettingsYaml(e.path().string()))) << e.path();
+    EXPECT_FALSE(c.label.empty()) << e.path();
+    EXPECT_EQ(c.trial.clock.mode, SimClock::Mode::Fps) << e.path();
+    EXPECT_EQ(c.perturb, e.path().stem().string().find("perturbed") != std::string::npos) << e.path();
+  }
+  EXPECT_GE(n, 16);
+}

@@ -2,6 +2,7 @@
 
 #include "artvs/core/error.h"
 #include "artvs/servoing/classical_method.h"
+#include "artvs/servoing/vit_methods.h"
 #include "artvs/simulation/oracle_method.h"
 
 namespace artvs {
@@ -28,7 +29,16 @@ std::unique_ptr<ServoMethod> MethodFactory::make(const PosterScene& scene, const
     p.max_matches = config_.max_matches;
     return std::make_unique<ClassicalMethod>(classicalKindFromName(config_.name), p);
   }
-  throw Error("method '" + config_.name + "' is not available in this build yet");
+  VitMethodParams p;
+  p.input = {config_.input_width, config_.input_height};
+  p.k = config_.max_matches;
+  p.k_align = config_.align_matches;
+  p.tau = config_.tau;
+  p.grid = config_.grid;
+  p.binning = config_.binning ? Binning::LogHierarchy1 : Binning::None;
+  p.alignment_score = config_.align_all_buddies ? AlignmentScore::AllBestBuddies : AlignmentScore::SelectedPairs;
+  if (config_.name == "vitvs") return std::make_unique<VitVsMethod>(backbone_, p);
+  return std::make_unique<ArtVsMethod>(backbone_, p);
 }
 
 }  // namespace artvs

@@ -1,0 +1,12 @@
+# Table I row: ART-VS DINOv2 7x7 (perturbed). Reproduce with
+#   artvs sim --config configs/artvs-dinov2-7x7-perturbed.yaml [--backbone <checkpoint folder>] --stride 5 --out results/artvs-dinov2-7x7-perturbed.jsonl
+# The clock runs at the paper's FPS for this row, which reproduces the step size of the wall-clock reference.
+label: ART-VS DINOv2 7x7
+method: artvs
+clock: fps:10.5
+perturb: true
+overflow: wrap
+poster: ../shared/benchmark/hollywood/poster.png
+backbone: dinov2-small
+grid: 7
+tau: 0.2

@@ -1,0 +1,11 @@
+# Table I row: ART-VS DINOv3 6x6 (unperturbed). Reproduce with
+#   artvs sim --config configs/artvs-dinov3-6x6.yaml [--backbone <checkpoint folder>] --stride 5 --out results/artvs-dinov3-6x6.jsonl
+# The clock runs at the paper's FPS for this row, which reproduces the step size of the wall-clock reference.
+label: ART-VS DINOv3 6x6
+method: artvs
+clock: fps:16.4
+perturb: false
+poster: ../shared/benchmark/hollywood/poster.png
+backbone: dinov3-vits16
+grid: 6
+tau: 0.2

@@ -1,0 +1,12 @@
+# Table I row: ViT-VS DINOv2-308 (perturbed). Reproduce with
+#   artvs sim --config configs/vitvs-dinov2-308-perturbed.yaml [--backbone <checkpoint folder>] --stride 5 --out results/vitvs-dinov2-308-perturbed.jsonl
+# The clock runs at the paper's FPS for this row, which reproduces the step size of the wall-clock reference.
+label: ViT-VS DINOv2-308
+method: vitvs
+clock: fps:14.4
+perturb: true
+overflow: wrap
+poster: ../shared/benchmark/hollywood/poster.png
+backbone: dinov2-small
+size: 308
+pos_interp: official

@@ -1,0 +1,11 @@
+# Table I row: ViT-VS DINOv2-518 (perturbed). Reproduce with
+#   artvs sim --config configs/vitvs-dinov2-518-perturbed.yaml [--backbone <checkpoint folder>] --stride 5 --out results/vitvs-dinov2-518-perturbed.jsonl
+# The clock runs at the paper's FPS for this row, which reproduces the step size of the wall-clock reference.
+label: ViT-VS DINOv2-518
+method: vitvs
+clock: fps:6.1
+perturb: true
+overflow: wrap
+poster: ../shared/benchmark/hollywood/poster.png
+backbone: dinov2-small
+size: 518
