@@ -71,3 +71,26 @@ TEST(RotationAlignment, ScoresAllFourAnglesInOneBatch) {
     }
   }
 }
+
+#include <Eigen/Geometry>
+
+#include "artvs/simulation/renderer.h"
+#include "artvs/simulation/scene.h"
+
+TEST(RotationAlignment, UndoesCameraRollsOnRenderedPosterViews) {
+  if (!std::filesystem::exists(defaultPosterPath())) GTEST_SKIP() << "default poster not installed";
+  const Renderer renderer(loadPosterScene(), simulationCamera());
+  const Pose goal = desiredCameraPose();
+  std::shared_ptr<Backbone> backbone = makeBuiltinBackbone();
+  ArtVsMethod method(backbone);
+  method.setDesired(Frame{renderer.render(goal).image, cv::Mat(), std::nullopt}, 5);
+  for (const int roll : {0, 90, 180, 270}) {
+    // Rolling the camera by r about its optical axis turns the image by -r, so the answer is a = r (the caller then
+    // rolls back by -a).
+    Pose rolled = goal;
+    rolled.linear() = goal.linear() * Eigen::AngleAxisd(roll * EIGEN_PI / 180.0, Eigen::Vector3d::UnitZ()).matrix();
+    const std::optional<int> a = method.alignRotation(Frame{renderer.render(rolled).image, cv::Mat(), std::nullopt});
+    ASSERT_TRUE(a.has_value());
+    EXPECT_EQ(*a, roll) << "camera roll " << roll;
+  }
+}
