@@ -13,7 +13,12 @@ void BlockedAttention::run(const void* q, const void* k, const void* v, int batc
   const bool bf16 = type == DnnlType::bf16;
   const size_t esize = bf16 ? 2 : 4;
   const int64_t T = tokens, hd = head_dim, pairs = static_cast<int64_t>(batch) * heads;
-  const int64_t bq_max = std::min<int64_t>(T, kQueryBlock), bk_max = std::min<int64_t>(T, kKeyBlock);
+  // Equal tiles (no sliver at the end): T split into ceil(T / block) parts.
+  const auto balanced = [T](int64_t block) {
+    const int64_t parts = (T + block - 1) / block;
+    return (T + parts - 1) / parts;
+  };
+  const int64_t bq_max = balanced(kQueryBlock), bk_max = balanced(kKeyBlock);
   // Several (image, head) pairs per batched product when tiles are small, bounded by the score budget.
   const int64_t group_max = std::clamp<int64_t>(kScoresPerTile / (bq_max * bk_max), 1, pairs);
 
@@ -37,11 +42,12 @@ void BlockedAttention::run(const void* q, const void* k, const void* v, int batc
       const void* q_ptr = qb + static_cast<size_t>((p0 * T + q0) * hd) * esize;
       for (int64_t k0 = 0; k0 < T; k0 += bk_max) {
         const int64_t bk = std::min(bk_max, T - k0);
-        // S = Q K^T on this tile; K is stored [tokens, head_dim], read transposed through its strides.
-        const StridedMatrix kt{{g, hd, bk}, {T * hd, 1, hd}, type};
+        // S = Q K^T on this tile; K is stored transposed, [head_dim, tokens] per pair.
+        const StridedMatrix kt{{g, hd, bk}, {T * hd, T, 1}, type};
         const StridedMatrix sm{{g, bq, bk}, {bq * bk, bk, 1}, DnnlType::f32};
         const size_t kv_offset = static_cast<size_t>((p0 * T + k0) * hd) * esize;
-        matmuls_.run(qm, q_ptr, kt, kb + kv_offset, sm, scores, false);
+        const size_t kt_offset = static_cast<size_t>(p0 * T * hd + k0) * esize;
+        matmuls_.run(qm, q_ptr, kt, kb + kt_offset, sm, scores, false);
 
         // Running softmax: rescale what was accumulated so far by exp(m_old - m_new), add this tile's sums.
         const bool first = k0 == 0;

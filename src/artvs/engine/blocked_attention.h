@@ -10,14 +10,15 @@ namespace artvs {
 
 class BlockedAttention {
  public:
-  // q, k, v: [batch * heads, tokens, head_dim] of `type` (f32 or bf16), q already scaled by head_dim^-0.5.
+  // q, v: [batch * heads, tokens, head_dim] and k transposed, [batch * heads, head_dim, tokens], of `type` (f32 or
+  // bf16); q already scaled by head_dim^-0.5.
   // out: [batch, tokens, heads * head_dim] of `type` (heads merged back, ready for the output projection).
   void run(const void* q, const void* k, const void* v, int batch, int heads, int tokens, int head_dim, DnnlType type,
            void* out);
 
   // Tile sizes (tokens); small inputs run as a single tile per head.
-  static constexpr int kQueryBlock = 256;
-  static constexpr int kKeyBlock = 512;
+  static constexpr int kQueryBlock = 320;
+  static constexpr int kKeyBlock = 640;
   // Score elements per tile group: several (image, head) pairs share one batched product when N is small.
   static constexpr int64_t kScoresPerTile = 1 << 19;
 

@@ -140,10 +140,16 @@ void ViTModel::splitHeads(const float* qkv, int batch, int tokens, int hp, int w
       }
       for (int d = 0; d < hd; ++d) head[0][d] *= scale;
       const size_t dst = static_cast<size_t>(((b * H + h) * tokens + t) * hd);
-      void* outs[3] = {q, k, v};
-      for (int part = 0; part < 3; ++part) {
-        if (bf16) floatsToBf16(head[part], static_cast<uint16_t*>(outs[part]) + dst, static_cast<size_t>(hd));
-        else std::copy(head[part], head[part] + hd, static_cast<float*>(outs[part]) + dst);
+      // k is stored transposed ([head_dim, tokens] per head) so that q k^T is a plain product.
+      const size_t kt = static_cast<size_t>((b * H + h) * tokens) * hd + static_cast<size_t>(t);
+      if (bf16) {
+        floatsToBf16(head[0], static_cast<uint16_t*>(q) + dst, static_cast<size_t>(hd));
+        floatsToBf16(head[2], static_cast<uint16_t*>(v) + dst, static_cast<size_t>(hd));
+        for (int d = 0; d < hd; ++d) static_cast<uint16_t*>(k)[kt + static_cast<size_t>(d) * tokens] = floatToBf16(head[1][d]);
+      } else {
+        std::copy(head[0], head[0] + hd, static_cast<float*>(q) + dst);
+        std::copy(head[2], head[2] + hd, static_cast<float*>(v) + dst);
+        for (int d = 0; d < hd; ++d) static_cast<float*>(k)[kt + static_cast<size_t>(d) * tokens] = head[1][d];
       }
     }
   }
@@ -186,7 +192,8 @@ std::vector<FeatureGrid> ViTModel::forward(const std::vector<const float*>& imag
   void* k = k_.reserve(M * D * esize);
   void* v = v_.reserve(M * D * esize);
   void* context = context_.reserve(M * D * esize);
-  void* mlp = mlp_.reserve(static_cast<size_t>(std::min<size_t>(M, kMlpRows)) * F * esize);
+  const size_t mlp_chunks = (M + kMlpRows - 1) / kMlpRows, mlp_rows = (M + mlp_chunks - 1) / mlp_chunks;
+  void* mlp = mlp_.reserve(mlp_rows * F * esize);
 
   embedTokens(images, height, width, h);
   for (Layer& layer : layers_) {
@@ -196,9 +203,9 @@ std::vector<FeatureGrid> ViTModel::forward(const std::vector<const float*>& imag
     splitHeads(qkv, B, T, hp, wp, q, k, v);
     attention_.run(q, k, v, B, H, T, config_.headDim(), compute_, context);
     layer.proj.run(context, h, static_cast<int>(M));
-    // h = h + ls2 * MLP(LN2(h)), in chunks of rows
-    for (size_t r0 = 0; r0 < M; r0 += kMlpRows) {
-      const int rows = static_cast<int>(std::min<size_t>(kMlpRows, M - r0));
+    // h = h + ls2 * MLP(LN2(h)), in equal chunks of rows
+    for (size_t r0 = 0; r0 < M; r0 += mlp_rows) {
+      const int rows = static_cast<int>(std::min<size_t>(mlp_rows, M - r0));
       float* hr = h + r0 * D;
       layerNorm(hr, static_cast<size_t>(rows), layer.norm2_w, layer.norm2_b, normed);
       layer.fc1.run(normed, mlp, rows);

@@ -46,7 +46,8 @@ class ViTModel {
   void embedTokens(const std::vector<const float*>& images, int height, int width, float* tokens);
   const std::vector<float>& patchPositions(int hp, int wp);
   const RopeTable& rope(int hp, int wp);
-  // qkv [B, T, 3D] f32 -> q, k, v [B * H, T, hd] of the compute type (RoPE on patch tokens, q scaled).
+  // qkv [B, T, 3D] f32 -> q, v [B * H, T, hd] and k^T [B * H, hd, T] of the compute type (RoPE on patch tokens,
+  // q scaled).
   void splitHeads(const float* qkv, int batch, int tokens, int hp, int wp, void* q, void* k, void* v);
   void layerNorm(const float* x, size_t rows, const std::vector<float>& w, const std::vector<float>& b, void* out) const;
 

@@ -101,7 +101,8 @@ ViTWeights loadViTWeights(const SafetensorsFile& file, const ViTConfig& config, 
                   variantName(config.variant) + " with the sizes of config.json)");
     if (it->second.shape != slot.shape)
       throw Error(file.path() + ": tensor '" + slot.name + "' has shape " + shapeText(it->second.shape) + ", expected " +
-                  shapeText(slot.shape) + " from config.json");
+                  shapeText(slot.shape) + " for model_type " + variantName(config.variant) +
+                  " with the sizes of config.json");
     if (dtype) *dtype = it->second.dtype;
     if (slot.target) *slot.target = file.readFloat(slot.name);
   }
