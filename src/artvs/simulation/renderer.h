@@ -1,9 +1,9 @@
 #pragma once
 // Renders the poster scene from a camera pose: per-pixel ray/plane intersection with mipmapped bilinear texture
 // sampling (so that distant posters do not alias), RGB8 plus float32 depth (metres along the optical axis).
-#include <vector>
-
+// Rays that miss the ground (above the horizon) are drawn in the ground colour with NaN depth.
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "artvs/simulation/scene.h"
 
@@ -19,6 +19,10 @@ class Renderer {
   // Builds the texture's mipmap pyramid once; `scene.texture` may be a perturbed copy (one renderer per texture).
   Renderer(const PosterScene& scene, const CameraIntrinsics& camera);
   RenderedFrame render(const Pose& wMc) const;
+  // Same, reusing the buffers of `frame` (no per-frame allocation in a servo loop).
+  void render(const Pose& wMc, RenderedFrame& frame) const;
+  // Number of mipmap levels (level 0 is the texture itself).
+  int mipLevels() const { return static_cast<int>(mipmaps_.size()); }
   const CameraIntrinsics& camera() const { return camera_; }
   const PosterScene& scene() const { return scene_; }
 
