@@ -25,9 +25,11 @@ struct PerturbationDraw {
   cv::Rect erase_rect;
   double brightness_factor = 1, contrast_factor = 1;
   bool brightness_first = true;
+  uint64_t noise_seed = 0;  // seed of the per-block noise streams (drawn from the trial's Rng)
 };
 
-// Returns a perturbed copy of an 8-bit BGR texture; all draws come from rng.
+// Returns a perturbed copy of an 8-bit BGR texture (the input is left unchanged); all draws come from rng (the
+// Gaussian noise from streams seeded by one draw of it). An empty or non-CV_8UC3 texture is an Error.
 cv::Mat perturbTexture(const cv::Mat& texture, Rng& rng, const PerturbationParams& params = {},
                        PerturbationDraw* draw = nullptr);
 
