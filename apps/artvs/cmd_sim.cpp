@@ -1,4 +1,5 @@
 // artvs sim: simulated servoing trials on the poster scene, one JSON line per trial.
+#include <array>
 #include <iostream>
 
 #include "artvs/benchmark/sim_settings.h"
@@ -24,9 +25,10 @@ void addSimCommand(CLI::App& app) {
     }
     flags->emplace_back(key, cmd->add_option(flag, (*values)[key], help));
   }
-  auto* perturb = cmd->add_flag("--perturb", std::string("perturb the current images' texture"));
-  auto* no_binning = cmd->add_flag("--no-binning", std::string("disable the 3x3 descriptor binning"));
-  auto* quiet = cmd->add_flag("--quiet", std::string("no progress output"));
+  auto switches = std::make_shared<std::array<bool, 3>>();  // perturb, no-binning, quiet
+  auto* perturb = cmd->add_flag("--perturb", (*switches)[0], "perturb the current images' texture");
+  auto* no_binning = cmd->add_flag("--no-binning", (*switches)[1], "disable the 3x3 descriptor binning");
+  auto* quiet = cmd->add_flag("--quiet", (*switches)[2], "no progress output");
   cmd->callback([=] {
     SimSettings s;
     if (!preset->empty()) s = loadSimSettingsYaml(*preset);
