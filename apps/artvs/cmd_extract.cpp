@@ -1,10 +1,71 @@
+// artvs extract: backbone features of one image as a float32 .npy [Hp, Wp, D].
+#include <opencv2/imgcodecs.hpp>
+#include <spdlog/spdlog.h>
+
+#include "artvs/core/error.h"
+#include "artvs/core/npy.h"
+#include "artvs/core/timer.h"
+#include "artvs/engine/backbone.h"
 #include "commands.h"
 
 namespace artvs::cli {
 
+namespace {
+
+struct ExtractArgs {
+  std::string model, image, out, size, pos_interp, precision = "f32";
+  int threads = 0;
+};
+
+cv::Size parseSize(const std::string& text) {
+  int w = 0, h = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0)
+    throw Error("--size must be WIDTHxHEIGHT, e.g. 224x224 (got \"" + text + "\")");
+  return {w, h};
+}
+
+void runExtract(const ExtractArgs& args) {
+  BackboneOptions options;
+  options.threads = args.threads;
+  options.precision = args.precision == "bf16" ? Precision::BF16 : Precision::F32;
+  if (!args.pos_interp.empty()) options.pos_interp = args.pos_interp == "official" ? PosInterp::Official : PosInterp::Hf;
+  const cv::Mat image = cv::imread(args.image, cv::IMREAD_COLOR);
+  if (image.empty()) throw Error("cannot read image: " + args.image);
+  auto backbone = openBackbone(args.model, options);
+  const int p = backbone->patchSize();
+  cv::Size input = image.size();
+  if (!args.size.empty()) {
+    input = parseSize(args.size);
+  } else if (image.cols % p || image.rows % p) {
+    throw Error("image " + args.image + " is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                ", not a multiple of the patch size " + std::to_string(p) + ": pass --size WxH (e.g. --size " +
+                std::to_string(backbone->nativeSize()) + "x" + std::to_string(backbone->nativeSize()) + ")");
+  }
+  const Stopwatch clock;
+  const FeatureGrid grid = backbone->extract({image}, input).front();
+  spdlog::info("{}: {}x{} input -> {} x {} x {} features in {:.3f} s", backbone->name(), input.width, input.height,
+               grid.rows, grid.cols, grid.dim, clock.seconds());
+  writeNpy(args.out, {size_t(grid.rows), size_t(grid.cols), size_t(grid.dim)}, grid.data.data());
+}
+
+}  // namespace
+
 void addExtractCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("extract", "(not yet implemented)");
-  cmd->callback([] { throw CLI::RuntimeError("artvs extract: not yet implemented", 2); });
+  auto args = std::make_shared<ExtractArgs>();
+  auto* cmd = app.add_subcommand("extract", "backbone features of one image -> float32 .npy [Hp, Wp, D]");
+  cmd->add_option("--model", args->model,
+                  "checkpoint folder (config.json + model.safetensors), either file, a model name under "
+                  "$ARTVS_WEIGHTS_DIR, or \"builtin\"")
+      ->required();
+  cmd->add_option("--image", args->image, "input image (any format OpenCV reads)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", args->out, "output .npy file")->required();
+  cmd->add_option("--size", args->size, "model input size WxH (multiples of the patch size); default: the image size");
+  cmd->add_option("--pos-interp", args->pos_interp, "DINOv2 position-embedding resize: hf (default) or official")
+      ->check(CLI::IsMember({"hf", "official"}));
+  cmd->add_option("--precision", args->precision, "f32 (default) or bf16")->check(CLI::IsMember({"f32", "bf16"}));
+  cmd->add_option("--threads", args->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->callback([args] { runExtract(*args); });
 }
 
 }  // namespace artvs::cli

@@ -1,10 +1,43 @@
+// artvs info: the architecture of a ViT checkpoint, read from config.json and the safetensors header.
+#include <iostream>
+#include <sstream>
+
+#include "artvs/engine/vit_checkpoint.h"
 #include "commands.h"
 
 namespace artvs::cli {
 
+namespace {
+
+void printInfo(const std::string& model) {
+  const ViTCheckpoint c = loadViTCheckpoint(model);
+  const ViTConfig& k = c.config;
+  std::cout << "checkpoint:      " << c.paths.name << " (" << c.paths.weights << ")\n"
+            << "type:            " << variantName(k.variant) << "\n"
+            << "layers:          " << k.num_layers << "\n"
+            << "width:           " << k.hidden_size << " (MLP " << k.mlp_hidden << ")\n"
+            << "heads:           " << k.num_heads << " (head dim " << k.headDim() << ")\n"
+            << "patch:           " << k.patch_size << "\n"
+            << "registers:       " << k.num_registers << "\n"
+            << "position:        "
+            << (k.learnedPositions() ? "learned " + std::to_string(k.positionGrid()) + " x " + std::to_string(k.positionGrid()) +
+                                           (k.variant == ViTVariant::Dinov2WithRegisters ? " (antialiased bicubic resize)"
+                                                                                         : " (bicubic resize)")
+                                     : "RoPE (theta " + (std::ostringstream() << k.rope_theta).str() + ")")
+            << "\n"
+            << "native size:     " << k.native_size << " x " << k.native_size << "\n"
+            << "layer norm eps:  " << k.layer_norm_eps << "\n"
+            << "dtype:           " << dtypeName(c.dtype) << "\n"
+            << "parameters:      " << parameterCount(k) << "\n";
+}
+
+}  // namespace
+
 void addInfoCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("info", "(not yet implemented)");
-  cmd->callback([] { throw CLI::RuntimeError("artvs info: not yet implemented", 2); });
+  auto model = std::make_shared<std::string>();
+  auto* cmd = app.add_subcommand("info", "architecture of a ViT checkpoint");
+  cmd->add_option("--model", *model, "checkpoint folder (config.json + model.safetensors) or either file")->required();
+  cmd->callback([model] { printInfo(*model); });
 }
 
 }  // namespace artvs::cli
