@@ -45,6 +45,21 @@ bool drawErasing(int rows, int cols, Rng& rng, const PerturbationParams& p, cv::
   return false;
 }
 
+using ChannelHistograms = std::array<std::array<int64_t, 256>, 3>;
+
+ChannelHistograms channelHistograms(const cv::Mat& bgr) {
+  ChannelHistograms h{};
+  for (int r = 0; r < bgr.rows; ++r) {
+    const uchar* p = bgr.ptr<uchar>(r);
+    for (int c = 0; c < bgr.cols; ++c, p += 3) {
+      ++h[0][p[0]];
+      ++h[1][p[1]];
+      ++h[2][p[2]];
+    }
+  }
+  return h;
+}
+
 float adjustBrightness(float x, double factor) { return std::clamp(static_cast<float>(factor) * x, 0.0f, 1.0f); }
 
 float adjustContrast(float x, double factor, double mean_grey) {
@@ -80,16 +95,18 @@ cv::Mat perturbTexture(const cv::Mat& texture, Rng& rng, const PerturbationParam
   drawn.brightness_first = rng.below(2) == 0;
   drawn.brightness_factor = rng.uniform(std::max(0.0, 1.0 - params.brightness), 1.0 + params.brightness);
   drawn.contrast_factor = rng.uniform(std::max(0.0, 1.0 - params.contrast), 1.0 + params.contrast);
-  // Both ops act value by value, except that contrast needs the mean grey level of the image it receives.
-  cv::Mat before_contrast_lut(1, 256, CV_32F);
+  // Both ops act value by value, except that contrast needs the mean grey level of the image it receives: the
+  // per-channel byte histograms give that mean through the value map of the steps before contrast.
+  const ChannelHistograms histograms = channelHistograms(erased);
+  double channel_mean[3] = {0, 0, 0};  // B, G, R
   for (int v = 0; v < 256; ++v) {
     const float x = static_cast<float>(v) / 255.0f;
-    before_contrast_lut.at<float>(v) = drawn.brightness_first ? adjustBrightness(x, drawn.brightness_factor) : x;
+    const double before_contrast = drawn.brightness_first ? adjustBrightness(x, drawn.brightness_factor) : x;
+    for (size_t c = 0; c < 3; ++c)
+      channel_mean[c] += before_contrast * static_cast<double>(histograms[c][static_cast<size_t>(v)]);
   }
-  cv::Mat before_contrast;
-  cv::LUT(erased, before_contrast_lut, before_contrast);
-  const cv::Scalar channel_mean = cv::mean(before_contrast);  // B, G, R
-  const double mean_grey = kLumaB * channel_mean[0] + kLumaG * channel_mean[1] + kLumaR * channel_mean[2];
+  const auto pixels = static_cast<double>(erased.total());
+  const double mean_grey = (kLumaB * channel_mean[0] + kLumaG * channel_mean[1] + kLumaR * channel_mean[2]) / pixels;
   std::array<float, 256> jitter_lut{};
   for (int v = 0; v < 256; ++v) {
     const float x = static_cast<float>(v) / 255.0f;

@@ -1,6 +1,7 @@
 #include "artvs/simulation/renderer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <opencv2/core/eigen.hpp>
@@ -13,8 +14,13 @@ namespace artvs {
 namespace {
 
 // Horizontal bands that may each sample their own mip level (SIMULATION.md "Rendering": the level matches the
-// local minification); neighbouring bands with the same level are warped in one call.
+// local minification).
 constexpr int kBands = 12;
+// The warp runs in thinner strips, each over the columns the poster can touch in it: warpPerspective's
+// per-pixel border path for rays outside the texture is several times slower than a fill with the ground grey.
+constexpr int kStrips = 36;
+// Margin (px) around the projected poster outline, covering the bilinear blend with the ground at its edge.
+constexpr double kOutlineMargin = 3.0;
 // Mip levels stop once the texture's short side would fall below this many texels.
 constexpr int kMinMipSide = 8;
 
@@ -86,6 +92,26 @@ void depthRow(const RowRays ray, const PlaneDepths planes, const int width, floa
   }
 }
 
+// Columns of the rows [y0, y1] that the convex quad (projected poster outline) covers, widened by the margin and
+// clipped to [0, width); empty when the quad misses those rows.
+cv::Range quadColumns(const std::array<Eigen::Vector2d, 4>& quad, double y0, double y1, int width) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (size_t i = 0; i < 4; ++i) {
+    const Eigen::Vector2d& a = quad[i];
+    const Eigen::Vector2d& b = quad[(i + 1) % 4];
+    if (a.y() >= y0 && a.y() <= y1) lo = std::min(lo, a.x()), hi = std::max(hi, a.x());
+    for (const double y : {y0, y1}) {
+      if ((a.y() - y) * (b.y() - y) >= 0) continue;
+      const double x = a.x() + (y - a.y()) / (b.y() - a.y()) * (b.x() - a.x());
+      lo = std::min(lo, x), hi = std::max(hi, x);
+    }
+  }
+  if (lo > hi) return {0, 0};
+  const int first = std::clamp(static_cast<int>(std::floor(lo - kOutlineMargin)), 0, width);
+  const int last = std::clamp(static_cast<int>(std::ceil(hi + kOutlineMargin)) + 1, 0, width);
+  return {first, std::max(first, last)};
+}
+
 }  // namespace
 
 Renderer::Renderer(const PosterScene& scene, const CameraIntrinsics& camera) : scene_(scene), camera_(camera) {
@@ -145,26 +171,41 @@ void Renderer::render(const Pose& wMc, RenderedFrame& frame) const {
     if (hits > 0) band_level[static_cast<size_t>(b)] = levelForMinification(std::exp2(log_sum / hits), level_count);
   }
 
-  // Warp each run of bands with equal level straight into its rows of the output; outside the texture the
-  // border value is the ground grey, so the poster edge is blended bilinearly with the ground.
-  for (int b = 0; b < kBands;) {
-    int e = b + 1;
-    while (e < kBands && band_level[static_cast<size_t>(e)] == band_level[static_cast<size_t>(b)]) ++e;
-    const int v0 = b * height / kBands, v1 = e * height / kBands;
-    const cv::Mat& mip = mipmaps_[static_cast<size_t>(band_level[static_cast<size_t>(b)])];
+  // The poster outline in the image, usable to bound the warp when all four corners are in front of the camera.
+  std::array<Eigen::Vector2d, 4> outline;
+  bool outline_valid = true;
+  const std::array<Eigen::Vector2d, 4> texture_corners = {
+      {{0, 0}, {scene_.texture.cols, 0}, {scene_.texture.cols, scene_.texture.rows}, {0, scene_.texture.rows}}};
+  for (size_t i = 0; i < 4; ++i) {
+    const Eigen::Vector3d p = H * texture_corners[i].homogeneous();
+    outline_valid = outline_valid && p.z() > 1e-9;
+    outline[i] = p.hnormalized();
+  }
+
+  // Warp each strip straight into its rows of the output, from the mip level of its band. Outside the texture
+  // the border value is the ground grey, so the poster edge is blended bilinearly with the ground.
+  for (int k = 0; k < kStrips; ++k) {
+    const int v0 = k * height / kStrips, v1 = (k + 1) * height / kStrips;
+    cv::Mat rows = frame.image.rowRange(v0, v1);
+    const cv::Range cols =
+        outline_valid ? quadColumns(outline, v0 - kOutlineMargin, v1 - 1 + kOutlineMargin, width) : cv::Range(0, width);
+    rows.colRange(0, cols.start).setTo(scene_.ground_bgr);
+    rows.colRange(cols.end, width).setTo(scene_.ground_bgr);
+    if (cols.empty()) continue;
+    const int band = std::min(kBands - 1, ((v0 + v1) / 2) * kBands / height);
+    const cv::Mat& mip = mipmaps_[static_cast<size_t>(band_level[static_cast<size_t>(band)])];
     const double sx = static_cast<double>(scene_.texture.cols) / mip.cols;
     const double sy = static_cast<double>(scene_.texture.rows) / mip.rows;
     Eigen::Matrix3d level_from_texture;  // level-0 continuous coordinates -> level pixel indices
     level_from_texture << 1 / sx, 0, -0.5, 0, 1 / sy, -0.5, 0, 0, 1;
-    Eigen::Matrix3d image_from_band = Eigen::Matrix3d::Identity();
-    image_from_band(1, 2) = v0;
-    const Eigen::Matrix3d level_from_band = level_from_texture * G * image_from_band;
+    Eigen::Matrix3d image_from_strip = Eigen::Matrix3d::Identity();
+    image_from_strip(0, 2) = cols.start;
+    image_from_strip(1, 2) = v0;
     cv::Mat map;
-    cv::eigen2cv(level_from_band, map);
-    cv::Mat rows = frame.image.rowRange(v0, v1);
-    cv::warpPerspective(mip, rows, map, rows.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
+    cv::eigen2cv(Eigen::Matrix3d(level_from_texture * G * image_from_strip), map);
+    cv::Mat strip = rows.colRange(cols);
+    cv::warpPerspective(mip, strip, map, strip.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
                         scene_.ground_bgr);
-    b = e;
   }
 
   // Depth and visibility, analytic per pixel. A pixel's ray r = K^-1 (u, v, 1) has world direction d = wRc r;

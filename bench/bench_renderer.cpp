@@ -1,0 +1,119 @@
+// Renderer throughput at 1440 x 1080 with depth (SIMULATION.md "Speed": at least 150 frames/s on 2 cores), next
+// to cv::warpPerspective alone on the same texture and machine, which is the practical bound. Each render
+// benchmark reports its time relative to that bare warp as `x_warp`. Also: the per-trial texture perturbation.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <opencv2/imgproc.hpp>
+
+#include "artvs/simulation/perturbation.h"
+#include "artvs/simulation/poses.h"
+#include "artvs/simulation/renderer.h"
+#include "artvs/simulation/scene.h"
+
+using namespace artvs;
+
+namespace {
+
+const PosterScene& scene() {
+  static const PosterScene s = loadPosterScene();
+  return s;
+}
+
+double& warpSecondsPerFrame() {
+  static double seconds = 0;
+  return seconds;
+}
+
+// Texture -> image homography at the desired pose (the poster fills the frame: the warp's busiest case).
+cv::Mat desiredHomographyInverse() {
+  const CameraIntrinsics camera = simulationCamera();
+  const Pose cMw = desiredCameraPose().inverse();
+  const PosterScene& s = scene();
+  const Eigen::Vector3d o = posterPointFromTexel(s, 0.5, 0.5);
+  const Eigen::Vector3d a_col = posterPointFromTexel(s, 1.5, 0.5) - o, a_row = posterPointFromTexel(s, 0.5, 1.5) - o;
+  Eigen::Matrix3d M, K;
+  M << cMw.linear() * a_col, cMw.linear() * a_row, cMw * o;
+  K << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1;
+  const Eigen::Matrix3d G = (K * M).inverse();
+  cv::Mat g(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) g.at<double>(r, c) = G(r, c);
+  return g;
+}
+
+template <typename Body>
+void timeFrames(benchmark::State& state, Body&& body, double* seconds_per_frame) {
+  const auto start = std::chrono::steady_clock::now();
+  for (auto _ : state) body();
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  *seconds_per_frame = elapsed / static_cast<double>(state.iterations());
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_WarpPerspectiveOnly(benchmark::State& state) {
+  const cv::Mat map = desiredHomographyInverse();
+  cv::Mat out(1080, 1440, CV_8UC3);
+  timeFrames(
+      state,
+      [&] {
+        cv::warpPerspective(scene().texture, out, map, out.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                            cv::BORDER_CONSTANT, cv::Scalar::all(128));
+        benchmark::DoNotOptimize(out.data);
+      },
+      &warpSecondsPerFrame());
+}
+
+void renderAt(benchmark::State& state, const Pose& wMc) {
+  const Renderer renderer(scene(), simulationCamera());
+  RenderedFrame frame;
+  double seconds = 0;
+  timeFrames(
+      state,
+      [&] {
+        renderer.render(wMc, frame);
+        benchmark::DoNotOptimize(frame.depth.data);
+      },
+      &seconds);
+  if (warpSecondsPerFrame() > 0) state.counters["x_warp"] = seconds / warpSecondsPerFrame();
+}
+
+void BM_RenderDesired(benchmark::State& state) { renderAt(state, desiredCameraPose()); }
+
+void BM_RenderInitialPose(benchmark::State& state) {
+  static const std::vector<InitialPose> poses = sampleInitialPoses();
+  renderAt(state, poses[static_cast<size_t>(state.range(0))].wMc);
+}
+
+void BM_RenderAllocating(benchmark::State& state) {
+  // render() returning a fresh frame each call, as a caller without buffer reuse sees it.
+  const Renderer renderer(scene(), simulationCamera());
+  double seconds = 0;
+  timeFrames(
+      state, [&] { benchmark::DoNotOptimize(renderer.render(desiredCameraPose()).image.data); }, &seconds);
+  if (warpSecondsPerFrame() > 0) state.counters["x_warp"] = seconds / warpSecondsPerFrame();
+}
+
+void BM_PerturbTexture(benchmark::State& state) {
+  // Once per perturbed trial, on the default poster's 1948 x 1461 texture.
+  Rng rng(7);
+  for (auto _ : state) benchmark::DoNotOptimize(perturbTexture(scene().texture, rng).data);
+}
+
+}  // namespace
+
+BENCHMARK(BM_WarpPerspectiveOnly)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_RenderDesired)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_RenderInitialPose)
+    ->Arg(0)
+    ->Arg(137)
+    ->Arg(250)
+    ->Arg(499)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+BENCHMARK(BM_RenderAllocating)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+BENCHMARK(BM_PerturbTexture)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+BENCHMARK_MAIN();
