@@ -85,8 +85,18 @@ float expAndSum(const float* s, int n, float m, StoreVec store_vec, StoreOne sto
 
 float rowMax(const float* s, int n) {
   float m = -std::numeric_limits<float>::infinity();
-#pragma omp simd reduction(max : m)
-  for (int i = 0; i < n; ++i) m = std::max(m, s[i]);
+  int i = 0;
+#if defined(__AVX512F__)
+  // Written out: GCC leaves a max reduction scalar (NaN ordering), which made it the hottest loop of attention.
+  __m512 a = _mm512_set1_ps(m), b = a;
+  for (; i + 32 <= n; i += 32) {
+    a = _mm512_max_ps(a, _mm512_loadu_ps(s + i));
+    b = _mm512_max_ps(b, _mm512_loadu_ps(s + i + 16));
+  }
+  for (; i + 16 <= n; i += 16) a = _mm512_max_ps(a, _mm512_loadu_ps(s + i));
+  m = _mm512_reduce_max_ps(_mm512_max_ps(a, b));
+#endif
+  for (; i < n; ++i) m = std::max(m, s[i]);
   return m;
 }
 
