@@ -1,10 +1,154 @@
+// artvs servo: one servo step on the user's own images: correspondences, the IBVS twist, and an overlay picture.
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "artvs/benchmark/method_factory.h"
+#include "artvs/core/error.h"
+#include "artvs/core/npy.h"
+#include "artvs/servoing/ibvs.h"
+#include "artvs/servoing/vit_methods.h"
 #include "commands.h"
 
 namespace artvs::cli {
 
+namespace {
+
+cv::Mat readImage(const std::string& path) {
+  cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+  if (img.empty()) throw Error("cannot read image " + path);
+  return img;
+}
+
+// Depth in metres from .npy (float32 H x W, metres), a 16-bit PNG (millimetres, the RealSense convention) or a
+// float TIFF/EXR (metres).
+cv::Mat readDepth(const std::string& path, cv::Size expected) {
+  cv::Mat depth;
+  if (path.size() > 4 && path.substr(path.size() - 4) == ".npy") {
+    const NpyArray a = readNpy(path);
+    if (a.shape.size() != 2) throw Error("depth .npy must be 2-D (H x W), " + path + " is not");
+    depth = cv::Mat(static_cast<int>(a.shape[0]), static_cast<int>(a.shape[1]), CV_32F);
+    std::copy(a.data.begin(), a.data.end(), depth.ptr<float>());
+  } else {
+    const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH);
+    if (raw.empty()) throw Error("cannot read depth image " + path);
+    if (raw.type() == CV_16U) raw.convertTo(depth, CV_32F, 1e-3);
+    else if (raw.type() == CV_32F) depth = raw;
+    else throw Error("depth image " + path + " must be 16-bit (mm) or 32-bit float (m)");
+  }
+  if (depth.size() != expected)
+    throw Error("depth " + path + " is " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
+                " but the current image is " + std::to_string(expected.width) + "x" + std::to_string(expected.height));
+  return depth;
+}
+
+CameraIntrinsics parseIntrinsics(const std::string& text, cv::Size size) {
+  CameraIntrinsics k;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf%c", &k.fx, &k.fy, &k.cx, &k.cy, &tail) != 4 || k.fx <= 0 || k.fy <= 0)
+    throw Error("--intrinsics must be fx,fy,cx,cy with positive focal lengths, got '" + text + "'");
+  k.width = size.width;
+  k.height = size.height;
+  return k;
+}
+
+cv::Scalar tileColour(int tile) {
+  if (tile < 0) return {0, 255, 0};
+  // Golden-angle hues so that neighbouring tiles differ.
+  cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar((tile * 37) % 180, 230, 255)), bgr;
+  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+  const auto c = bgr.at<cv::Vec3b>(0, 0);
+  return {static_cast<double>(c[0]), static_cast<double>(c[1]), static_cast<double>(c[2])};
+}
+
+// Desired image left, current image right, one line per correspondence (coloured by tile in the tiled phase).
+cv::Mat drawOverlay(const cv::Mat& desired, const cv::Mat& current, const Correspondences& matches) {
+  const int h = std::max(desired.rows, current.rows);
+  cv::Mat canvas(h, desired.cols + current.cols, CV_8UC3, cv::Scalar(255, 255, 255));
+  desired.copyTo(canvas(cv::Rect(0, 0, desired.cols, desired.rows)));
+  current.copyTo(canvas(cv::Rect(desired.cols, 0, current.cols, current.rows)));
+  const int r = std::max(3, h / 200), t = std::max(1, h / 500);
+  for (const auto& m : matches) {
+    const cv::Point2d a(m.desired.x(), m.desired.y()), b(m.current.x() + desired.cols, m.current.y());
+    const cv::Scalar c = tileColour(m.tile);
+    cv::line(canvas, a, b, c, t, cv::LINE_AA);
+    cv::circle(canvas, a, r, c, t, cv::LINE_AA);
+    cv::circle(canvas, b, r, c, t, cv::LINE_AA);
+  }
+  return canvas;
+}
+
+}  // namespace
+
 void addServoCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("servo", "(not yet implemented)");
-  cmd->callback([] { throw CLI::RuntimeError("artvs servo: not yet implemented", 2); });
+  auto* cmd = app.add_subcommand("servo", "One servo step on your own images: matches, twist and an overlay");
+  struct Options {
+    std::string desired, current, depth, intrinsics, method = "artvs", backbone = "builtin", phase = "coarse", out;
+    double gain = 0.1;
+    int matches = 24;
+    uint64_t seed = 0;
+    bool align = false;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--desired", o->desired, "desired (goal) image")->required();
+  cmd->add_option("--current", o->current, "current image")->required();
+  cmd->add_option("--depth", o->depth, "current depth: .npy (m), 16-bit PNG (mm) or float TIFF (m)")->required();
+  cmd->add_option("--intrinsics", o->intrinsics, "fx,fy,cx,cy of the current camera in pixels")->required();
+  cmd->add_option("--method", o->method, "artvs | vitvs | sift | orb | akaze");
+  cmd->add_option("--backbone", o->backbone, "builtin or a checkpoint folder");
+  cmd->add_option("--phase", o->phase, "ART-VS phase: coarse | tiled")->check(CLI::IsMember({"coarse", "tiled"}));
+  cmd->add_option("--gain", o->gain, "IBVS gain (0.1 on the robot)");
+  cmd->add_option("--matches", o->matches, "correspondences K");
+  cmd->add_option("--seed", o->seed, "sampling seed");
+  cmd->add_flag("--align", o->align, "also report the in-plane rotation alignment angle");
+  cmd->add_option("--out", o->out, "overlay PNG: desired | current with the correspondences");
+  cmd->callback([o] {
+    if (o->method == "oracle") throw Error("the oracle needs ground truth: use artvs sim");
+    const cv::Mat desired = readImage(o->desired), current = readImage(o->current);
+    const cv::Mat depth = readDepth(o->depth, current.size());
+    const CameraIntrinsics camera = parseIntrinsics(o->intrinsics, current.size());
+    MethodConfig mc;
+    mc.name = o->method;
+    mc.backbone = o->backbone;
+    mc.max_matches = o->matches;
+    const MethodFactory factory(mc);
+    auto method = factory.make(PosterScene{}, camera);
+    method->setDesired(Frame{desired, cv::Mat(), std::nullopt}, o->seed);
+    const Frame frame{current, depth, std::nullopt};
+    if (o->align) {
+      const auto a = method->alignRotation(frame);
+      if (a) std::cout << "rotation alignment: rotate the image by " << *a << " deg, i.e. roll the camera by " << -*a
+                       << " deg about its optical axis\n";
+      else std::cout << "rotation alignment: not used by " << o->method << "\n";
+    }
+    if (o->phase == "tiled") {
+      auto* art = dynamic_cast<ArtVsMethod*>(method.get());
+      if (!art) throw Error("--phase tiled needs --method artvs");
+      art->forcePhase(Phase::Tiled);
+    }
+    const MethodStep step = method->match(frame);
+    IbvsParams ip;
+    ip.gain = o->gain;
+    IbvsController control(camera, ip);
+    const IbvsOutput out = control.update(step.matches, depth);
+    std::printf("phase: %s, candidates: %d, correspondences: %zu, used: %d, dropped for depth: %d\n",
+                step.phase == Phase::Tiled ? "tiled" : "coarse", step.candidates, step.matches.size(), out.used,
+                out.dropped_depth);
+    std::printf("mean pixel error: %.2f px\n", meanPixelError(step.matches));
+    std::printf("# tile current_u current_v desired_u desired_v score\n");
+    for (const auto& m : step.matches)
+      std::printf("%d %.2f %.2f %.2f %.2f %.4f\n", m.tile, m.current.x(), m.current.y(), m.desired.x(), m.desired.y(), m.score);
+    if (out.valid)
+      std::printf("twist (vx vy vz [m/s] wx wy wz [rad/s]): %.6f %.6f %.6f %.6f %.6f %.6f\n", out.command[0],
+                  out.command[1], out.command[2], out.command[3], out.command[4], out.command[5]);
+    else
+      std::printf("twist: 0 0 0 0 0 0 (iteration skipped: %s)\n", out.reason.c_str());
+    if (!o->out.empty() && !cv::imwrite(o->out, drawOverlay(desired, current, step.matches)))
+      throw Error("cannot write overlay " + o->out);
+  });
 }
 
 }  // namespace artvs::cli
