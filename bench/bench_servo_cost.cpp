@@ -1,0 +1,143 @@
+// Per-iteration cost and memory of the three ViT servoing configurations with random weights of the real
+// DINOv3-S/16 size (speed does not depend on weight values; these runs never report servoing results):
+//   coarse   ART-VS coarse phase: one 256 x 256 pass, global best buddies
+//   tiled    ART-VS tiled phase: 36 tiles of 256 x 256 in one batch, tile-local best buddies
+//   full     ViT-VS single pass at the full 1440 x 1072 (90 x 67 patches)
+// Each case runs in its own child process so that its peak resident memory is its own; all in one run.
+// Usage: bench_servo_cost [--coarse-fraction F] [--iterations N] [--precision f32|bf16]
+//   F: share of ART-VS iterations spent in the coarse phase (from `artvs report`'s switch iteration / iterations).
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "artvs/core/memory.h"
+#include "artvs/core/timer.h"
+#include "artvs/engine/vit_backbone.h"
+#include "artvs/engine/vit_config.h"
+#include "artvs/engine/vit_weights.h"
+#include "artvs/servoing/ibvs.h"
+#include "artvs/servoing/vit_methods.h"
+#include "artvs/simulation/poses.h"
+#include "artvs/simulation/renderer.h"
+
+using namespace artvs;
+
+namespace {
+
+struct CaseResult {
+  double backbone_s = 0, matching_s = 0, control_s = 0;  // per iteration
+  double peak_mb = 0;
+  int iterations = 0;
+};
+
+CaseResult runCase(const std::string& name, int iterations, Precision precision) {
+  const PosterScene scene = loadPosterScene();
+  const CameraIntrinsics camera = simulationCamera();
+  const Renderer renderer(scene, camera);
+  const RenderedFrame d = renderer.render(desiredCameraPose());
+  // A current view a few centimetres from the goal, as in the late servoing phases.
+  Pose near = desiredCameraPose();
+  near.translation() += Eigen::Vector3d(0.02, -0.015, 0.03);
+  const RenderedFrame c = renderer.render(near);
+
+  const ViTConfig config = dinov3SmallConfig();
+  BackboneOptions options;
+  options.precision = precision;
+  auto backbone = std::make_shared<ViTBackbone>(config, randomViTWeights(config, 1), options, "dinov3-s16-random");
+  VitMethodParams p;
+  std::unique_ptr<ServoMethod> method;
+  if (name == "full") {
+    p.input = {1440, 1072};
+    method = std::make_unique<VitVsMethod>(backbone, p);
+  } else {
+    auto art = std::make_unique<ArtVsMethod>(backbone, p);
+    method = std::move(art);
+  }
+  method->setDesired(Frame{d.image, d.depth, std::nullopt}, 1);
+  if (name == "tiled") dynamic_cast<ArtVsMethod&>(*method).forcePhase(Phase::Tiled);
+  IbvsController control(camera);
+  const Frame current{c.image, c.depth, std::nullopt};
+  method->match(current);  // warm-up; in the tiled case this also encodes and caches the desired tiles
+  CaseResult r;
+  for (int i = 0; i < iterations; ++i) {
+    Stopwatch sw;
+    const MethodStep step = method->match(current);
+    const double total = sw.seconds();
+    sw.restart();
+    control.update(step.matches, current.depth);
+    r.control_s += sw.seconds();
+    r.backbone_s += step.detect_s;
+    r.matching_s += total - step.detect_s;
+  }
+  r.iterations = iterations;
+  r.backbone_s /= iterations;
+  r.matching_s /= iterations;
+  r.control_s /= iterations;
+  r.peak_mb = static_cast<double>(peakResidentBytes()) / (1024.0 * 1024.0);
+  return r;
+}
+
+// Runs a case in a child process and reads its result back through a pipe.
+CaseResult isolated(const std::string& name, int iterations, Precision precision) {
+  int fds[2];
+  if (pipe(fds) != 0) std::exit(1);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    const CaseResult r = runCase(name, iterations, precision);
+    if (write(fds[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r)) _exit(2);
+    _exit(0);
+  }
+  close(fds[1]);
+  CaseResult r;
+  const ssize_t n = read(fds[0], &r, sizeof r);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  close(fds[0]);
+  if (n != static_cast<ssize_t>(sizeof r) || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::fprintf(stderr, "case %s failed\n", name.c_str());
+    std::exit(1);
+  }
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double coarse_fraction = 0.25;
+  int iterations = 3;
+  Precision precision = Precision::F32;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--coarse-fraction") && i + 1 < argc) coarse_fraction = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--precision") && i + 1 < argc) precision = std::strcmp(argv[++i], "bf16") ? Precision::F32 : Precision::BF16;
+    else {
+      std::fprintf(stderr, "usage: %s [--coarse-fraction F] [--iterations N] [--precision f32|bf16]\n", argv[0]);
+      return 2;
+    }
+  }
+  std::printf("DINOv3-S/16 random weights, %s, %d timed iterations per case (after one warm-up)\n",
+              precision == Precision::F32 ? "f32" : "bf16", iterations);
+  const char* names[] = {"coarse", "tiled", "full"};
+  CaseResult r[3];
+  for (int k = 0; k < 3; ++k) r[k] = isolated(names[k], k == 0 ? 5 * iterations : iterations, precision);
+  std::printf("| case | backbone [ms] | matching [ms] | control [ms] | total [ms] | FPS | peak RSS [MB] |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  double total[3];
+  for (int k = 0; k < 3; ++k) {
+    total[k] = r[k].backbone_s + r[k].matching_s + r[k].control_s;
+    std::printf("| %s | %.1f | %.1f | %.2f | %.1f | %.2f | %.0f |\n", names[k], 1e3 * r[k].backbone_s,
+                1e3 * r[k].matching_s, 1e3 * r[k].control_s, 1e3 * total[k], 1.0 / total[k], r[k].peak_mb);
+  }
+  const double art = coarse_fraction * total[0] + (1 - coarse_fraction) * total[1];
+  std::printf("ART-VS effective per-iteration time with %.0f%% coarse iterations: %.1f ms (%.2f FPS)\n",
+              100 * coarse_fraction, 1e3 * art, 1.0 / art);
+  std::printf("effective FPS ratio ART-VS / full-resolution ViT-VS: %.2f (paper, RTX 4060 Ti: over 13)\n", total[2] / art);
+  std::printf("peak memory ratio ART-VS (tiled) / full-resolution: %.2f (paper, VRAM: 0.73)\n",
+              std::max(r[0].peak_mb, r[1].peak_mb) / r[2].peak_mb);
+  return 0;
+}
