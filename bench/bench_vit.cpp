@@ -1,7 +1,8 @@
 // ViT engine throughput on random weights of the real ViT-S sizes (12 layers, D 384, 6 heads), against a plain
 // oneDNN matrix-product peak measured in the same run. Counters: GFLOP/s (forward pass FLOPs counted analytically),
 // fraction of the product peak of the same precision, images/s, peak resident memory.
-//   bench_vit --benchmark_counters_tabular=true
+//   bench_vit --benchmark_counters_tabular=true [--threads=N]
+// On a machine shared with other busy processes run it with OMP_WAIT_POLICY=passive (see vit_model.h).
 // The full-resolution case is 1440 x 1072 (90 x 67 patches of 16): 1080 is not a multiple of 16.
 #include <benchmark/benchmark.h>
 #include <omp.h>

@@ -67,6 +67,7 @@ TEST_P(VitFixture, Bf16IsCloseToF32) {
     const double cosine = test::meanTokenCosine(a, b);
     std::cout << "[ fixture  ] " << GetParam() << "/" << c.name << " bf16 mean cosine to f32 = " << cosine << "\n";
     EXPECT_GE(cosine, 0.999) << c.name;
+    EXPECT_GT(test::maxAbsDifference(a.data, b.data), 1e-5f) << c.name << ": bf16 gave the f32 result, not a bf16 pass";
   }
 }
 

@@ -17,9 +17,12 @@
 
 namespace artvs {
 
+// One model object is used from one thread at a time (it owns the scratch buffers of the forward pass).
 class ViTModel {
  public:
-  // threads: OpenMP threads for oneDNN and our loops (0: all cores). pos_interp: DINOv2's position-embedding resize.
+  // threads: OpenMP threads for oneDNN and our loops (0: all cores); set again at every call. On a machine shared
+  // with other busy processes, OMP_WAIT_POLICY=passive in the environment avoids libgomp's spin-waiting, which then
+  // costs a scheduler time slice at every parallel region. pos_interp: DINOv2's position-embedding resize.
   ViTModel(const ViTConfig& config, const ViTWeights& weights, Precision precision, PosInterp pos_interp, int threads);
 
   const ViTConfig& config() const { return config_; }
