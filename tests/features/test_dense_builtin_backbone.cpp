@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "artvs/core/error.h"
 #include "artvs/engine/builtin_backbone.h"
@@ -70,4 +73,26 @@ TEST(BuiltinBackbone, BestBuddiesFollowATranslation) {
   sift.scales = {2.0};
   auto s = makeBuiltinBackbone(sift);
   EXPECT_GT(correctShare(*s, photo, 48, 32, Binning::LogHierarchy1, 1.0), 0.85);
+}
+
+// The fast sparse evaluation of the oriented-gradient descriptor equals the reference full-blur implementation up
+// to float rounding: default scales (integer sample positions), fractional scales (bilinear reads), a non-square
+// input, and a one-patch input whose blur kernel is far wider than the image (repeated border reflection).
+TEST(BuiltinBackbone, FastOrientedGradientsMatchReference) {
+  cv::Mat img(240, 320, CV_8UC3);
+  cv::randu(img, 0, 255);
+  cv::GaussianBlur(img, img, cv::Size(), 1.0);
+  for (const std::vector<double>& scales : {std::vector<double>{4.0, 8.0}, std::vector<double>{2.5, 3.0, 1.3}})
+    for (const cv::Size input : {cv::Size(256, 256), cv::Size(320, 192), cv::Size(16, 16)}) {
+      BuiltinBackboneParams p;
+      p.scales = scales;
+      p.colour_weight = 0.3;
+      const FeatureGrid fast = makeBuiltinBackbone(p)->extract({img}, input).front();
+      p.reference = true;
+      const FeatureGrid ref = makeBuiltinBackbone(p)->extract({img}, input).front();
+      ASSERT_EQ(fast.data.size(), ref.data.size());
+      float worst = 0;
+      for (size_t i = 0; i < fast.data.size(); ++i) worst = std::max(worst, std::abs(fast.data[i] - ref.data[i]));
+      EXPECT_LT(worst, 2e-4f) << "scales " << scales.size() << ", input " << input;
+    }
 }

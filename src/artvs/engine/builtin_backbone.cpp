@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 
 #include <opencv2/features2d.hpp>
@@ -35,23 +36,164 @@ float bilinear(const cv::Mat& m, float x, float y) {
   return (1 - ay) * ((1 - ax) * r0[x0] + ax * r0[x1]) + ay * ((1 - ax) * r1[x0] + ax * r1[x1]);
 }
 
+// Sum over n floats with 8 independent partial sums, so the compiler vectorises it (n = 128 here).
+template <class F>
+float sum8(const float* v, int n, F f) {
+  float acc[8] = {};
+  int i = 0;
+  for (; i + 8 <= n; i += 8)
+    for (int j = 0; j < 8; ++j) acc[j] += f(v[i + j]);
+  for (; i < n; ++i) acc[0] += f(v[i]);
+  return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+}
+
 // SIFT-style normalisation of one 128-D block: L2, clip at 0.2, L2, then optionally RootSIFT (L1, sqrt), which
 // turns Euclidean/cosine comparison into the Hellinger kernel.
 void normaliseBlock(float* v, int n, bool root) {
   auto l2 = [&] {
-    double s = 0;
-    for (int i = 0; i < n; ++i) s += static_cast<double>(v[i]) * v[i];
-    const float inv = s > 1e-20 ? static_cast<float>(1.0 / std::sqrt(s)) : 0.0f;
+    const float s = sum8(v, n, [](float x) { return x * x; });
+    const float inv = s > 1e-20f ? 1.0f / std::sqrt(s) : 0.0f;
     for (int i = 0; i < n; ++i) v[i] *= inv;
   };
   l2();
   for (int i = 0; i < n; ++i) v[i] = std::min(v[i], 0.2f);
   l2();
   if (!root) return;
-  double s = 0;
-  for (int i = 0; i < n; ++i) s += std::abs(v[i]);
-  const float inv = s > 1e-20 ? static_cast<float>(1.0 / s) : 0.0f;
+  const float s = sum8(v, n, [](float x) { return std::abs(x); });
+  const float inv = s > 1e-20f ? 1.0f / s : 0.0f;
   for (int i = 0; i < n; ++i) v[i] = std::sqrt(std::max(v[i], 0.0f) * inv);
+}
+
+// Where one axis of the descriptor grid reads the blurred channel maps: for every (token, cell) the two pixels of
+// the bilinear read (same clamping and float arithmetic as bilinear()) as slots into the distinct pixels needed.
+struct AxisPlan {
+  std::vector<int> pixels;  // distinct pixel indices whose blurred values are needed
+  std::vector<int> s0, s1;  // per token * kCells + cell: slots of the two bilinear taps
+  std::vector<float> a;     // weight of s1
+};
+
+AxisPlan planAxis(int tokens, int len, float cell) {
+  AxisPlan p;
+  std::vector<int> slot(static_cast<size_t>(len), -1);
+  const auto slotOf = [&](int x) {
+    int& s = slot[static_cast<size_t>(x)];
+    if (s < 0) {
+      s = static_cast<int>(p.pixels.size());
+      p.pixels.push_back(x);
+    }
+    return s;
+  };
+  for (int t = 0; t < tokens; ++t)
+    for (int k = 0; k < kCells; ++k) {
+      const float c = (static_cast<float>(t) + 0.5f) * kPatch;
+      const float x = std::clamp(c + (static_cast<float>(k) - 1.5f) * cell, 0.0f, static_cast<float>(len - 1));
+      const int x0 = static_cast<int>(x), x1 = std::min(x0 + 1, len - 1);
+      const float ax = x - static_cast<float>(x0);
+      p.s0.push_back(slotOf(x0));
+      p.s1.push_back(ax > 0 ? slotOf(x1) : p.s0.back());  // integer positions (scales 4, 8) need one pixel only
+      p.a.push_back(ax);
+    }
+  return p;
+}
+
+// The 8 rectified directional derivatives of the pre-smoothed image, interleaved (rows x cols x 8) so that the
+// blur passes below work on long contiguous runs and a cell's histogram is 8 adjacent floats.
+void orientedMaps(const cv::Mat& gray, std::vector<float>& maps) {
+  // Per-worker scratch: fresh 256 KB images per call cost more in page faults than the arithmetic they hold.
+  thread_local cv::Mat f, gx, gy;
+  gray.convertTo(f, CV_32F, 1.0 / 255.0);
+  cv::GaussianBlur(f, f, cv::Size(), 0.8);
+  cv::Sobel(f, gx, CV_32F, 1, 0, 3);
+  cv::Sobel(f, gy, CV_32F, 0, 1, 3);
+  float cs[kOrientations], sn[kOrientations];
+  for (int o = 0; o < kOrientations; ++o) {
+    const double th = 2 * std::numbers::pi * o / kOrientations;
+    cs[o] = static_cast<float>(std::cos(th));
+    sn[o] = static_cast<float>(std::sin(th));
+  }
+  maps.resize(static_cast<size_t>(gray.rows) * static_cast<size_t>(gray.cols) * kOrientations);
+  for (int y = 0; y < gray.rows; ++y) {
+    const float* px = gx.ptr<float>(y);
+    const float* py = gy.ptr<float>(y);
+    float* m = maps.data() + static_cast<size_t>(y) * static_cast<size_t>(gray.cols) * kOrientations;
+    for (int x = 0; x < gray.cols; ++x)
+      for (int o = 0; o < kOrientations; ++o) m[x * kOrientations + o] = std::max(cs[o] * px[x] + sn[o] * py[x], 0.0f);
+  }
+}
+
+// Fast oriented-gradient block. The reference blurs every full channel map with a Gaussian of sigma = cell / 2
+// (65 or 129 taps) but reads it only at the cell centres, a sparse grid (~18 x 18 points for 256 x 256); so the
+// separable blur is evaluated at just those rows (vertical pass, full width) and then those columns. Same kernel
+// (cv::getGaussianKernel, as cv::GaussianBlur uses for float) and BORDER_REFLECT: equal up to float rounding.
+void sparseOrientedBlock(const std::vector<float>& maps, int rows, int cols, double scale, int offset, bool root,
+                         FeatureGrid& g) {
+  const float cell = static_cast<float>(scale * kPatch / kCells);
+  const double sigma = 0.5 * cell;
+  const int ksize = cvRound(sigma * 8 + 1) | 1, radius = ksize / 2;
+  const cv::Mat kmat = cv::getGaussianKernel(ksize, sigma, CV_32F);
+  const float* k = kmat.ptr<float>();
+  const AxisPlan py = planAxis(g.rows, rows, cell), px = planAxis(g.cols, cols, cell);
+  const size_t width = static_cast<size_t>(cols) * kOrientations;
+
+  // Vertical pass at the needed rows, full width (long contiguous runs); the kernel is symmetric, so mirrored taps
+  // share one multiply. (Register-blocked column strips were tried: slower, the strided row reads miss the cache.)
+  thread_local std::vector<float> vert;
+  vert.resize(py.pixels.size() * width);
+  const auto row = [&](int y) { return maps.data() + static_cast<size_t>(cv::borderInterpolate(y, rows, cv::BORDER_REFLECT)) * width; };
+  for (size_t sy = 0; sy < py.pixels.size(); ++sy) {
+    float* out = vert.data() + sy * width;
+    const int y = py.pixels[sy];
+    const float* mid = row(y);
+    for (size_t i = 0; i < width; ++i) out[i] = k[radius] * mid[i];
+    for (int t = 0; t < radius; ++t) {
+      const float* lo = row(y - radius + t);
+      const float* hi = row(y + radius - t);
+      const float w = k[t];
+      for (size_t i = 0; i < width; ++i) out[i] += w * (lo[i] + hi[i]);
+    }
+  }
+
+  // Horizontal pass at the needed columns: blurred[sy][sx][o].
+  const size_t nx = px.pixels.size();
+  thread_local std::vector<float> blurred;
+  blurred.resize(py.pixels.size() * nx * kOrientations);
+  std::vector<int> taps(static_cast<size_t>(ksize));
+  for (size_t sx = 0; sx < nx; ++sx) {
+    for (int t = 0; t < ksize; ++t)
+      taps[static_cast<size_t>(t)] = cv::borderInterpolate(px.pixels[sx] - radius + t, cols, cv::BORDER_REFLECT) * kOrientations;
+    for (size_t sy = 0; sy < py.pixels.size(); ++sy) {
+      const float* in = vert.data() + sy * width;
+      float acc[kOrientations] = {};
+      for (int t = 0; t < ksize; ++t) {
+        const float* v = in + taps[static_cast<size_t>(t)];
+        for (int o = 0; o < kOrientations; ++o) acc[o] += k[t] * v[o];
+      }
+      std::copy(acc, acc + kOrientations, blurred.data() + (sy * nx + sx) * kOrientations);
+    }
+  }
+
+  // Bilinear gather of the 4 x 4 cells of every token, then the SIFT/RootSIFT normalisation.
+  const auto at = [&](int sy, int sx) { return blurred.data() + (static_cast<size_t>(sy) * nx + static_cast<size_t>(sx)) * kOrientations; };
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      float* v = g.token(r, c) + offset;
+      for (int iy = 0; iy < kCells; ++iy) {
+        const size_t j = static_cast<size_t>(r * kCells + iy);
+        const float ay = py.a[j];
+        for (int ix = 0; ix < kCells; ++ix) {
+          const size_t i = static_cast<size_t>(c * kCells + ix);
+          const float ax = px.a[i];
+          const float* p00 = at(py.s0[j], px.s0[i]);
+          const float* p01 = at(py.s0[j], px.s1[i]);
+          const float* p10 = at(py.s1[j], px.s0[i]);
+          const float* p11 = at(py.s1[j], px.s1[i]);
+          float* h = v + (iy * kCells + ix) * kOrientations;
+          for (int o = 0; o < kOrientations; ++o)
+            h[o] = (1 - ay) * ((1 - ax) * p00[o] + ax * p01[o]) + ay * ((1 - ax) * p10[o] + ax * p11[o]);
+        }
+      }
+      normaliseBlock(v, kBlockDim, root);
+    }
 }
 
 class BuiltinBackbone : public Backbone {
@@ -97,12 +239,17 @@ class BuiltinBackbone : public Backbone {
  private:
   FeatureGrid describe(const cv::Mat& bgr) const {
     FeatureGrid g(bgr.rows / kPatch, bgr.cols / kPatch, tokenDim());
-    cv::Mat gray;
+    thread_local cv::Mat gray;
     cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    const bool fast = params_.kind == BuiltinDescriptor::OrientedGradients && !params_.reference;
+    thread_local std::vector<float> maps;  // 2 MB at 256 x 256: reused across the images a worker handles
+    if (fast) orientedMaps(gray, maps);    // shared by all scales
     for (size_t s = 0; s < params_.scales.size(); ++s) {
       const int offset = static_cast<int>(s) * kBlockDim;
       if (params_.kind == BuiltinDescriptor::Sift)
         siftBlock(gray, params_.scales[s], offset, g);
+      else if (fast)
+        sparseOrientedBlock(maps, gray.rows, gray.cols, params_.scales[s], offset, params_.root, g);
       else
         orientedGradientBlock(gray, params_.scales[s], offset, g);
     }
@@ -110,7 +257,7 @@ class BuiltinBackbone : public Backbone {
     return g;
   }
 
-  // Dense DAISY-like block: for each of 8 directions o, the half-wave rectified derivative max(0, <grad, o>),
+  // Reference dense DAISY-like block (params.reference): for each of 8 directions o, the half-wave rectified derivative max(0, <grad, o>),
   // smoothed by a Gaussian of the cell size and read at the 4 x 4 cell centres of a window `scale` patches wide.
   void orientedGradientBlock(const cv::Mat& gray, double scale, int offset, FeatureGrid& g) const {
     cv::Mat f, gx, gy;

@@ -20,6 +20,9 @@ struct BuiltinBackboneParams {
   std::vector<double> scales = {4.0, 8.0};
   bool root = true;            // RootSIFT (L1 normalise, square root) after the SIFT-style clip at 0.2
   double colour_weight = 0.0;  // > 0 appends the patch's mean CIE Lab colour (scaled to about unit range) times this
+  // OrientedGradients only: the direct implementation (full-image Gaussian blur of every channel, then sampling),
+  // about 10x slower; kept as the reference the fast sparse evaluation is tested and benchmarked against.
+  bool reference = false;
 };
 
 std::unique_ptr<Backbone> makeBuiltinBackbone(const BackboneOptions& options = {});
