@@ -1,5 +1,7 @@
 #include "artvs/engine/blocked_attention.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <limits>
 
@@ -8,88 +10,129 @@
 
 namespace artvs {
 
-void BlockedAttention::run(const void* q, const void* k, const void* v, int batch, int heads, int tokens, int head_dim,
-                           DnnlType type, void* out) {
-  const bool bf16 = type == DnnlType::bf16;
-  const size_t esize = bf16 ? 2 : 4;
-  const int64_t T = tokens, hd = head_dim, pairs = static_cast<int64_t>(batch) * heads;
-  // Equal tiles (no sliver at the end): T split into ceil(T / block) parts.
-  const auto balanced = [T](int64_t block) {
-    const int64_t parts = (T + block - 1) / block;
-    return (T + parts - 1) / parts;
-  };
-  const int64_t bq_max = balanced(kQueryBlock), bk_max = balanced(kKeyBlock);
-  // Several (image, head) pairs per batched product when tiles are small, bounded by the score budget.
-  const int64_t group_max = std::clamp<int64_t>(kScoresPerTile / (bq_max * bk_max), 1, pairs);
+struct BlockedAttention::Problem {
+  const uint8_t *q, *k, *v;
+  void* out;
+  int64_t heads, T, hd, pairs;
+  DnnlType type;
+  size_t esize;
+  int64_t bq_max, bk_max, group;  // tile sizes and (image, head) pairs per batched product
+};
 
-  float* scores = scores_.as<float>(static_cast<size_t>(group_max * bq_max * bk_max));
-  void* probs = bf16 ? probs_.reserve(static_cast<size_t>(group_max * bq_max * bk_max) * 2) : scores;
-  float* acc = acc_.as<float>(static_cast<size_t>(group_max * bq_max * hd));
-  float* row_max = row_max_.as<float>(static_cast<size_t>(group_max * bq_max));
-  float* row_sum = row_sum_.as<float>(static_cast<size_t>(group_max * bq_max));
-  const auto* qb = static_cast<const uint8_t*>(q);
-  const auto* kb = static_cast<const uint8_t*>(k);
-  const auto* vb = static_cast<const uint8_t*>(v);
+namespace {
 
-  for (int64_t p0 = 0; p0 < pairs; p0 += group_max) {
-    const int64_t g = std::min(group_max, pairs - p0);
-    for (int64_t q0 = 0; q0 < T; q0 += bq_max) {
-      const int64_t bq = std::min(bq_max, T - q0);
-      std::fill(row_max, row_max + g * bq, -std::numeric_limits<float>::infinity());
-      std::fill(row_sum, row_sum + g * bq, 0.0f);
-      const StridedMatrix qm{{g, bq, hd}, {T * hd, hd, 1}, type};
-      const StridedMatrix om{{g, bq, hd}, {bq * hd, hd, 1}, DnnlType::f32};
-      const void* q_ptr = qb + static_cast<size_t>((p0 * T + q0) * hd) * esize;
-      for (int64_t k0 = 0; k0 < T; k0 += bk_max) {
-        const int64_t bk = std::min(bk_max, T - k0);
-        // S = Q K^T on this tile; K is stored transposed, [head_dim, tokens] per pair.
-        const StridedMatrix kt{{g, hd, bk}, {T * hd, T, 1}, type};
-        const StridedMatrix sm{{g, bq, bk}, {bq * bk, bk, 1}, DnnlType::f32};
-        const size_t kv_offset = static_cast<size_t>((p0 * T + k0) * hd) * esize;
-        const size_t kt_offset = static_cast<size_t>(p0 * T * hd + k0) * esize;
-        matmuls_.run(qm, q_ptr, kt, kb + kt_offset, sm, scores, false);
+// T split into ceil(T / block) equal parts: no sliver tile at the end.
+int64_t balancedBlock(int64_t T, int64_t block) {
+  const int64_t parts = (T + block - 1) / block;
+  return (T + parts - 1) / parts;
+}
 
-        // Running softmax: rescale what was accumulated so far by exp(m_old - m_new), add this tile's sums.
-        const bool first = k0 == 0;
-#pragma omp parallel for schedule(static)
-        for (int64_t r = 0; r < g * bq; ++r) {
-          float alpha = 0;
-          const float* s = scores + r * bk;
-          const float sum = bf16 ? softmaxRowUpdateBf16(s, static_cast<int>(bk), &row_max[r],
-                                                        static_cast<uint16_t*>(probs) + r * bk, &alpha)
-                                 : softmaxRowUpdate(s, static_cast<int>(bk), &row_max[r], static_cast<float*>(probs) + r * bk,
-                                                    &alpha);
-          row_sum[r] = row_sum[r] * alpha + sum;
-          if (!first) {
-            float* o = acc + r * hd;
-#pragma omp simd
-            for (int64_t d = 0; d < hd; ++d) o[d] *= alpha;
-          }
-        }
-        // O (+)= P V.
-        const StridedMatrix pm{{g, bq, bk}, {bq * bk, bk, 1}, type};
-        const StridedMatrix vm{{g, bk, hd}, {T * hd, hd, 1}, type};
-        matmuls_.run(pm, probs, vm, vb + kv_offset, om, acc, !first);
+StridedMatrix queryTile(int64_t g, int64_t bq, int64_t T, int64_t hd, DnnlType t) { return {{g, bq, hd}, {T * hd, hd, 1}, t}; }
+StridedMatrix keyTile(int64_t g, int64_t bk, int64_t T, int64_t hd, DnnlType t) { return {{g, hd, bk}, {T * hd, T, 1}, t}; }
+StridedMatrix valueTile(int64_t g, int64_t bk, int64_t T, int64_t hd, DnnlType t) { return {{g, bk, hd}, {T * hd, hd, 1}, t}; }
+StridedMatrix scoreTile(int64_t g, int64_t bq, int64_t bk, DnnlType t) { return {{g, bq, bk}, {bq * bk, bk, 1}, t}; }
+StridedMatrix outTile(int64_t g, int64_t bq, int64_t hd) { return {{g, bq, hd}, {bq * hd, hd, 1}, DnnlType::f32}; }
+
+}  // namespace
+
+// Creates every product the tiling will need (primitive creation is serial; execution may then run in parallel).
+void BlockedAttention::prepare(const Problem& pr) {
+  std::vector<int64_t> groups{pr.group}, rows{pr.bq_max}, cols{pr.bk_max};
+  if (pr.pairs % pr.group) groups.push_back(pr.pairs % pr.group);
+  if (pr.T % pr.bq_max) rows.push_back(pr.T % pr.bq_max);
+  if (pr.T % pr.bk_max) cols.push_back(pr.T % pr.bk_max);
+  for (const int64_t g : groups)
+    for (const int64_t bq : rows)
+      for (const int64_t bk : cols) {
+        matmuls_.prepare(queryTile(g, bq, pr.T, pr.hd, pr.type), keyTile(g, bk, pr.T, pr.hd, pr.type),
+                         scoreTile(g, bq, bk, DnnlType::f32), false);
+        for (const bool acc : {false, true})
+          matmuls_.prepare(scoreTile(g, bq, bk, pr.type), valueTile(g, bk, pr.T, pr.hd, pr.type), outTile(g, bq, pr.hd), acc);
       }
-      // Normalise and merge heads: out[b, q0 + i, h * hd + d].
+}
+
+void BlockedAttention::attendGroup(const Problem& pr, int64_t p0, int64_t g, Workspace& ws) {
+  const bool bf16 = pr.type == DnnlType::bf16;
+  const int64_t T = pr.T, hd = pr.hd;
+  float* scores = ws.scores.as<float>(static_cast<size_t>(g * pr.bq_max * pr.bk_max));
+  void* probs = bf16 ? ws.probs.reserve(static_cast<size_t>(g * pr.bq_max * pr.bk_max) * 2) : scores;
+  float* acc = ws.acc.as<float>(static_cast<size_t>(g * pr.bq_max * hd));
+  float* row_max = ws.row_max.as<float>(static_cast<size_t>(g * pr.bq_max));
+  float* row_sum = ws.row_sum.as<float>(static_cast<size_t>(g * pr.bq_max));
+  for (int64_t q0 = 0; q0 < T; q0 += pr.bq_max) {
+    const int64_t bq = std::min(pr.bq_max, T - q0);
+    std::fill(row_max, row_max + g * bq, -std::numeric_limits<float>::infinity());
+    std::fill(row_sum, row_sum + g * bq, 0.0f);
+    const void* q_ptr = pr.q + static_cast<size_t>((p0 * T + q0) * hd) * pr.esize;
+    for (int64_t k0 = 0; k0 < T; k0 += pr.bk_max) {
+      const int64_t bk = std::min(pr.bk_max, T - k0);
+      const bool first = k0 == 0;
+      // S = Q K^T on this tile (K stored transposed, so a plain product).
+      const auto& qk = matmuls_.prepare(queryTile(g, bq, T, hd, pr.type), keyTile(g, bk, T, hd, pr.type),
+                                        scoreTile(g, bq, bk, DnnlType::f32), false);
+      const auto& pv = matmuls_.prepare(scoreTile(g, bq, bk, pr.type), valueTile(g, bk, T, hd, pr.type), outTile(g, bq, hd), !first);
+      void* scratch = ws.scratchpad.reserve(std::max(qk.scratch_bytes, pv.scratch_bytes));
+      BatchMatmulCache::execute(qk, q_ptr, pr.k + static_cast<size_t>(p0 * T * hd + k0) * pr.esize, scores, scratch);
+
+      // Running softmax: rescale what was accumulated so far by exp(m_old - m_new), add this tile's sums.
 #pragma omp parallel for schedule(static)
       for (int64_t r = 0; r < g * bq; ++r) {
-        const int64_t pair = p0 + r / bq, token = q0 + r % bq;
-        const int64_t b = pair / heads, h = pair % heads;
-        const float inv = 1.0f / row_sum[r];
-        const float* o = acc + r * hd;
-        const size_t dst = static_cast<size_t>(((b * T + token) * heads + h) * hd);
-        if (bf16) {
-          uint16_t* d16 = static_cast<uint16_t*>(out) + dst;
-          for (int64_t d = 0; d < hd; ++d) d16[d] = floatToBf16(o[d] * inv);
-        } else {
-          float* d32 = static_cast<float*>(out) + dst;
+        float alpha = 0;
+        const float* s = scores + r * bk;
+        const float sum = bf16 ? softmaxRowUpdateBf16(s, static_cast<int>(bk), &row_max[r],
+                                                      static_cast<uint16_t*>(probs) + r * bk, &alpha)
+                               : softmaxRowUpdate(s, static_cast<int>(bk), &row_max[r], static_cast<float*>(probs) + r * bk,
+                                                  &alpha);
+        row_sum[r] = row_sum[r] * alpha + sum;
+        if (!first && alpha != 1.0f) {
+          float* o = acc + r * hd;
 #pragma omp simd
-          for (int64_t d = 0; d < hd; ++d) d32[d] = o[d] * inv;
+          for (int64_t d = 0; d < hd; ++d) o[d] *= alpha;
         }
+      }
+      // O (+)= P V.
+      BatchMatmulCache::execute(pv, probs, pr.v + static_cast<size_t>((p0 * T + k0) * hd) * pr.esize, acc, scratch);
+    }
+    // Normalise and merge heads: out[b, q0 + i, h * hd + d].
+#pragma omp parallel for schedule(static)
+    for (int64_t r = 0; r < g * bq; ++r) {
+      const int64_t pair = p0 + r / bq, token = q0 + r % bq;
+      const int64_t b = pair / pr.heads, h = pair % pr.heads;
+      const float inv = 1.0f / row_sum[r];
+      const float* o = acc + r * hd;
+      const size_t dst = static_cast<size_t>(((b * T + token) * pr.heads + h) * hd);
+      if (bf16) {
+        uint16_t* d16 = static_cast<uint16_t*>(pr.out) + dst;
+        for (int64_t d = 0; d < hd; ++d) d16[d] = floatToBf16(o[d] * inv);
+      } else {
+        float* d32 = static_cast<float*>(pr.out) + dst;
+#pragma omp simd
+        for (int64_t d = 0; d < hd; ++d) d32[d] = o[d] * inv;
       }
     }
   }
+}
+
+void BlockedAttention::run(const void* q, const void* k, const void* v, int batch, int heads, int tokens, int head_dim,
+                           DnnlType type, void* out) {
+  Problem pr{static_cast<const uint8_t*>(q), static_cast<const uint8_t*>(k), static_cast<const uint8_t*>(v), out,
+             heads, tokens, head_dim, static_cast<int64_t>(batch) * heads, type, type == DnnlType::bf16 ? 2u : 4u,
+             balancedBlock(tokens, kQueryBlock), balancedBlock(tokens, kKeyBlock), 1};
+  const int threads = omp_get_max_threads();
+  const bool single_tile = pr.bq_max == pr.T && pr.bk_max == pr.T;
+  if (single_tile && pr.pairs >= threads && threads > 1) {
+    // Small inputs (one tile per head): each thread takes whole (image, head) pairs, its products and softmax
+    // serial, so the layer's attention is one parallel region instead of several per group.
+    prepare(pr);
+    workspaces_.resize(static_cast<size_t>(threads));
+#pragma omp parallel for schedule(dynamic, 1)
+    for (int64_t p = 0; p < pr.pairs; ++p) attendGroup(pr, p, 1, workspaces_[static_cast<size_t>(omp_get_thread_num())]);
+    return;
+  }
+  // Large inputs: the tiles of a group run one after the other, each product and softmax parallel inside.
+  pr.group = std::clamp<int64_t>(kScoresPerTile / (pr.bq_max * pr.bk_max), 1, pr.pairs);
+  workspaces_.resize(std::max<size_t>(workspaces_.size(), 1));
+  for (int64_t p0 = 0; p0 < pr.pairs; p0 += pr.group) attendGroup(pr, p0, std::min(pr.group, pr.pairs - p0), workspaces_[0]);
 }
 
 }  // namespace artvs

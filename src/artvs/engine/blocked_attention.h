@@ -2,6 +2,7 @@
 // Multi-head attention softmax(q k^T) v over tiles of queries and keys with a running (online) softmax, so that the
 // heads x N x N score tensor is never held for large N (flash-attention style; products through oneDNN).
 #include <cstdint>
+#include <vector>
 
 #include "artvs/engine/compute_buffer.h"
 #include "artvs/engine/dnnl_linear.h"
@@ -16,15 +17,23 @@ class BlockedAttention {
   void run(const void* q, const void* k, const void* v, int batch, int heads, int tokens, int head_dim, DnnlType type,
            void* out);
 
-  // Tile sizes (tokens); small inputs run as a single tile per head.
+  // Tile sizes (tokens), balanced so that no sliver tile remains; small inputs run as a single tile per head.
   static constexpr int kQueryBlock = 320;
   static constexpr int kKeyBlock = 640;
   // Score elements per tile group: several (image, head) pairs share one batched product when N is small.
   static constexpr int64_t kScoresPerTile = 1 << 19;
 
  private:
+  // Scratch of one worker: score tile, probabilities (bf16 mode), output accumulator, running max and sum, oneDNN.
+  struct Workspace {
+    ComputeBuffer scores, probs, acc, row_max, row_sum, scratchpad;
+  };
+  struct Problem;
+  void prepare(const Problem& pr);
+  void attendGroup(const Problem& pr, int64_t p0, int64_t g, Workspace& ws);
+
   BatchMatmulCache matmuls_;
-  ComputeBuffer scores_, probs_, acc_, row_max_, row_sum_;
+  std::vector<Workspace> workspaces_;
 };
 
 }  // namespace artvs

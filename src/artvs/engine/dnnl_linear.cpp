@@ -1,6 +1,7 @@
 #include "artvs/engine/dnnl_linear.h"
 
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "artvs/core/error.h"
@@ -82,31 +83,41 @@ void PackedLinear::run(const void* src, void* dst, int rows) {
   dnnlStream().wait();
 }
 
-void BatchMatmulCache::run(const StridedMatrix& a, const void* a_ptr, const StridedMatrix& b, const void* b_ptr,
-                           const StridedMatrix& c, void* c_ptr, bool accumulate) {
+const BatchMatmulCache::Entry& BatchMatmulCache::prepare(const StridedMatrix& a, const StridedMatrix& b,
+                                                         const StridedMatrix& c, bool accumulate) {
   const auto key = std::make_tuple(a.dims, a.strides, a.type, b.dims, b.strides, b.type, c.dims, c.strides, c.type, accumulate);
   auto it = cache_.find(key);
   if (it == cache_.end()) {
-    const memory::desc amd(a.dims, a.type, a.strides), bmd(b.dims, b.type, b.strides), cmd(c.dims, c.type, c.strides);
+    Entry e;
+    e.a = memory::desc(a.dims, a.type, a.strides);
+    e.b = memory::desc(b.dims, b.type, b.strides);
+    e.c = memory::desc(c.dims, c.type, c.strides);
     dnnl::primitive_attr attr;
+    attr.set_scratchpad_mode(dnnl::scratchpad_mode::user);
     if (accumulate) {
       dnnl::post_ops ops;
       ops.append_sum(1.0f);
       attr.set_post_ops(ops);
     }
-    Entry e;
-    e.matmul = dnnl::matmul(dnnl::matmul::primitive_desc(dnnl::matmul::desc(amd, bmd, cmd), attr, dnnlEngine()));
-    e.a = memory(amd, dnnlEngine(), DNNL_MEMORY_NONE);
-    e.b = memory(bmd, dnnlEngine(), DNNL_MEMORY_NONE);
-    e.c = memory(cmd, dnnlEngine(), DNNL_MEMORY_NONE);
+    const dnnl::matmul::primitive_desc pd(dnnl::matmul::desc(e.a, e.b, e.c), attr, dnnlEngine());
+    e.scratch_bytes = pd.scratchpad_desc().get_size();
+    e.matmul = dnnl::matmul(pd);
     it = cache_.emplace(key, std::move(e)).first;
   }
-  Entry& e = it->second;
-  e.a.set_data_handle(const_cast<void*>(a_ptr));
-  e.b.set_data_handle(const_cast<void*>(b_ptr));
-  e.c.set_data_handle(c_ptr);
-  e.matmul.execute(dnnlStream(), {{DNNL_ARG_SRC, e.a}, {DNNL_ARG_WEIGHTS, e.b}, {DNNL_ARG_DST, e.c}});
-  dnnlStream().wait();
+  return it->second;
+}
+
+void BatchMatmulCache::execute(const Entry& e, const void* a, const void* b, void* c, void* scratch) {
+  // One stream per thread: primitives are immutable and may run concurrently, streams are not shared.
+  thread_local dnnl::stream stream(dnnlEngine());
+  memory am(e.a, dnnlEngine(), const_cast<void*>(a)), bm(e.b, dnnlEngine(), const_cast<void*>(b)), cm(e.c, dnnlEngine(), c);
+  std::unordered_map<int, memory> args{{DNNL_ARG_SRC, am}, {DNNL_ARG_WEIGHTS, bm}, {DNNL_ARG_DST, cm}};
+  if (e.scratch_bytes > 0)
+    args.emplace(DNNL_ARG_SCRATCHPAD, memory(memory::desc({static_cast<memory::dim>(e.scratch_bytes)}, memory::data_type::u8,
+                                                          memory::format_tag::a),
+                                             dnnlEngine(), scratch));
+  e.matmul.execute(stream, args);
+  stream.wait();
 }
 
 }  // namespace artvs

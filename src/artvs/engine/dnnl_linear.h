@@ -53,15 +53,18 @@ struct StridedMatrix {
 
 class BatchMatmulCache {
  public:
-  // accumulate: C += A B (sum post-op) instead of C = A B.
-  void run(const StridedMatrix& a, const void* a_ptr, const StridedMatrix& b, const void* b_ptr, const StridedMatrix& c,
-           void* c_ptr, bool accumulate);
-
- private:
   struct Entry {
     dnnl::matmul matmul;
-    dnnl::memory a, b, c;
+    dnnl::memory::desc a, b, c;
+    size_t scratch_bytes = 0;  // the caller provides the scratchpad (oneDNN scratchpad_mode::user)
   };
+  // The primitive for these shapes (created once; not thread-safe). accumulate: C += A B (sum post-op).
+  const Entry& prepare(const StridedMatrix& a, const StridedMatrix& b, const StridedMatrix& c, bool accumulate);
+  // Runs a prepared product on the calling thread's stream; safe to call from several threads at once, each with
+  // its own scratchpad of at least entry.scratch_bytes. Inside an OpenMP parallel region oneDNN runs it serially.
+  static void execute(const Entry& entry, const void* a, const void* b, void* c, void* scratch);
+
+ private:
   std::map<std::tuple<dnnl::memory::dims, dnnl::memory::dims, DnnlType, dnnl::memory::dims, dnnl::memory::dims, DnnlType,
                       dnnl::memory::dims, dnnl::memory::dims, DnnlType, bool>,
            Entry>
