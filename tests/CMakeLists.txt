@@ -36,3 +36,8 @@ else()
   artvs_test_module(simulation)
 endif()
 artvs_test_module(benchmark)
+
+# The CLI tests run the artvs program itself.
+if(TARGET test_benchmark)
+  add_dependencies(test_benchmark artvs_cli)
+endif()

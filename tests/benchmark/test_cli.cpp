@@ -1,0 +1,95 @@
+// The command-line program on bad input: a clear message and exit code 2, never a crash or a hang.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string output;
+};
+
+CliRun artvs(const std::string& args) {
+  const std::string cmd = "timeout 120 " + std::string(ARTVS_BINARY_DIR) + "/bin/artvs " + args + " 2>&1";
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string tempFile(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "artvs_cli_test";
+  std::filesystem::create_directories(dir);
+  const auto p = (dir / name).string();
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+void expectError(const CliRun& r, const std::string& needle) {
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_LT(r.code, 128) << "crashed: " << r.output;
+  EXPECT_NE(r.output.find(needle), std::string::npos) << "expected '" << needle << "' in: " << r.output;
+}
+
+}  // namespace
+
+TEST(Cli, UnreadablePosterIsAClearError) {
+  expectError(artvs("sim --method oracle --first 4 --quiet --poster /nonexistent/poster.png"), "/nonexistent/poster.png");
+  expectError(artvs("sim --method oracle --first 4 --quiet --poster " + tempFile("empty.png", "")), "empty.png");
+  expectError(artvs("sim --method oracle --first 4 --quiet --poster " + tempFile("junk.png", "not an image")), "junk.png");
+}
+
+TEST(Cli, ImpossibleOptionsAreRejected) {
+  expectError(artvs("sim --method warp-drive"), "unknown method");
+  expectError(artvs("sim --method orb --trials 10"), "multiple of 4");
+  expectError(artvs("sim --method orb --clock fps:0"), "invalid clock");
+  expectError(artvs("sim --method orb --shard 2/2"), "--shard");
+  expectError(artvs("sim --method orb --stride 0"), "--stride");
+  expectError(artvs("sim --method orb --index 500"), "outside");
+  expectError(artvs("sim --method artvs --backbone /nonexistent/weights"), "/nonexistent/weights");
+  expectError(artvs("sim --config " + tempFile("bad.yaml", "method: orb\ngian: 0.3\n")), "gian");
+}
+
+TEST(Cli, BadServoInputsAreClearErrors) {
+  expectError(artvs("servo --desired /nonexistent.png --current /nonexistent.png --depth x.npy --intrinsics 1,1,1,1"),
+              "cannot read image");
+  expectError(artvs("report " + tempFile("bad.jsonl", "{broken\n")), "bad.jsonl:1");
+}
+
+TEST(Cli, PosesCsvHasTheDocumentedHeader) {
+  const CliRun r = artvs("poses --trials 8");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("index,x,y,z,r00,r01,r02,r10,r11,r12,r20,r21,r22,et0_cm,er0_deg\n", 0), 0u) << r.output;
+}
+
+TEST(Cli, SimWritesOneJsonLinePerTrialAndReportSummarisesThem) {
+  const auto out = (std::filesystem::temp_directory_path() / "artvs_cli_test" / "oracle.jsonl").string();
+  std::filesystem::remove(out);
+  const CliRun r = artvs("sim --method oracle --trials 500 --index 3 --index 7 --max-iterations 30 --quiet --out " + out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(out);
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) {
+    ++lines;
+    for (const char* key : {"\"index\"", "\"method\"", "\"perturbed\"", "\"converged\"", "\"stop_reason\"",
+                            "\"iterations\"", "\"et0_cm\"", "\"er0_deg\"", "\"et_cm\"", "\"er_deg\"", "\"compute_s\""})
+      EXPECT_NE(line.find(key), std::string::npos) << key;
+  }
+  EXPECT_EQ(lines, 2);
+  const CliRun rep = artvs("report " + out);
+  ASSERT_EQ(rep.code, 0) << rep.output;
+  EXPECT_NE(rep.output.find("| oracle | no | 2 |"), std::string::npos) << rep.output;
+}
