@@ -2,6 +2,7 @@
 // Shared helpers for the golden-fixture tests (../shared/fixtures/vit, BACKBONES.md "Golden fixtures").
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
