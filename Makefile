@@ -1,5 +1,7 @@
 # Two entry points for a fresh Debian 12 machine: `make demo` and `make test`. Everything else is plain CMake.
 BUILD ?= build
+# libgomp spin-waits by default, which starves the other threads on a shared 2-core machine (see vit_model.h).
+export OMP_WAIT_POLICY ?= PASSIVE
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= reports/demo

@@ -13,17 +13,18 @@ std::unique_ptr<Backbone> openBackbone(const std::string& spec, const BackboneOp
   if (spec == "builtin") return makeBuiltinBackbone(options);
   std::error_code ec;
   if (std::filesystem::exists(spec, ec)) return openViTBackbone(spec, options);
-  // A bare model name ("dinov3_vits16", "dinov2-small") is looked up under $ARTVS_WEIGHTS_DIR.
+  // A bare model name ("dinov3-vits16", "dinov2-small") is looked up under $ARTVS_WEIGHTS_DIR, or under weights/
+  // (where scripts/fetch-weights.sh puts it) when the variable is unset.
   const char* weights_dir = std::getenv("ARTVS_WEIGHTS_DIR");
   const bool bare_name = !spec.empty() && spec.find('/') == std::string::npos;
-  if (bare_name && weights_dir && *weights_dir) {
-    const std::filesystem::path candidate = std::filesystem::path(weights_dir) / spec;
+  if (bare_name) {
+    const bool from_env = weights_dir && *weights_dir;
+    const std::filesystem::path candidate = std::filesystem::path(from_env ? weights_dir : "weights") / spec;
     if (std::filesystem::exists(candidate, ec)) return openViTBackbone(candidate.string(), options);
-    throw Error("backbone '" + spec + "' not found: neither a path nor a folder under ARTVS_WEIGHTS_DIR (" +
-                candidate.string() + ")");
+    throw Error("backbone '" + spec + "' not found: neither a path nor " + candidate.string() +
+                (from_env ? " (ARTVS_WEIGHTS_DIR)" : " (set ARTVS_WEIGHTS_DIR or run scripts/fetch-weights.sh)"));
   }
-  throw Error("backbone '" + spec + "' not found: not \"builtin\", not an existing checkpoint path" +
-              std::string(bare_name ? ", and ARTVS_WEIGHTS_DIR is not set" : ""));
+  throw Error("backbone '" + spec + "' not found: not \"builtin\" and not an existing checkpoint path");
 }
 
 }  // namespace artvs
