@@ -14,7 +14,7 @@ static std::vector<InitialPose> easyPoses() {
   p.count = 8;
   p.box = {0.12, 0.12, 0.06};
   p.circle_step = 0.01;
-  p.max_roll_deg = 20;
+  p.max_roll_deg = 10;
   return sampleInitialPoses(p);
 }
 
