@@ -9,11 +9,17 @@ mkdir -p "$out"
 rm -f "$out"/*.jsonl
 echo "demo: desired view of the default poster -> $out/desired.png"
 "$artvs" render --desired --out "$out/desired.png"
-echo "demo: ART-VS with the built-in backbone on 5 of the 500 benchmark poses (every 100th)"
-"$artvs" sim --method artvs --backbone builtin --stride 100 --trace "$out/traces" --out "$out/artvs.jsonl"
+# A short run: 2 of the 500 benchmark poses (every 250th) and a 600-iteration cap instead of the protocol's 1500.
+sel=(--stride 250 --max-iterations 600)
+echo "demo: ART-VS with the built-in backbone on poses 0 and 250 (600-iteration cap)"
+"$artvs" sim --method artvs --backbone builtin "${sel[@]}" --trace "$out/traces" --out "$out/artvs.jsonl"
 echo "demo: the same poses with ground-truth correspondences (oracle) and ORB"
-"$artvs" sim --method oracle --stride 100 --out "$out/oracle.jsonl"
-"$artvs" sim --method orb --stride 100 --out "$out/orb.jsonl"
+"$artvs" sim --method oracle "${sel[@]}" --out "$out/oracle.jsonl"
+"$artvs" sim --method orb "${sel[@]}" --out "$out/orb.jsonl"
+echo "demo: one offline servo step on a rendered pair -> $out/overlay.png"
+"$artvs" render --pose-index 250 --trials 500 --out "$out/current.png" --depth-out "$out/current_depth.npy"
+"$artvs" servo --desired "$out/desired.png" --current "$out/current.png" --depth "$out/current_depth.npy" \
+  --intrinsics 1130.1736,1130.1736,720,540 --align --out "$out/overlay.png" > "$out/servo.txt"
 {
   echo "# ART-VS demo (built-in backbone, default poster)"
   echo
@@ -21,7 +27,8 @@ echo "demo: the same poses with ground-truth correspondences (oracle) and ORB"
   echo
   "$artvs" report "$out"/*.jsonl --csv "$out/report.csv"
   echo
-  echo "Per-trial records: $out/*.jsonl; per-iteration traces: $out/traces/."
+  echo "Poses 0 and 250 of the 500, fixed clock (dt = 1/15 s), 600-iteration cap (the benchmark uses 1500)."
+  echo "Per-trial records: $out/*.jsonl; per-iteration traces: $out/traces/; one servo step: $out/servo.txt, $out/overlay.png."
 } > "$out/report.md"
 cat "$out/report.md"
 echo "demo: report written to $out/report.md"
