@@ -3,18 +3,14 @@
 #include <cmath>
 
 #include "artvs/core/random.h"
+#include "common/random_grid.h"
 #include "artvs/features/dense_descriptors.h"
 
 using namespace artvs;
 
 namespace {
 
-FeatureGrid randomGrid(int rows, int cols, int dim, uint64_t seed) {
-  Rng rng(seed);
-  FeatureGrid g(rows, cols, dim);
-  for (float& v : g.data) v = static_cast<float>(rng.normal());
-  return g;
-}
+using test::randomGrid;
 
 // Dot products of two descriptor grids, written out element by element (no Eigen) as the reference.
 Eigen::MatrixXf naiveDots(const FeatureGrid& a, const FeatureGrid& b) {

@@ -5,6 +5,7 @@
 #include <opencv2/features2d.hpp>
 
 #include "artvs/core/random.h"
+#include "common/random_grid.h"
 #include "artvs/features/dense_descriptors.h"
 #include "artvs/matching/best_buddies.h"
 
@@ -12,12 +13,7 @@ using namespace artvs;
 
 namespace {
 
-FeatureGrid randomGrid(int rows, int cols, int dim, uint64_t seed) {
-  Rng rng(seed);
-  FeatureGrid g(rows, cols, dim);
-  for (float& v : g.data) v = static_cast<float>(rng.normal());
-  return g;
-}
+using test::randomGrid;
 
 cv::Mat asMat(const FeatureGrid& g) {
   return cv::Mat(g.count(), g.dim, CV_32F, const_cast<float*>(g.data.data())).clone();
