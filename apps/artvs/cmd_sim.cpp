@@ -9,7 +9,6 @@ namespace artvs::cli {
 
 void addSimCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("sim", "Run simulated servoing trials (the paper's benchmark protocol)");
-  auto settings = std::make_shared<SimSettings>();
   auto preset = std::make_shared<std::string>();
   auto flags = std::make_shared<std::vector<std::pair<std::string, CLI::Option*>>>();
   auto values = std::make_shared<std::map<std::string, std::string>>();
@@ -26,22 +25,23 @@ void addSimCommand(CLI::App& app) {
     flags->emplace_back(key, cmd->add_option(flag, (*values)[key], help));
   }
   auto switches = std::make_shared<std::array<bool, 3>>();  // perturb, no-binning, quiet
-  auto* perturb = cmd->add_flag("--perturb", (*switches)[0], "perturb the current images' texture");
-  auto* no_binning = cmd->add_flag("--no-binning", (*switches)[1], "disable the 3x3 descriptor binning");
-  auto* quiet = cmd->add_flag("--quiet", (*switches)[2], "no progress output");
-  cmd->callback([=] {
+  cmd->add_flag("--perturb", (*switches)[0], "perturb the current images' texture");
+  cmd->add_flag("--no-binning", (*switches)[1], "disable the 3x3 descriptor binning");
+  cmd->add_flag("--quiet", (*switches)[2], "no progress output");
+  // The callback owns every shared_ptr that CLI11 writes into (flags included), so they outlive parsing.
+  cmd->callback([preset, flags, values, indices, switches] {
     SimSettings s;
     if (!preset->empty()) s = loadSimSettingsYaml(*preset);
     for (const auto& [key, opt] : *flags)
       if (opt->count() && key != "index") s[key] = (*values)[key];
-    if (perturb->count()) s["perturb"] = "true";
-    if (no_binning->count()) s["binning"] = "false";
+    if ((*switches)[0]) s["perturb"] = "true";
+    if ((*switches)[1]) s["binning"] = "false";
     SimRunConfig config = simRunConfigFrom(s);
     if (!indices->empty()) {
       config.indices = *indices;
       validate(config);
     }
-    config.progress = !quiet->count();
+    config.progress = !(*switches)[2];
     const SimRunSummary sum = runSimulation(config);
     std::cerr << "sim: " << sum.converged << "/" << sum.trials << " converged, " << sum.iterations << " iterations, "
               << (sum.compute_s > 0 ? static_cast<double>(sum.iterations) / sum.compute_s : 0.0) << " effective FPS\n";
