@@ -1,5 +1,8 @@
 include(GoogleTest)
 find_package(VISP QUIET)
+# VISPConfig.cmake sets CMAKE_CXX_STANDARD to 17 in this scope; the tests are C++20 like the rest of the project.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 # One GoogleTest program per module folder: tests/<module>/test_*.cpp.
 function(artvs_test_module name)
@@ -28,6 +31,8 @@ if(VISP_FOUND)
     if(TARGET ${t})
       target_include_directories(${t} SYSTEM PRIVATE ${VISP_INCLUDE_DIRS})
       target_compile_definitions(${t} PRIVATE ARTVS_HAVE_VISP=1)
+      # ViSP 3.5's headers (vpArray2D) are not valid C++20: the two programs that include them build as C++17.
+      set_target_properties(${t} PROPERTIES CXX_STANDARD 17)
     endif()
   endforeach()
 else()
