@@ -17,7 +17,7 @@ echo "demo: the same poses with ground-truth correspondences (oracle) and ORB"
 "$artvs" sim --method oracle "${sel[@]}" --out "$out/oracle.jsonl"
 "$artvs" sim --method orb "${sel[@]}" --out "$out/orb.jsonl"
 echo "demo: one offline servo step on a rendered pair -> $out/overlay.png"
-"$artvs" render --pose-index 250 --trials 500 --out "$out/current.png" --depth-out "$out/current_depth.npy"
+"$artvs" render --pose-index 300 --trials 500 --out "$out/current.png" --depth-out "$out/current_depth.npy"
 "$artvs" servo --desired "$out/desired.png" --current "$out/current.png" --depth "$out/current_depth.npy" \
   --intrinsics 1130.1736,1130.1736,720,540 --align --out "$out/overlay.png" > "$out/servo.txt"
 {
