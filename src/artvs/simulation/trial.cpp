@@ -43,11 +43,14 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     res.align_s = sw.seconds();
   }
 
+  // One set of image and depth buffers for the whole trial: the renderer overwrites them every iteration.
+  RenderedFrame buffers;
   int pose_settled = 0, pixel_settled = 0, velocity_settled = 0, failures = 0;
   bool diverged = false;
   res.stop_reason = "max_iterations";
   for (int it = 0; it < config.max_iterations; ++it) {
-    const Frame frame = renderFrame(current_renderer, wMc);
+    current_renderer.render(wMc, buffers);
+    const Frame frame{buffers.image, buffers.depth, wMc};
     Stopwatch sw;
     const MethodStep step = method.match(frame);
     const double method_s = sw.seconds();
