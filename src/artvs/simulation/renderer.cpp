@@ -184,29 +184,34 @@ void Renderer::render(const Pose& wMc, RenderedFrame& frame) const {
 
   // Warp each strip straight into its rows of the output, from the mip level of its band. Outside the texture
   // the border value is the ground grey, so the poster edge is blended bilinearly with the ground.
-  for (int k = 0; k < kStrips; ++k) {
-    const int v0 = k * height / kStrips, v1 = (k + 1) * height / kStrips;
-    cv::Mat rows = frame.image.rowRange(v0, v1);
-    const cv::Range cols =
-        outline_valid ? quadColumns(outline, v0 - kOutlineMargin, v1 - 1 + kOutlineMargin, width) : cv::Range(0, width);
-    rows.colRange(0, cols.start).setTo(scene_.ground_bgr);
-    rows.colRange(cols.end, width).setTo(scene_.ground_bgr);
-    if (cols.empty()) continue;
-    const int band = std::min(kBands - 1, ((v0 + v1) / 2) * kBands / height);
-    const cv::Mat& mip = mipmaps_[static_cast<size_t>(band_level[static_cast<size_t>(band)])];
-    const double sx = static_cast<double>(scene_.texture.cols) / mip.cols;
-    const double sy = static_cast<double>(scene_.texture.rows) / mip.rows;
-    Eigen::Matrix3d level_from_texture;  // level-0 continuous coordinates -> level pixel indices
-    level_from_texture << 1 / sx, 0, -0.5, 0, 1 / sy, -0.5, 0, 0, 1;
-    Eigen::Matrix3d image_from_strip = Eigen::Matrix3d::Identity();
-    image_from_strip(0, 2) = cols.start;
-    image_from_strip(1, 2) = v0;
-    cv::Mat map;
-    cv::eigen2cv(Eigen::Matrix3d(level_from_texture * G * image_from_strip), map);
-    cv::Mat strip = rows.colRange(cols);
-    cv::warpPerspective(mip, strip, map, strip.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
-                        scene_.ground_bgr);
-  }
+  // The strips run in parallel, each warp on one thread: 36 small parallel warps in a row cost more in thread
+  // hand-offs than in warping (2.4x a bare full-frame warp at the desired pose, against 1.07x this way).
+  cv::parallel_for_(cv::Range(0, kStrips), [&](const cv::Range& strips) {
+    for (int k = strips.start; k < strips.end; ++k) {
+      const int v0 = k * height / kStrips, v1 = (k + 1) * height / kStrips;
+      cv::Mat rows = frame.image.rowRange(v0, v1);
+      const cv::Range cols = outline_valid
+                                 ? quadColumns(outline, v0 - kOutlineMargin, v1 - 1 + kOutlineMargin, width)
+                                 : cv::Range(0, width);
+      rows.colRange(0, cols.start).setTo(scene_.ground_bgr);
+      rows.colRange(cols.end, width).setTo(scene_.ground_bgr);
+      if (cols.empty()) continue;
+      const int band = std::min(kBands - 1, ((v0 + v1) / 2) * kBands / height);
+      const cv::Mat& mip = mipmaps_[static_cast<size_t>(band_level[static_cast<size_t>(band)])];
+      const double sx = static_cast<double>(scene_.texture.cols) / mip.cols;
+      const double sy = static_cast<double>(scene_.texture.rows) / mip.rows;
+      Eigen::Matrix3d level_from_texture;  // level-0 continuous coordinates -> level pixel indices
+      level_from_texture << 1 / sx, 0, -0.5, 0, 1 / sy, -0.5, 0, 0, 1;
+      Eigen::Matrix3d image_from_strip = Eigen::Matrix3d::Identity();
+      image_from_strip(0, 2) = cols.start;
+      image_from_strip(1, 2) = v0;
+      cv::Mat map;
+      cv::eigen2cv(Eigen::Matrix3d(level_from_texture * G * image_from_strip), map);
+      cv::Mat strip = rows.colRange(cols);
+      cv::warpPerspective(mip, strip, map, strip.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
+                          scene_.ground_bgr);
+    }
+  });
 
   // Depth and visibility, analytic per pixel. A pixel's ray r = K^-1 (u, v, 1) has world direction d = wRc r;
   // it meets the plane z = h at depth Z = (h - C_z) / d_z (Z along the optical axis since r_z = 1).
