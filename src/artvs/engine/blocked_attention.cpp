@@ -51,7 +51,8 @@ void BlockedAttention::prepare(const Problem& pr) {
       }
 }
 
-void BlockedAttention::attendGroup(const Problem& pr, int64_t p0, int64_t g, Workspace& ws) {
+void BlockedAttention::attendGroup(const Problem& pr, int64_t p0, int64_t g, int64_t q_begin, int64_t q_end,
+                                   Workspace& ws) {
   const bool bf16 = pr.type == DnnlType::bf16;
   const int64_t T = pr.T, hd = pr.hd;
   float* scores = ws.scores.as<float>(static_cast<size_t>(g * pr.bq_max * pr.bk_max));
@@ -59,7 +60,7 @@ void BlockedAttention::attendGroup(const Problem& pr, int64_t p0, int64_t g, Wor
   float* acc = ws.acc.as<float>(static_cast<size_t>(g * pr.bq_max * hd));
   float* row_max = ws.row_max.as<float>(static_cast<size_t>(g * pr.bq_max));
   float* row_sum = ws.row_sum.as<float>(static_cast<size_t>(g * pr.bq_max));
-  for (int64_t q0 = 0; q0 < T; q0 += pr.bq_max) {
+  for (int64_t q0 = q_begin; q0 < q_end; q0 += pr.bq_max) {
     const int64_t bq = std::min(pr.bq_max, T - q0);
     std::fill(row_max, row_max + g * bq, -std::numeric_limits<float>::infinity());
     std::fill(row_sum, row_sum + g * bq, 0.0f);
@@ -119,20 +120,27 @@ void BlockedAttention::run(const void* q, const void* k, const void* v, int batc
              heads, tokens, head_dim, static_cast<int64_t>(batch) * heads, type, type == DnnlType::bf16 ? 2u : 4u,
              balancedBlock(tokens, kQueryBlock), balancedBlock(tokens, kKeyBlock), 1};
   const int threads = omp_get_max_threads();
-  const bool single_tile = pr.bq_max == pr.T && pr.bk_max == pr.T;
-  if (single_tile && pr.pairs >= threads && threads > 1) {
-    // Small inputs (one tile per head): each thread takes whole (image, head) pairs, its products and softmax
-    // serial, so the layer's attention is one parallel region instead of several per group.
+  const int64_t query_blocks = (pr.T + pr.bq_max - 1) / pr.bq_max;
+  if (threads > 1 && pr.pairs * query_blocks >= threads) {
+    // Enough (image, head, query tile) items to share out: each thread takes whole items, its products and
+    // softmax serial, so a layer's attention is one parallel region. (Parallel products per tile instead cost
+    // a thread hand-off per product: about 15% of a full-resolution pass went to waking threads.)
     prepare(pr);
     workspaces_.resize(static_cast<size_t>(threads));
 #pragma omp parallel for schedule(dynamic, 1)
-    for (int64_t p = 0; p < pr.pairs; ++p) attendGroup(pr, p, 1, workspaces_[static_cast<size_t>(omp_get_thread_num())]);
+    for (int64_t item = 0; item < pr.pairs * query_blocks; ++item) {
+      const int64_t q0 = (item % query_blocks) * pr.bq_max;
+      attendGroup(pr, item / query_blocks, 1, q0, std::min(pr.T, q0 + pr.bq_max),
+                  workspaces_[static_cast<size_t>(omp_get_thread_num())]);
+    }
     return;
   }
-  // Large inputs: the tiles of a group run one after the other, each product and softmax parallel inside.
+  // Few items (one image, one core or tiny inputs): the tiles run one after the other, each product and softmax
+  // parallel inside, several (image, head) pairs per product.
   pr.group = std::clamp<int64_t>(kScoresPerTile / (pr.bq_max * pr.bk_max), 1, pr.pairs);
   workspaces_.resize(std::max<size_t>(workspaces_.size(), 1));
-  for (int64_t p0 = 0; p0 < pr.pairs; p0 += pr.group) attendGroup(pr, p0, std::min(pr.group, pr.pairs - p0), workspaces_[0]);
+  for (int64_t p0 = 0; p0 < pr.pairs; p0 += pr.group)
+    attendGroup(pr, p0, std::min(pr.group, pr.pairs - p0), 0, pr.T, workspaces_[0]);
 }
 
 }  // namespace artvs

@@ -30,7 +30,8 @@ class BlockedAttention {
   };
   struct Problem;
   void prepare(const Problem& pr);
-  void attendGroup(const Problem& pr, int64_t p0, int64_t g, Workspace& ws);
+  // Query rows [q_begin, q_end) of the (image, head) pairs p0 .. p0 + g - 1.
+  void attendGroup(const Problem& pr, int64_t p0, int64_t g, int64_t q_begin, int64_t q_end, Workspace& ws);
 
   BatchMatmulCache matmuls_;
   std::vector<Workspace> workspaces_;
