@@ -1,0 +1,97 @@
+// Blocked (online-softmax) attention against a plain double-precision softmax(q k^T) v, on inputs large enough
+// for several query and key tiles, through each of its scheduling paths (one thread; tiles shared over threads;
+// few items, products parallel inside).
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "artvs/engine/bf16.h"
+#include "artvs/engine/blocked_attention.h"
+
+namespace artvs {
+namespace {
+
+struct AttentionCase {
+  int batch, heads, tokens, head_dim, threads;
+  bool bf16;
+};
+
+class BlockedAttentionTest : public ::testing::TestWithParam<AttentionCase> {};
+
+TEST_P(BlockedAttentionTest, EqualsPlainSoftmaxAttention) {
+  const AttentionCase c = GetParam();
+  const int pairs = c.batch * c.heads, T = c.tokens, hd = c.head_dim;
+  const size_t n = static_cast<size_t>(pairs) * T * hd;
+  std::mt19937 gen(11);
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  // Scores of a few units so that the softmax is neither flat nor one-hot; bf16 rounding applied up front so that
+  // the reference sees exactly the engine's inputs.
+  std::vector<float> q(n), k(n), v(n);
+  for (auto* t : {&q, &k, &v})
+    for (float& x : *t) {
+      x = normal(gen) * (t == &q ? 0.3f : 1.0f);
+      if (c.bf16) x = bf16ToFloat(floatToBf16(x));
+    }
+  // The engine takes k transposed per pair: [pairs, head_dim, tokens].
+  std::vector<float> k_t(n);
+  for (int p = 0; p < pairs; ++p)
+    for (int t = 0; t < T; ++t)
+      for (int d = 0; d < hd; ++d)
+        k_t[(static_cast<size_t>(p) * hd + d) * T + t] = k[(static_cast<size_t>(p) * T + t) * hd + d];
+
+  std::vector<float> out_f32(n);
+  std::vector<uint16_t> q16(n), k16(n), v16(n), out16(n);
+  omp_set_num_threads(c.threads);
+  BlockedAttention attention;
+  if (c.bf16) {
+    floatsToBf16(q.data(), q16.data(), n);
+    floatsToBf16(k_t.data(), k16.data(), n);
+    floatsToBf16(v.data(), v16.data(), n);
+    attention.run(q16.data(), k16.data(), v16.data(), c.batch, c.heads, T, hd, DnnlType::bf16, out16.data());
+    for (size_t i = 0; i < n; ++i) out_f32[i] = bf16ToFloat(out16[i]);
+  } else {
+    attention.run(q.data(), k_t.data(), v.data(), c.batch, c.heads, T, hd, DnnlType::f32, out_f32.data());
+  }
+  omp_set_num_threads(omp_get_num_procs());
+
+  double max_err = 0;
+  std::vector<double> w(static_cast<size_t>(T));
+  for (int p = 0; p < pairs; ++p) {
+    const int b = p / c.heads, h = p % c.heads;
+    for (int i = 0; i < T; ++i) {
+      const float* qi = &q[(static_cast<size_t>(p) * T + i) * hd];
+      double m = -INFINITY, sum = 0;
+      for (int j = 0; j < T; ++j) {
+        const float* kj = &k[(static_cast<size_t>(p) * T + j) * hd];
+        double s = 0;
+        for (int d = 0; d < hd; ++d) s += static_cast<double>(qi[d]) * kj[d];
+        w[static_cast<size_t>(j)] = s;
+        m = std::max(m, s);
+      }
+      for (double& s : w) sum += (s = std::exp(s - m));
+      for (int d = 0; d < hd; ++d) {
+        double o = 0;
+        for (int j = 0; j < T; ++j) o += w[static_cast<size_t>(j)] * v[(static_cast<size_t>(p) * T + j) * hd + d];
+        const float got = out_f32[((static_cast<size_t>(b) * T + i) * c.heads + h) * hd + d];
+        max_err = std::max(max_err, std::abs(o / sum - got));
+      }
+    }
+  }
+  // f32: accumulation-order differences only. bf16: probabilities and output rounded to 8 mantissa bits.
+  EXPECT_LT(max_err, c.bf16 ? 2e-2 : 2e-5) << "max |difference| " << max_err;
+}
+
+// 700 and 1000 tokens: several query tiles (320) and key tiles (640), the last of each shorter.
+INSTANTIATE_TEST_SUITE_P(Paths, BlockedAttentionTest,
+                         ::testing::Values(AttentionCase{1, 3, 1000, 64, 1, false},   // one thread
+                                           AttentionCase{1, 3, 1000, 64, 2, false},   // tiles shared over threads
+                                           AttentionCase{2, 2, 700, 32, 2, false},    // a batch, other head size
+                                           AttentionCase{1, 1, 300, 64, 2, false},    // one item: parallel products
+                                           AttentionCase{1, 3, 1000, 64, 2, true},    // bf16, shared tiles
+                                           AttentionCase{1, 1, 700, 64, 2, true}));   // bf16, parallel products
+
+}  // namespace
+}  // namespace artvs
