@@ -17,17 +17,18 @@ void addSimCommand(CLI::App& app) {
   for (const auto& [key, help] : simSettingKeys()) {
     std::string flag = "--" + key;
     for (auto& ch : flag) if (ch == '_') ch = '-';
-    if (key == "perturb" || key == "binning") continue;  // boolean switches below
+    if (key == "perturb" || key == "binning" || key == "resume") continue;  // boolean switches below
     if (key == "index") {
       flags->emplace_back(key, cmd->add_option("--index", *indices, "run only these trial indices (replay)"));
       continue;
     }
     flags->emplace_back(key, cmd->add_option(flag, (*values)[key], help));
   }
-  auto switches = std::make_shared<std::array<bool, 3>>();  // perturb, no-binning, quiet
+  auto switches = std::make_shared<std::array<bool, 4>>();  // perturb, no-binning, quiet, resume
   cmd->add_flag("--perturb", (*switches)[0], "perturb the current images' texture");
   cmd->add_flag("--no-binning", (*switches)[1], "disable the 3x3 descriptor binning");
   cmd->add_flag("--quiet", (*switches)[2], "no progress output");
+  cmd->add_flag("--resume", (*switches)[3], "skip trials the --out file already holds (same label and seed)");
   // The callback owns every shared_ptr that CLI11 writes into (flags included), so they outlive parsing.
   cmd->callback([preset, flags, values, indices, switches] {
     SimSettings s;
@@ -36,6 +37,7 @@ void addSimCommand(CLI::App& app) {
       if (opt->count() && key != "index") s[key] = (*values)[key];
     if ((*switches)[0]) s["perturb"] = "true";
     if ((*switches)[1]) s["binning"] = "false";
+    if ((*switches)[3]) s["resume"] = "true";
     SimRunConfig config = simRunConfigFrom(s);
     if (!indices->empty()) {
       config.indices = *indices;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -92,4 +93,22 @@ TEST(Cli, SimWritesOneJsonLinePerTrialAndReportSummarisesThem) {
   const CliRun rep = artvs("report " + out);
   ASSERT_EQ(rep.code, 0) << rep.output;
   EXPECT_NE(rep.output.find("| oracle | no | 2 |"), std::string::npos) << rep.output;
+}
+
+TEST(Cli, ResumeRunsOnlyTheTrialsTheOutputFileLacks) {
+  const auto out = (std::filesystem::temp_directory_path() / "artvs_cli_test" / "resume.jsonl").string();
+  std::filesystem::remove(out);
+  const std::string common = "sim --method oracle --trials 500 --max-iterations 5 --out " + out;
+  ASSERT_EQ(artvs(common + " --index 3 --quiet").code, 0);
+  // Trial 3 is on record: only 7 runs. Under another label nothing is on record: both run.
+  const CliRun again = artvs(common + " --index 3 --index 7 --resume");
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_NE(again.output.find("resume: 1 of 2 trials already in"), std::string::npos) << again.output;
+  ASSERT_EQ(artvs(common + " --index 3 --index 7 --resume --label other --quiet").code, 0);
+  std::ifstream in(out);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_NE(lines[1].find("\"index\":7"), std::string::npos) << lines[1];
+  expectError(artvs("sim --method oracle --index 3 --resume --quiet"), "--resume needs --out");
 }

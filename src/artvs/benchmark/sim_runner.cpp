@@ -6,7 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <set>
 
+#include "artvs/benchmark/report.h"
 #include "artvs/core/error.h"
 #include "artvs/core/memory.h"
 #include "artvs/core/random.h"
@@ -102,9 +104,31 @@ std::string formatDuration(double s) {
 
 }  // namespace
 
+std::vector<int> trialsNotYetRecorded(const std::vector<int>& indices, const std::string& path, const std::string& label,
+                                      uint64_t seed) {
+  if (!std::filesystem::exists(path)) return indices;
+  std::set<int> done;
+  for (const nlohmann::json& r : readTrialRecords({path}))
+    if (r.value("label", "") == label && r.value("seed", uint64_t{0}) == seed) done.insert(r.value("index", -1));
+  std::vector<int> left;
+  for (const int i : indices)
+    if (!done.count(i)) left.push_back(i);
+  return left;
+}
+
 SimRunSummary runSimulation(const SimRunConfig& config) {
   validate(config);
-  const std::vector<int> indices = selectTrialIndices(config);
+  SimRunConfig with_label = config;
+  if (with_label.label.empty()) with_label.label = config.method.name;
+  std::vector<int> indices = selectTrialIndices(config);
+  if (config.resume) {
+    if (config.out_path.empty()) throw Error("--resume needs --out");
+    const size_t selected = indices.size();
+    indices = trialsNotYetRecorded(indices, config.out_path, with_label.label, config.seed);
+    if (config.progress)
+      std::fprintf(stderr, "resume: %zu of %zu trials already in %s\n", selected - indices.size(), selected,
+                   config.out_path.c_str());
+  }
   PoseSamplerParams pp;
   pp.count = config.trials;
   const std::vector<InitialPose> poses = sampleInitialPoses(pp);
@@ -116,8 +140,6 @@ SimRunSummary runSimulation(const SimRunConfig& config) {
   RenderedFrame d = clean.render(desired_wMc);
   const Frame desired{d.image, d.depth, desired_wMc};
   const MethodFactory factory(config.method);
-  SimRunConfig with_label = config;
-  if (with_label.label.empty()) with_label.label = config.method.name;
 
   std::ofstream file;
   std::ostream* out = &std::cout;

@@ -27,12 +27,18 @@ struct SimRunConfig {
   TrialConfig trial;
   int shard_index = 0, shard_count = 1;
   std::string out_path;         // JSONL file; empty: standard output
+  bool resume = false;          // skip the trials out_path already holds (same label and seed)
   std::string trace_dir;        // non-empty: one CSV trace per trial there
   bool progress = true;
 };
 
 // The trial indices a run visits, after first / stride / explicit indices / sharding.
 std::vector<int> selectTrialIndices(const SimRunConfig& config);
+
+// `indices` less those whose trial `path` already records under `label` and `seed` (nothing when `path` does not
+// exist yet): a long run that was stopped continues where it ended.
+std::vector<int> trialsNotYetRecorded(const std::vector<int>& indices, const std::string& path, const std::string& label,
+                                      uint64_t seed);
 
 // The generators of trial `index`: one for the perturbation, one for the method.
 uint64_t perturbationSeed(uint64_t run_seed, int index);

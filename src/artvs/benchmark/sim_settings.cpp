@@ -35,6 +35,7 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"align_score", "rotation alignment score: selected | all"},
       {"shard", "I/N: run the I-th of N interleaved parts"},
       {"out", "JSONL output file (appends)"},
+      {"resume", "skip trials already in the output file under the same label and seed (true/false)"},
       {"trace", "folder for per-iteration CSV traces"},
   };
   return keys;
@@ -119,6 +120,7 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "stride") c.stride = static_cast<int>(toInt(key, v));
     else if (key == "index") c.indices.push_back(static_cast<int>(toInt(key, v)));
     else if (key == "perturb") c.perturb = toBool(key, v);
+    else if (key == "resume") c.resume = toBool(key, v);
     else if (key == "overflow") {
       if (v == "wrap") c.perturbation.overflow = Overflow::Wrap;
       else if (v == "clip") c.perturbation.overflow = Overflow::Clip;
