@@ -1,5 +1,5 @@
 // Blocked (online-softmax) attention against a plain double-precision softmax(q k^T) v, on inputs large enough
-// for several query and key tiles, through each of its scheduling paths (one thread; tiles shared over threads;
+// for several query and key tiles (the running maximum and, in bf16, its lazy update are then exercised), through each of its scheduling paths (one thread; tiles shared over threads;
 // few items, products parallel inside).
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -17,6 +17,7 @@ namespace {
 struct AttentionCase {
   int batch, heads, tokens, head_dim, threads;
   bool bf16;
+  bool spike = false;  // one key in the last tile scores far above the rest: the running maximum jumps late
 };
 
 class BlockedAttentionTest : public ::testing::TestWithParam<AttentionCase> {};
@@ -35,6 +36,15 @@ TEST_P(BlockedAttentionTest, EqualsPlainSoftmaxAttention) {
       x = normal(gen) * (t == &q ? 0.3f : 1.0f);
       if (c.bf16) x = bf16ToFloat(floatToBf16(x));
     }
+  if (c.spike)
+    for (int p = 0; p < pairs; ++p)
+      for (int d = 0; d < hd; ++d) {
+        // k_j = 12 * sum of the queries' signs: q . k_j is tens above the typical score for most queries.
+        float sign_sum = 0;
+        for (int t = 0; t < T; ++t) sign_sum += q[(static_cast<size_t>(p) * T + t) * hd + d] > 0 ? 1.0f : -1.0f;
+        float& x = k[(static_cast<size_t>(p) * T + T - 5) * hd + d];
+        x = sign_sum > 0 ? 12.0f : -12.0f;
+      }
   // The engine takes k transposed per pair: [pairs, head_dim, tokens].
   std::vector<float> k_t(n);
   for (int p = 0; p < pairs; ++p)
@@ -57,7 +67,7 @@ TEST_P(BlockedAttentionTest, EqualsPlainSoftmaxAttention) {
   }
   omp_set_num_threads(omp_get_num_procs());
 
-  double max_err = 0;
+  double max_err = 0;  // in units of the allowed difference
   std::vector<double> w(static_cast<size_t>(T));
   for (int p = 0; p < pairs; ++p) {
     const int b = p / c.heads, h = p % c.heads;
@@ -76,22 +86,27 @@ TEST_P(BlockedAttentionTest, EqualsPlainSoftmaxAttention) {
         double o = 0;
         for (int j = 0; j < T; ++j) o += w[static_cast<size_t>(j)] * v[(static_cast<size_t>(p) * T + j) * hd + d];
         const float got = out_f32[((static_cast<size_t>(b) * T + i) * c.heads + h) * hd + d];
-        max_err = std::max(max_err, std::abs(o / sum - got));
+        // f32: accumulation order only. bf16: probabilities and output each rounded to 8 mantissa bits.
+        const double ref = o / sum, allowed = c.bf16 ? 5e-3 + 8e-3 * std::abs(ref) : 2e-5;
+        max_err = std::max(max_err, std::abs(ref - got) / allowed);
       }
     }
   }
-  // f32: accumulation-order differences only. bf16: probabilities and output rounded to 8 mantissa bits.
-  EXPECT_LT(max_err, c.bf16 ? 2e-2 : 2e-5) << "max |difference| " << max_err;
+  EXPECT_LE(max_err, 1.0) << "largest difference in units of the allowed error: " << max_err;
 }
 
-// 700 and 1000 tokens: several query tiles (320) and key tiles (640), the last of each shorter.
+// More tokens than one key tile (and several query tiles), the last tile of each shorter; and fewer.
+constexpr int kLong = BlockedAttention::kKeyBlock + 200;
+constexpr int kShort = BlockedAttention::kQueryBlock * 2 + 60;
 INSTANTIATE_TEST_SUITE_P(Paths, BlockedAttentionTest,
-                         ::testing::Values(AttentionCase{1, 3, 1000, 64, 1, false},   // one thread
-                                           AttentionCase{1, 3, 1000, 64, 2, false},   // tiles shared over threads
-                                           AttentionCase{2, 2, 700, 32, 2, false},    // a batch, other head size
-                                           AttentionCase{1, 1, 300, 64, 2, false},    // one item: parallel products
-                                           AttentionCase{1, 3, 1000, 64, 2, true},    // bf16, shared tiles
-                                           AttentionCase{1, 1, 700, 64, 2, true}));   // bf16, parallel products
+                         ::testing::Values(AttentionCase{1, 2, kLong, 64, 1, false},   // one thread
+                                           AttentionCase{1, 2, kLong, 64, 2, false},   // tiles shared over threads
+                                           AttentionCase{2, 2, kShort, 32, 2, false},  // a batch, other head size
+                                           AttentionCase{1, 1, 300, 64, 2, false},     // one item: parallel products
+                                           AttentionCase{1, 2, kLong, 64, 2, true},    // bf16, shared tiles
+                                           AttentionCase{1, 1, kLong, 64, 2, true},    // bf16, parallel products
+                                           AttentionCase{1, 2, kLong, 64, 2, false, true},  // late maximum
+                                           AttentionCase{1, 2, kLong, 64, 2, true, true}));
 
 }  // namespace
 }  // namespace artvs

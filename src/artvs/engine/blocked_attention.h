@@ -19,7 +19,7 @@ class BlockedAttention {
 
   // Tile sizes (tokens), balanced so that no sliver tile remains; small inputs run as a single tile per head.
   static constexpr int kQueryBlock = 320;
-  static constexpr int kKeyBlock = 640;
+  static constexpr int kKeyBlock = 1536;
   // Score elements per tile group: several (image, head) pairs share one batched product when N is small.
   static constexpr int64_t kScoresPerTile = 1 << 19;
 

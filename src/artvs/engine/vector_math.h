@@ -16,6 +16,8 @@ void layerNormRowsBf16(const float* x, size_t x_stride, size_t rows, int d, cons
 // Online-softmax update of one score row s[0..n): m = max(m, max s); p = exp(s - m); returns sum p and sets *alpha to
 // exp(m_old - m_new), the factor that rescales the earlier partial sums. p may alias s.
 float softmaxRowUpdate(const float* s, int n, float* m, float* p, float* alpha);
+// The same for bf16 probabilities, with a lazily updated m: the reference of the exponentials, at most 16 below the
+// true running maximum (m rises only when a score exceeds it by more than that; only then is alpha < 1).
 float softmaxRowUpdateBf16(const float* s, int n, float* m, uint16_t* p, float* alpha);
 
 }  // namespace artvs
