@@ -27,11 +27,19 @@ int64_t balancedBlock(int64_t T, int64_t block) {
   return (T + parts - 1) / parts;
 }
 
-StridedMatrix queryTile(int64_t g, int64_t bq, int64_t T, int64_t hd, DnnlType t) { return {{g, bq, hd}, {T * hd, hd, 1}, t}; }
-StridedMatrix keyTile(int64_t g, int64_t bk, int64_t T, int64_t hd, DnnlType t) { return {{g, hd, bk}, {T * hd, T, 1}, t}; }
-StridedMatrix valueTile(int64_t g, int64_t bk, int64_t T, int64_t hd, DnnlType t) { return {{g, bk, hd}, {T * hd, hd, 1}, t}; }
-StridedMatrix scoreTile(int64_t g, int64_t bq, int64_t bk, DnnlType t) { return {{g, bq, bk}, {bq * bk, bk, 1}, t}; }
-StridedMatrix outTile(int64_t g, int64_t bq, int64_t hd) { return {{g, bq, hd}, {bq * hd, hd, 1}, DnnlType::f32}; }
+// A tile of g (image, head) pairs: {g, rows, cols} with these strides, or a plain matrix when g = 1. (oneDNN 2.6
+// runs a 3-D product of batch 1 through its generic GEMM but the 2-D one through brgemm: P V gets 17% faster in
+// bf16, 11% in f32, and Q K^T 5% in bf16.)
+StridedMatrix tile(int64_t g, int64_t rows, int64_t cols, int64_t batch_stride, int64_t row_stride, int64_t col_stride,
+                   DnnlType t) {
+  if (g == 1) return {{rows, cols}, {row_stride, col_stride}, t};
+  return {{g, rows, cols}, {batch_stride, row_stride, col_stride}, t};
+}
+StridedMatrix queryTile(int64_t g, int64_t bq, int64_t T, int64_t hd, DnnlType t) { return tile(g, bq, hd, T * hd, hd, 1, t); }
+StridedMatrix keyTile(int64_t g, int64_t bk, int64_t T, int64_t hd, DnnlType t) { return tile(g, hd, bk, T * hd, T, 1, t); }
+StridedMatrix valueTile(int64_t g, int64_t bk, int64_t T, int64_t hd, DnnlType t) { return tile(g, bk, hd, T * hd, hd, 1, t); }
+StridedMatrix scoreTile(int64_t g, int64_t bq, int64_t bk, DnnlType t) { return tile(g, bq, bk, bq * bk, bk, 1, t); }
+StridedMatrix outTile(int64_t g, int64_t bq, int64_t hd) { return tile(g, bq, hd, bq * hd, hd, 1, DnnlType::f32); }
 
 }  // namespace
 

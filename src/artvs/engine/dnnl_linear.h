@@ -44,9 +44,9 @@ class PackedLinear {
   std::map<int, Compiled> by_rows_;
 };
 
-// A batched product C[b] (+)= A[b] B[b] on strided views (the attention blocks); primitives cached by shape.
+// A (batched) product C[b] (+)= A[b] B[b] on strided views (the attention blocks); primitives cached by shape.
 struct StridedMatrix {
-  dnnl::memory::dims dims, strides;  // {batch, rows, cols} and their element strides
+  dnnl::memory::dims dims, strides;  // {batch, rows, cols} or {rows, cols}, and their element strides
   DnnlType type;
   auto key() const { return std::tie(dims, strides, type); }
 };
