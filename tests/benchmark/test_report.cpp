@@ -5,6 +5,9 @@
 
 #include "artvs/benchmark/report.h"
 #include "artvs/core/error.h"
+#include "artvs/simulation/poses.h"
+#include "artvs/simulation/scene.h"
+#include "artvs/simulation/trial.h"
 
 using namespace artvs;
 
@@ -60,6 +63,35 @@ TEST(Report, SummariseGroupsAndAveragesConvergedOnly) {
   const std::string md = reportMarkdown(rows);
   EXPECT_NE(md.find("| orb | no | 3 | 66.7"), std::string::npos) << md;
   EXPECT_NE(reportCsv(rows).find("orb,1,1,1,100"), std::string::npos);
+}
+
+TEST(Report, AlignmentIsJudgedAgainstTheIdealRotation) {
+  auto aligning = [](int index, int rotation, int ideal) {
+    nlohmann::json j = record(index, "artvs", false, true, 1.0, 1.0, 10, 1.0);
+    j["method"] = "artvs";
+    j["trials"] = 500;
+    j["rotation_deg"] = rotation;
+    if (ideal >= 0) j["ideal_rotation_deg"] = ideal;
+    return j;
+  };
+  PoseSamplerParams params;
+  params.count = 500;
+  const int ideal7 = idealRotationDeg(sampleInitialPoses(params)[7].wMc, desiredCameraPose());
+  // Recorded ideal angles (right, wrong) and one recomputed from the pose set (record 7 lacks the field).
+  std::vector<nlohmann::json> recs = {aligning(0, 90, 90), aligning(1, 0, 180), aligning(7, ideal7, -1)};
+  nlohmann::json orb = record(0, "orb", false, true, 1.0, 1.0, 10, 1.0);
+  orb["method"] = "orb";
+  orb["trials"] = 500;
+  orb["rotation_deg"] = 0;
+  recs.push_back(orb);
+  const auto rows = summarise(recs);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].alignment_judged, 3);
+  EXPECT_EQ(rows[0].aligned, 2);
+  EXPECT_EQ(rows[1].alignment_judged, 0);  // classical methods do not align
+  const std::string md = reportMarkdown(rows);
+  EXPECT_NE(md.find("| 2/3 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| - |\n"), std::string::npos) << md;
 }
 
 TEST(Report, MalformedLinesAreErrorsNamingFileAndLine) {

@@ -135,6 +135,25 @@ TEST(Trial, RotationAlignmentRollsTheCameraByTheChosenAngle) {
   }
 }
 
+TEST(Trial, IdealRotationIsTheMultipleOf90ClosestToTheDesiredPose) {
+  const Pose desired = world().desired_wMc;
+  for (const int a : {0, 90, 180, 270})
+    for (const double off : {-40.0, 0.0, 35.0}) {
+      // Rolled by a + off and tilted 30 degrees about the camera x axis: the alignment should answer a.
+      Pose start = rollAboutOpticalAxis(desired, (a + off) * M_PI / 180.0);
+      start.linear() = start.linear() * Eigen::AngleAxisd(30 * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+      EXPECT_EQ(idealRotationDeg(start, desired), a) << a << " + " << off;
+    }
+  // The trial records it beside the chosen angle.
+  OracleMethod m(world().scene, world().camera);
+  TrialConfig cfg;
+  cfg.max_iterations = 1;
+  const TrialResult r = runTrial(m, world().desired(), desired, world().renderer,
+                                 rollAboutOpticalAxis(desired, 100 * M_PI / 180), 3, cfg);
+  EXPECT_EQ(r.ideal_rotation_deg, 90);
+  EXPECT_EQ(r.rotation_deg, 90);
+}
+
 TEST(Trial, SameSeedSameTrial) {
   const auto& w = world();
   const auto poses = sampleInitialPoses();

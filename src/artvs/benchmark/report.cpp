@@ -8,6 +8,9 @@
 #include <sstream>
 
 #include "artvs/core/error.h"
+#include "artvs/simulation/poses.h"
+#include "artvs/simulation/scene.h"
+#include "artvs/simulation/trial.h"
 
 namespace artvs {
 
@@ -57,6 +60,28 @@ void meanStd(const std::vector<double>& v, double& mean, double& sd) {
 
 }  // namespace
 
+namespace {
+
+// The right alignment angle of a record: its own field, or (records written before the field existed) recomputed
+// from its pose set; -1 for methods that do not align.
+int idealRotationOf(const nlohmann::json& j) {
+  if (j.contains("ideal_rotation_deg")) return j["ideal_rotation_deg"].get<int>();
+  const std::string method = j.value("method", "");
+  const int n = j.value("trials", 0), index = j.value("index", -1);
+  if ((method != "artvs" && method != "vitvs" && method != "oracle") || n <= 0 || n % 4 || index < 0 || index >= n)
+    return -1;
+  static std::map<int, std::vector<InitialPose>> pose_sets;
+  auto& poses = pose_sets[n];
+  if (poses.empty()) {
+    PoseSamplerParams params;
+    params.count = n;
+    poses = sampleInitialPoses(params);
+  }
+  return idealRotationDeg(poses[static_cast<size_t>(index)].wMc, desiredCameraPose());
+}
+
+}  // namespace
+
 std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records) {
   std::vector<std::pair<std::string, bool>> order;
   std::map<std::pair<std::string, bool>, std::vector<const nlohmann::json*>> groups;
@@ -94,6 +119,10 @@ std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records) {
         switch_sum += sw;
       }
       r.peak_rss_mb = std::max(r.peak_rss_mb, j->value("peak_rss_mb", 0.0));
+      if (const int ideal = idealRotationOf(*j); ideal >= 0) {
+        ++r.alignment_judged;
+        r.aligned += j->value("rotation_deg", -1) == ideal ? 1 : 0;
+      }
     }
     const auto [lo, hi] = wilsonInterval(r.converged, r.trials);
     r.rate = r.trials ? 100.0 * r.converged / r.trials : 0;
@@ -112,8 +141,8 @@ std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records) {
 std::string reportMarkdown(const std::vector<ReportRow>& rows) {
   std::ostringstream s;
   s << "| Method | Perturbed | Trials | Converged [%] (95% CI) | Position [cm] | Orientation [deg] | Iterations | "
-       "Switch it. | FPS | Peak RSS [MB] |\n";
-  s << "|---|---|---|---|---|---|---|---|---|---|\n";
+       "Switch it. | FPS | Peak RSS [MB] | Aligned |\n";
+  s << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   char buf[512];
   for (const auto& r : rows) {
     std::string sw = "-";
@@ -122,9 +151,11 @@ std::string reportMarkdown(const std::vector<ReportRow>& rows) {
       std::snprintf(b, sizeof b, "%.0f (%d)", r.switch_mean, r.switched);
       sw = b;
     }
-    std::snprintf(buf, sizeof buf, "| %s | %s | %d | %.1f (%.1f-%.1f) | %.2f +- %.2f | %.2f +- %.2f | %.0f | %s | %.1f | %.0f |\n",
+    const std::string aligned =
+        r.alignment_judged ? std::to_string(r.aligned) + "/" + std::to_string(r.alignment_judged) : "-";
+    std::snprintf(buf, sizeof buf, "| %s | %s | %d | %.1f (%.1f-%.1f) | %.2f +- %.2f | %.2f +- %.2f | %.0f | %s | %.1f | %.0f | %s |\n",
                   r.label.c_str(), r.perturbed ? "yes" : "no", r.trials, r.rate, r.rate_lo, r.rate_hi, r.et_mean,
-                  r.et_std, r.er_mean, r.er_std, r.iterations_mean, sw.c_str(), r.effective_fps, r.peak_rss_mb);
+                  r.et_std, r.er_mean, r.er_std, r.iterations_mean, sw.c_str(), r.effective_fps, r.peak_rss_mb, aligned.c_str());
     s << buf;
   }
   return s.str();
@@ -133,12 +164,12 @@ std::string reportMarkdown(const std::vector<ReportRow>& rows) {
 std::string reportCsv(const std::vector<ReportRow>& rows) {
   std::ostringstream s;
   s << "label,perturbed,trials,converged,rate,rate_lo,rate_hi,et_mean,et_std,er_mean,er_std,iterations_mean,"
-       "switch_mean,switched,effective_fps,peak_rss_mb\n";
+       "switch_mean,switched,effective_fps,peak_rss_mb,aligned,alignment_judged\n";
   for (const auto& r : rows)
     s << r.label << ',' << (r.perturbed ? 1 : 0) << ',' << r.trials << ',' << r.converged << ',' << r.rate << ','
       << r.rate_lo << ',' << r.rate_hi << ',' << r.et_mean << ',' << r.et_std << ',' << r.er_mean << ',' << r.er_std
       << ',' << r.iterations_mean << ',' << r.switch_mean << ',' << r.switched << ',' << r.effective_fps << ','
-      << r.peak_rss_mb << '\n';
+      << r.peak_rss_mb << ',' << r.aligned << ',' << r.alignment_judged << '\n';
   return s.str();
 }
 
@@ -149,7 +180,8 @@ nlohmann::json reportJson(const std::vector<ReportRow>& rows) {
                  {"rate", r.rate}, {"rate_lo", r.rate_lo}, {"rate_hi", r.rate_hi}, {"et_mean", r.et_mean},
                  {"et_std", r.et_std}, {"er_mean", r.er_mean}, {"er_std", r.er_std},
                  {"iterations_mean", r.iterations_mean}, {"switch_mean", r.switch_mean}, {"switched", r.switched},
-                 {"effective_fps", r.effective_fps}, {"peak_rss_mb", r.peak_rss_mb}, {"duplicates", r.duplicates}});
+                 {"effective_fps", r.effective_fps}, {"peak_rss_mb", r.peak_rss_mb}, {"duplicates", r.duplicates},
+                 {"aligned", r.aligned}, {"alignment_judged", r.alignment_judged}});
   return a;
 }
 

@@ -24,6 +24,8 @@ struct ReportRow {
   double effective_fps = 0;                      // total iterations / total compute seconds
   double peak_rss_mb = 0;
   int duplicates = 0;                            // repeated trial indices dropped while merging
+  // Rotation alignment against its ground truth (idealRotationDeg), over the trials of methods that align.
+  int aligned = 0, alignment_judged = 0;
 };
 
 // Reads JSONL files (shards of one or several runs); a malformed line is an Error naming file and line.

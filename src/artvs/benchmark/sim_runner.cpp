@@ -64,6 +64,7 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
   j["et_cm"] = r.et_cm;
   j["er_deg"] = r.er_deg;
   j["rotation_deg"] = r.rotation_deg;
+  if (r.ideal_rotation_deg >= 0) j["ideal_rotation_deg"] = r.ideal_rotation_deg;
   j["switch_iteration"] = r.switch_iteration;
   j["skipped_iterations"] = r.skipped_iterations;
   j["compute_s"] = r.compute_s;

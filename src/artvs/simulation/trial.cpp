@@ -22,6 +22,16 @@ Frame renderFrame(const Renderer& renderer, const Pose& wMc) {
 
 }  // namespace
 
+int idealRotationDeg(const Pose& initial_wMc, const Pose& desired_wMc) {
+  int best = 0;
+  double best_error = INFINITY;
+  for (const int a : {0, 90, 180, 270}) {
+    const double error = rotationErrorDeg(rollAboutOpticalAxis(initial_wMc, -a * M_PI / 180.0), desired_wMc);
+    if (error < best_error) best = a, best_error = error;
+  }
+  return best;
+}
+
 TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc, const Renderer& current_renderer,
                      const Pose& initial_wMc, uint64_t seed, const TrialConfig& config) {
   TrialResult res;
@@ -38,6 +48,7 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     Stopwatch sw;
     if (const auto a = method.alignRotation(renderFrame(current_renderer, wMc))) {
       res.rotation_deg = *a;
+      res.ideal_rotation_deg = idealRotationDeg(wMc, desired_wMc);
       wMc = rollAboutOpticalAxis(wMc, -*a * M_PI / 180.0);
     }
     res.align_s = sw.seconds();

@@ -48,6 +48,7 @@ struct TrialResult {
   double et0_cm = 0, er0_deg = 0;        // of the sampled pose, before rotation alignment
   double et_cm = 0, er_deg = 0;          // final
   int rotation_deg = 0;                  // chosen alignment angle a (the camera rolled by -a)
+  int ideal_rotation_deg = -1;           // the right a (idealRotationDeg); -1 when the method does not align
   int switch_iteration = -1;             // first tiled iteration, -1 if never
   int skipped_iterations = 0;            // iterations with a zero command (too few matches)
   double compute_s = 0;                  // method + control time over all iterations (rendering excluded)
@@ -60,6 +61,10 @@ struct TrialResult {
 // `current_renderer` renders the (possibly perturbed) scene. The method is set up here with `seed`.
 TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc, const Renderer& current_renderer,
                      const Pose& initial_wMc, uint64_t seed, const TrialConfig& config);
+
+// The ground truth for rotation alignment: the a in {0, 90, 180, 270} for which the camera rolled by -a about
+// its optical axis is closest (geodesic rotation error) to the desired pose.
+int idealRotationDeg(const Pose& initial_wMc, const Pose& desired_wMc);
 
 // The success rule: not diverged and ((et/et0 < 0.1 and er/er0 < 0.1) or (et < 1 cm and er < 1 deg)).
 bool judgeConverged(double et_cm, double er_deg, double et0_cm, double er0_deg);
