@@ -1,6 +1,7 @@
 // Blocked (online-softmax) attention against a plain double-precision softmax(q k^T) v, on inputs large enough
-// for several query and key tiles (the running maximum and, in bf16, its lazy update are then exercised), through each of its scheduling paths (one thread; tiles shared over threads;
-// few items, products parallel inside).
+// for several query and key tiles (the running maximum and, in bf16, its lazy update are then exercised), through
+// both scheduling paths: tiles one after the other with products parallel inside (one thread, or fewer items than
+// threads) and (image, head, query tile) items shared out over the threads.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -102,9 +103,9 @@ INSTANTIATE_TEST_SUITE_P(Paths, BlockedAttentionTest,
                          ::testing::Values(AttentionCase{1, 2, kLong, 64, 1, false},   // one thread
                                            AttentionCase{1, 2, kLong, 64, 2, false},   // tiles shared over threads
                                            AttentionCase{2, 2, kShort, 32, 2, false},  // a batch, other head size
-                                           AttentionCase{1, 1, 300, 64, 2, false},     // one item: parallel products
+                                           AttentionCase{1, 1, 300, 64, 2, false},     // one item, two threads: parallel products
                                            AttentionCase{1, 2, kLong, 64, 2, true},    // bf16, shared tiles
-                                           AttentionCase{1, 1, kLong, 64, 2, true},    // bf16, parallel products
+                                           AttentionCase{1, 1, kLong, 64, 1, true},    // bf16, one thread
                                            AttentionCase{1, 2, kLong, 64, 2, false, true},  // late maximum
                                            AttentionCase{1, 2, kLong, 64, 2, true, true}));
 

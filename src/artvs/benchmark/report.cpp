@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "artvs/benchmark/method_factory.h"
 #include "artvs/core/error.h"
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/scene.h"
@@ -68,7 +69,7 @@ int idealRotationOf(const nlohmann::json& j) {
   if (j.contains("ideal_rotation_deg")) return j["ideal_rotation_deg"].get<int>();
   const std::string method = j.value("method", "");
   const int n = j.value("trials", 0), index = j.value("index", -1);
-  if ((method != "artvs" && method != "vitvs" && method != "oracle") || n <= 0 || n % 4 || index < 0 || index >= n)
+  if ((!isVitMethod(method) && method != "oracle") || n <= 0 || n % 4 || index < 0 || index >= n)
     return -1;
   static std::map<int, std::vector<InitialPose>> pose_sets;
   auto& poses = pose_sets[n];

@@ -68,6 +68,8 @@ void BlockedAttention::attendGroup(const Problem& pr, int64_t p0, int64_t g, int
   float* acc = ws.acc.as<float>(static_cast<size_t>(g * pr.bq_max * hd));
   float* row_max = ws.row_max.as<float>(static_cast<size_t>(g * pr.bq_max));
   float* row_sum = ws.row_sum.as<float>(static_cast<size_t>(g * pr.bq_max));
+  // Inside the per-item parallel loop the row loops below run serially: no nested team per tile.
+  const bool split_rows = !omp_in_parallel();
   for (int64_t q0 = q_begin; q0 < q_end; q0 += pr.bq_max) {
     const int64_t bq = std::min(pr.bq_max, T - q0);
     std::fill(row_max, row_max + g * bq, -std::numeric_limits<float>::infinity());
@@ -84,7 +86,7 @@ void BlockedAttention::attendGroup(const Problem& pr, int64_t p0, int64_t g, int
       BatchMatmulCache::execute(qk, q_ptr, pr.k + static_cast<size_t>(p0 * T * hd + k0) * pr.esize, scores, scratch);
 
       // Running softmax: rescale what was accumulated so far by exp(m_old - m_new), add this tile's sums.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (split_rows)
       for (int64_t r = 0; r < g * bq; ++r) {
         float alpha = 0;
         const float* s = scores + r * bk;
@@ -103,7 +105,7 @@ void BlockedAttention::attendGroup(const Problem& pr, int64_t p0, int64_t g, int
       BatchMatmulCache::execute(pv, probs, pr.v + static_cast<size_t>((p0 * T + k0) * hd) * pr.esize, acc, scratch);
     }
     // Normalise and merge heads: out[b, q0 + i, h * hd + d].
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (split_rows)
     for (int64_t r = 0; r < g * bq; ++r) {
       const int64_t pair = p0 + r / bq, token = q0 + r % bq;
       const int64_t b = pair / pr.heads, h = pair % pr.heads;

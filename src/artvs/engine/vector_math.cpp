@@ -88,7 +88,7 @@ float expAndSum(const float* s, int n, float m, StoreVec store_vec, StoreOne sto
     i = n;
   }
   total += _mm512_reduce_add_ps(acc);
-  top = _mm512_reduce_max_ps(vtop);
+  if (seen_max) top = _mm512_reduce_max_ps(vtop);
 #endif
   for (; i < n; ++i) {
     top = std::max(top, s[i]);
