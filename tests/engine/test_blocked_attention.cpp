@@ -46,25 +46,18 @@ TEST_P(BlockedAttentionTest, EqualsPlainSoftmaxAttention) {
         float& x = k[(static_cast<size_t>(p) * T + T - 5) * hd + d];
         x = sign_sum > 0 ? 12.0f : -12.0f;
       }
-  // The engine takes k transposed per pair: [pairs, head_dim, tokens].
-  std::vector<float> k_t(n);
-  for (int p = 0; p < pairs; ++p)
-    for (int t = 0; t < T; ++t)
-      for (int d = 0; d < hd; ++d)
-        k_t[(static_cast<size_t>(p) * hd + d) * T + t] = k[(static_cast<size_t>(p) * T + t) * hd + d];
-
   std::vector<float> out_f32(n);
   std::vector<uint16_t> q16(n), k16(n), v16(n), out16(n);
   omp_set_num_threads(c.threads);
   BlockedAttention attention;
   if (c.bf16) {
     floatsToBf16(q.data(), q16.data(), n);
-    floatsToBf16(k_t.data(), k16.data(), n);
+    floatsToBf16(k.data(), k16.data(), n);
     floatsToBf16(v.data(), v16.data(), n);
     attention.run(q16.data(), k16.data(), v16.data(), c.batch, c.heads, T, hd, DnnlType::bf16, out16.data());
     for (size_t i = 0; i < n; ++i) out_f32[i] = bf16ToFloat(out16[i]);
   } else {
-    attention.run(q.data(), k_t.data(), v.data(), c.batch, c.heads, T, hd, DnnlType::f32, out_f32.data());
+    attention.run(q.data(), k.data(), v.data(), c.batch, c.heads, T, hd, DnnlType::f32, out_f32.data());
   }
   omp_set_num_threads(omp_get_num_procs());
 

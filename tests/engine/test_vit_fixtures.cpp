@@ -93,6 +93,31 @@ TEST_P(VitFixture, BatchEqualsOneImageAtATime) {
   EXPECT_GT(test::maxAbsDifference(batch[0].data, batch.back().data), 1e-2f);
 }
 
+// The layers run with each thread on its own share of the token rows: any thread count gives the same features
+// (three threads on two cores: uneven shares, and a share per thread still). A share that was skipped or done
+// twice, or a missing barrier before attention, shows up as a large difference here.
+TEST_P(VitFixture, ThreadCountDoesNotChangeTheResult) {
+  ARTVS_REQUIRE_SHARED(dir, "fixtures/vit/" + GetParam());
+  const test::FixtureFolder folder = test::readFixtureFolder(dir);
+  const test::FixtureCase& c = folder.cases.front();
+  const cv::Mat bgr = readCaseImage(dir, c);
+  const NpyArray expected = readNpy((dir / (c.name + ".npy")).string());
+  for (const Precision precision : {Precision::F32, Precision::BF16}) {
+    std::vector<FeatureGrid> grids;
+    for (const int threads : {1, 2, 3}) {
+      BackboneOptions options = folder.options;
+      options.precision = precision;
+      options.threads = threads;
+      grids.push_back(openViTBackbone(dir.string(), options)->extract({bgr, bgr}, {c.width, c.height}).back());
+    }
+    for (size_t i = 1; i < grids.size(); ++i)
+      EXPECT_LE(test::maxAbsDifference(grids[0].data, grids[i].data), 1e-5f) << c.name << " threads case " << i;
+    if (precision == Precision::F32) {
+      EXPECT_LE(test::maxAbsDifference(grids[0].data, expected.data), 1e-4f) << c.name;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Folders, VitFixture,
                          ::testing::Values("dinov2_vits14_hf", "dinov2_vits14_official", "dinov2_vits14_reg", "dinov3_vits16"));
 

@@ -36,7 +36,8 @@ StridedMatrix tile(int64_t g, int64_t rows, int64_t cols, int64_t batch_stride, 
   return {{g, rows, cols}, {batch_stride, row_stride, col_stride}, t};
 }
 StridedMatrix queryTile(int64_t g, int64_t bq, int64_t T, int64_t hd, DnnlType t) { return tile(g, bq, hd, T * hd, hd, 1, t); }
-StridedMatrix keyTile(int64_t g, int64_t bk, int64_t T, int64_t hd, DnnlType t) { return tile(g, hd, bk, T * hd, T, 1, t); }
+// K^T as a view of K stored like Q ([tokens, head_dim]): element (d, j) at j * hd + d.
+StridedMatrix keyTile(int64_t g, int64_t bk, int64_t T, int64_t hd, DnnlType t) { return tile(g, hd, bk, T * hd, 1, hd, t); }
 StridedMatrix valueTile(int64_t g, int64_t bk, int64_t T, int64_t hd, DnnlType t) { return tile(g, bk, hd, T * hd, hd, 1, t); }
 StridedMatrix scoreTile(int64_t g, int64_t bq, int64_t bk, DnnlType t) { return tile(g, bq, bk, bq * bk, bk, 1, t); }
 StridedMatrix outTile(int64_t g, int64_t bq, int64_t hd) { return tile(g, bq, hd, bq * hd, hd, 1, DnnlType::f32); }
@@ -78,12 +79,12 @@ void BlockedAttention::attendGroup(const Problem& pr, int64_t p0, int64_t g, int
     for (int64_t k0 = 0; k0 < T; k0 += pr.bk_max) {
       const int64_t bk = std::min(pr.bk_max, T - k0);
       const bool first = k0 == 0;
-      // S = Q K^T on this tile (K stored transposed, so a plain product).
+      // S = Q K^T on this tile.
       const auto& qk = matmuls_.prepare(queryTile(g, bq, T, hd, pr.type), keyTile(g, bk, T, hd, pr.type),
                                         scoreTile(g, bq, bk, DnnlType::f32), false);
       const auto& pv = matmuls_.prepare(scoreTile(g, bq, bk, pr.type), valueTile(g, bk, T, hd, pr.type), outTile(g, bq, hd), !first);
       void* scratch = ws.scratchpad.reserve(std::max(qk.scratch_bytes, pv.scratch_bytes));
-      BatchMatmulCache::execute(qk, q_ptr, pr.k + static_cast<size_t>(p0 * T * hd + k0) * pr.esize, scores, scratch);
+      BatchMatmulCache::execute(qk, q_ptr, pr.k + static_cast<size_t>((p0 * T + k0) * hd) * pr.esize, scores, scratch);
 
       // Running softmax: rescale what was accumulated so far by exp(m_old - m_new), add this tile's sums.
 #pragma omp parallel for schedule(static) if (split_rows)
@@ -113,8 +114,10 @@ void BlockedAttention::attendGroup(const Problem& pr, int64_t p0, int64_t g, int
       const float* o = acc + r * hd;
       const size_t dst = static_cast<size_t>(((b * T + token) * pr.heads + h) * hd);
       if (bf16) {
-        uint16_t* d16 = static_cast<uint16_t*>(pr.out) + dst;
-        for (int64_t d = 0; d < hd; ++d) d16[d] = floatToBf16(o[d] * inv);
+        alignas(64) float scaled[512];  // head_dim <= 512 (checked with the config)
+#pragma omp simd
+        for (int64_t d = 0; d < hd; ++d) scaled[d] = o[d] * inv;
+        floatsToBf16(scaled, static_cast<uint16_t*>(pr.out) + dst, static_cast<size_t>(hd));
       } else {
         float* d32 = static_cast<float*>(pr.out) + dst;
 #pragma omp simd
@@ -124,25 +127,47 @@ void BlockedAttention::attendGroup(const Problem& pr, int64_t p0, int64_t g, int
   }
 }
 
+BlockedAttention::Problem BlockedAttention::problem(const void* q, const void* k, const void* v, int batch, int heads,
+                                                   int tokens, int head_dim, DnnlType type, void* out) {
+  return {static_cast<const uint8_t*>(q), static_cast<const uint8_t*>(k), static_cast<const uint8_t*>(v), out, heads, tokens,
+          head_dim, static_cast<int64_t>(batch) * heads, type, type == DnnlType::bf16 ? 2u : 4u,
+          balancedBlock(tokens, kQueryBlock), balancedBlock(tokens, kKeyBlock), 1};
+}
+
+void BlockedAttention::attendItem(const Problem& pr, int64_t item, Workspace& ws) {
+  const int64_t query_blocks = (pr.T + pr.bq_max - 1) / pr.bq_max;
+  const int64_t q0 = (item % query_blocks) * pr.bq_max;
+  attendGroup(pr, item / query_blocks, 1, q0, std::min(pr.T, q0 + pr.bq_max), ws);
+}
+
+void BlockedAttention::prepareTeam(int batch, int heads, int tokens, int head_dim, DnnlType type, int threads) {
+  prepare(problem(nullptr, nullptr, nullptr, batch, heads, tokens, head_dim, type, nullptr));
+  workspaces_.resize(std::max<size_t>(workspaces_.size(), static_cast<size_t>(threads)));
+}
+
+void BlockedAttention::runInTeam(const void* q, const void* k, const void* v, int batch, int heads, int tokens,
+                                 int head_dim, DnnlType type, void* out) {
+  const Problem pr = problem(q, k, v, batch, heads, tokens, head_dim, type, out);
+  const int64_t items = pr.pairs * ((pr.T + pr.bq_max - 1) / pr.bq_max);
+  Workspace& ws = workspaces_[static_cast<size_t>(omp_get_thread_num())];
+#pragma omp for schedule(dynamic, 1)
+  for (int64_t item = 0; item < items; ++item) attendItem(pr, item, ws);
+}
+
 void BlockedAttention::run(const void* q, const void* k, const void* v, int batch, int heads, int tokens, int head_dim,
                            DnnlType type, void* out) {
-  Problem pr{static_cast<const uint8_t*>(q), static_cast<const uint8_t*>(k), static_cast<const uint8_t*>(v), out,
-             heads, tokens, head_dim, static_cast<int64_t>(batch) * heads, type, type == DnnlType::bf16 ? 2u : 4u,
-             balancedBlock(tokens, kQueryBlock), balancedBlock(tokens, kKeyBlock), 1};
+  Problem pr = problem(q, k, v, batch, heads, tokens, head_dim, type, out);
   const int threads = omp_get_max_threads();
-  const int64_t query_blocks = (pr.T + pr.bq_max - 1) / pr.bq_max;
-  if (threads > 1 && pr.pairs * query_blocks >= threads) {
+  const int64_t items = pr.pairs * ((pr.T + pr.bq_max - 1) / pr.bq_max);
+  if (threads > 1 && items >= threads) {
     // Enough (image, head, query tile) items to share out: each thread takes whole items, its products and
     // softmax serial, so a layer's attention is one parallel region. (Parallel products per tile instead cost
     // a thread hand-off per product: about 15% of a full-resolution pass went to waking threads.)
     prepare(pr);
-    workspaces_.resize(static_cast<size_t>(threads));
+    workspaces_.resize(std::max<size_t>(workspaces_.size(), static_cast<size_t>(threads)));
 #pragma omp parallel for schedule(dynamic, 1)
-    for (int64_t item = 0; item < pr.pairs * query_blocks; ++item) {
-      const int64_t q0 = (item % query_blocks) * pr.bq_max;
-      attendGroup(pr, item / query_blocks, 1, q0, std::min(pr.T, q0 + pr.bq_max),
-                  workspaces_[static_cast<size_t>(omp_get_thread_num())]);
-    }
+    for (int64_t item = 0; item < items; ++item)
+      attendItem(pr, item, workspaces_[static_cast<size_t>(omp_get_thread_num())]);
     return;
   }
   // Few items (one image, one core or tiny inputs): the tiles run one after the other, each product and softmax

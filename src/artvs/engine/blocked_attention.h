@@ -11,11 +11,17 @@ namespace artvs {
 
 class BlockedAttention {
  public:
-  // q, v: [batch * heads, tokens, head_dim] and k transposed, [batch * heads, head_dim, tokens], of `type` (f32 or
-  // bf16); q already scaled by head_dim^-0.5.
+  // q, k, v: [batch * heads, tokens, head_dim] of `type` (f32 or bf16); q already scaled by head_dim^-0.5.
   // out: [batch, tokens, heads * head_dim] of `type` (heads merged back, ready for the output projection).
   void run(const void* q, const void* k, const void* v, int batch, int heads, int tokens, int head_dim, DnnlType type,
            void* out);
+
+  // The same from inside a parallel region: prepareTeam() once before the region (on one thread), then every
+  // thread of the team calls runInTeam() with the same arguments; the (image, head, query tile) items are shared
+  // out and all threads leave when the last item is done.
+  void prepareTeam(int batch, int heads, int tokens, int head_dim, DnnlType type, int threads);
+  void runInTeam(const void* q, const void* k, const void* v, int batch, int heads, int tokens, int head_dim, DnnlType type,
+                 void* out);
 
   // Tile sizes (tokens), balanced so that no sliver tile remains; small inputs run as a single tile per head.
   static constexpr int kQueryBlock = 320;
@@ -29,7 +35,11 @@ class BlockedAttention {
     ComputeBuffer scores, probs, acc, row_max, row_sum, scratchpad;
   };
   struct Problem;
+  static Problem problem(const void* q, const void* k, const void* v, int batch, int heads, int tokens, int head_dim,
+                         DnnlType type, void* out);
   void prepare(const Problem& pr);
+  // Items of the shared schedule: (image, head) pair and query tile.
+  void attendItem(const Problem& pr, int64_t item, Workspace& ws);
   // Query rows [q_begin, q_end) of the (image, head) pairs p0 .. p0 + g - 1.
   void attendGroup(const Problem& pr, int64_t p0, int64_t g, int64_t q_begin, int64_t q_end, Workspace& ws);
 

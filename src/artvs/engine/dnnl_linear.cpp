@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "artvs/core/error.h"
+#include "artvs/engine/compute_buffer.h"
 
 namespace artvs {
 
@@ -49,6 +50,7 @@ dnnl::matmul::primitive_desc PackedLinear::describe(int rows, const memory::desc
   if (epilogue_ == Epilogue::AddToDst) ops.append_sum(1.0f);
   dnnl::primitive_attr attr;
   attr.set_post_ops(ops);
+  attr.set_scratchpad_mode(dnnl::scratchpad_mode::user);  // oneDNN's own scratchpad is shared by all threads
   return dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, weights_md, bias, dst), attr, dnnlEngine());
 }
 
@@ -57,12 +59,15 @@ PackedLinear::Compiled& PackedLinear::compiled(int rows) {
   if (it != by_rows_.end()) return it->second;
   Compiled c;
   try {
-    c.matmul = dnnl::matmul(describe(rows, packed_.get_desc()));
+    const auto pd = describe(rows, packed_.get_desc());
+    c.matmul = dnnl::matmul(pd);
     c.weights = packed_;
+    c.scratch_bytes = pd.scratchpad_desc().get_size();
   } catch (const dnnl::error&) {
     // This row count wants another packing: derive it once from the packed weights and keep it.
     const auto pd = describe(rows, memory::desc({in_, out_}, compute_, Tag::any));
     c.matmul = dnnl::matmul(pd);
+    c.scratch_bytes = pd.scratchpad_desc().get_size();
     if (pd.weights_desc() == packed_.get_desc()) {
       c.weights = packed_;
     } else {
@@ -76,11 +81,17 @@ PackedLinear::Compiled& PackedLinear::compiled(int rows) {
 void PackedLinear::run(const void* src, void* dst, int rows) {
   if (rows <= 0) return;
   Compiled& c = compiled(rows);
+  thread_local dnnl::stream stream(dnnlEngine());
+  thread_local ComputeBuffer scratch;
   memory src_mem(memory::desc({rows, in_}, compute_, Tag::ab), dnnlEngine(), const_cast<void*>(src));
   memory dst_mem(memory::desc({rows, out_}, dst_, Tag::ab), dnnlEngine(), dst);
-  c.matmul.execute(dnnlStream(), {{DNNL_ARG_SRC, src_mem}, {DNNL_ARG_WEIGHTS, c.weights}, {DNNL_ARG_BIAS, bias_},
-                                  {DNNL_ARG_DST, dst_mem}});
-  dnnlStream().wait();
+  std::unordered_map<int, memory> args{
+      {DNNL_ARG_SRC, src_mem}, {DNNL_ARG_WEIGHTS, c.weights}, {DNNL_ARG_BIAS, bias_}, {DNNL_ARG_DST, dst_mem}};
+  if (c.scratch_bytes > 0)
+    args.emplace(DNNL_ARG_SCRATCHPAD, memory(memory::desc({static_cast<memory::dim>(c.scratch_bytes)}, memory::data_type::u8, Tag::a),
+                                             dnnlEngine(), scratch.reserve(c.scratch_bytes)));
+  c.matmul.execute(stream, args);
+  stream.wait();
 }
 
 const BatchMatmulCache::Entry& BatchMatmulCache::prepare(const StridedMatrix& a, const StridedMatrix& b,

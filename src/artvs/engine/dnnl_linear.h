@@ -24,8 +24,11 @@ class PackedLinear {
   PackedLinear() = default;
   PackedLinear(const float* weight, const float* bias, int in, int out, DnnlType compute, DnnlType dst, Epilogue epilogue);
 
-  // src: [rows, in] of the compute type; dst: [rows, out] of the dst type, both dense row-major.
+  // src: [rows, in] of the compute type; dst: [rows, out] of the dst type, both dense row-major. Several threads
+  // may run at once (each on its own stream and scratchpad) for row counts already prepared.
   void run(const void* src, void* dst, int rows);
+  // Creates the primitive for this row count (not thread-safe; run() does it on first use).
+  void prepare(int rows) { compiled(rows); }
   int in() const { return in_; }
   int out() const { return out_; }
 
@@ -33,6 +36,7 @@ class PackedLinear {
   struct Compiled {
     dnnl::matmul matmul;
     dnnl::memory weights;  // packed_ itself unless this row count wanted another layout
+    size_t scratch_bytes = 0;  // scratchpad_mode::user: the caller's thread provides it
   };
   dnnl::matmul::primitive_desc describe(int rows, const dnnl::memory::desc& weights_md) const;
   Compiled& compiled(int rows);

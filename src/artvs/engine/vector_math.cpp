@@ -15,7 +15,7 @@ namespace {
 template <typename Out, typename Store>
 void layerNormImpl(const float* x, size_t x_stride, size_t rows, int d, const float* w, const float* b, float eps,
                    Out* out, size_t out_stride, Store store) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (rows * static_cast<size_t>(d) >= kMinParallelElements)
   for (size_t r = 0; r < rows; ++r) {
     const float* xr = x + r * x_stride;
     float sum = 0;

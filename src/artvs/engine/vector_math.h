@@ -6,8 +6,13 @@
 
 namespace artvs {
 
+// Below this many elements a row kernel runs on the calling thread: waking a sleeping OpenMP worker (passive wait
+// policy, virtualised machine) costs about 50 us, more than a LayerNorm of a 256 x 256 image's 261 tokens takes.
+inline constexpr size_t kMinParallelElements = size_t{1} << 19;
+
 // out[r] = (x[r] - mean) / sqrt(var + eps) * w + b for `rows` rows of width d (biased variance, in f32).
-// Rows of x are `x_stride` apart, rows of out `out_stride` apart. Runs in parallel over rows.
+// Rows of x are `x_stride` apart, rows of out `out_stride` apart. Runs in parallel over rows
+// when rows * d >= kMinParallelElements.
 void layerNormRows(const float* x, size_t x_stride, size_t rows, int d, const float* w, const float* b, float eps,
                    float* out, size_t out_stride);
 void layerNormRowsBf16(const float* x, size_t x_stride, size_t rows, int d, const float* w, const float* b, float eps,

@@ -57,7 +57,9 @@ ViTModel::ViTModel(const ViTConfig& config, const ViTWeights& w, Precision preci
     std::vector<float> qkv_w, qkv_b;
     for (const auto* part : {&l.q_w, &l.k_w, &l.v_w}) qkv_w.insert(qkv_w.end(), part->begin(), part->end());
     for (const auto* part : {&l.q_b, &l.k_b, &l.v_b}) qkv_b.insert(qkv_b.end(), part->begin(), part->end());
-    layer.qkv = PackedLinear(qkv_w.data(), qkv_b.data(), D, 3 * D, compute_, DnnlType::f32, Epilogue::None);
+    // In bf16 mode q, k, v leave the product as bf16: half the bytes through memory for the head split, which
+    // is bandwidth-bound (RoPE then rounds once more; far inside the bf16 tolerance).
+    layer.qkv = PackedLinear(qkv_w.data(), qkv_b.data(), D, 3 * D, compute_, compute_, Epilogue::None);
     const auto [ow, ob] = foldScale(l.o_w, l.o_b, l.ls1, D);
     layer.proj = PackedLinear(ow.data(), ob.data(), D, D, compute_, DnnlType::f32, Epilogue::AddToDst);
     layer.fc1 = PackedLinear(l.fc1_w.data(), l.fc1_b.data(), D, F, compute_, hidden_type, Epilogue::Gelu);
@@ -119,40 +121,55 @@ void ViTModel::embedTokens(const std::vector<const float*>& images, int height, 
   }
 }
 
-void ViTModel::splitHeads(const float* qkv, int batch, int tokens, int hp, int wp, void* q, void* k, void* v) {
-  const int D = config_.hidden_size, H = config_.num_heads, hd = config_.headDim(), prefix = config_.prefixTokens();
-  const bool use_rope = config_.variant == ViTVariant::Dinov3;
-  const RopeTable* table = use_rope ? &rope(hp, wp) : nullptr;
-  const float scale = 1.0f / std::sqrt(static_cast<float>(hd));
-  const bool bf16 = compute_ == DnnlType::bf16;
-  const int64_t rows = static_cast<int64_t>(batch) * tokens;
-#pragma omp parallel for schedule(static)
-  for (int64_t row = 0; row < rows; ++row) {
+namespace {
+
+// One head's slice of a q, k or v row, as f32 (for RoPE and scaling) and back to the compute type.
+inline void loadHead(const float* src, int n, float* out) { std::copy(src, src + n, out); }
+inline void loadHead(const uint16_t* src, int n, float* out) {
+#pragma omp simd
+  for (int i = 0; i < n; ++i) out[i] = bf16ToFloat(src[i]);
+}
+inline void storeHead(const float* src, int n, float* out) { std::copy(src, src + n, out); }
+inline void storeHead(const float* src, int n, uint16_t* out) { floatsToBf16(src, out, static_cast<size_t>(n)); }
+
+// qkv [B, T, 3D] -> q, k, v [B * H, T, hd], all of type Elem (f32 or bf16).
+template <typename Elem>
+void splitHeadsOf(const Elem* qkv, int64_t row_begin, int64_t row_end, int tokens, int D, int H, int hd, int prefix,
+                  const RopeTable* table, float scale, Elem* q, Elem* k, Elem* v) {
+  for (int64_t row = row_begin; row < row_end; ++row) {
     const int64_t b = row / tokens, t = row % tokens;
-    const float* src = qkv + row * 3 * D;
-    float head[3][512];
+    const Elem* src = qkv + row * 3 * D;
+    alignas(64) float qh[512], kh[512];
     for (int h = 0; h < H; ++h) {
-      for (int part = 0; part < 3; ++part) std::copy(src + part * D + h * hd, src + part * D + (h + 1) * hd, head[part]);
+      loadHead(src + h * hd, hd, qh);
+      loadHead(src + D + h * hd, hd, kh);
       if (table && t >= prefix) {  // RoPE on patch tokens only, on q and k
         const size_t at = static_cast<size_t>(t - prefix) * hd;
-        applyRope(head[0], table->cos.data() + at, table->sin.data() + at, hd);
-        applyRope(head[1], table->cos.data() + at, table->sin.data() + at, hd);
+        applyRope(qh, table->cos.data() + at, table->sin.data() + at, hd);
+        applyRope(kh, table->cos.data() + at, table->sin.data() + at, hd);
       }
-      for (int d = 0; d < hd; ++d) head[0][d] *= scale;
+#pragma omp simd
+      for (int d = 0; d < hd; ++d) qh[d] *= scale;
       const size_t dst = static_cast<size_t>(((b * H + h) * tokens + t) * hd);
-      // k is stored transposed ([head_dim, tokens] per head) so that q k^T is a plain product.
-      const size_t kt = static_cast<size_t>((b * H + h) * tokens) * hd + static_cast<size_t>(t);
-      if (bf16) {
-        floatsToBf16(head[0], static_cast<uint16_t*>(q) + dst, static_cast<size_t>(hd));
-        floatsToBf16(head[2], static_cast<uint16_t*>(v) + dst, static_cast<size_t>(hd));
-        for (int d = 0; d < hd; ++d) static_cast<uint16_t*>(k)[kt + static_cast<size_t>(d) * tokens] = floatToBf16(head[1][d]);
-      } else {
-        std::copy(head[0], head[0] + hd, static_cast<float*>(q) + dst);
-        std::copy(head[2], head[2] + hd, static_cast<float*>(v) + dst);
-        for (int d = 0; d < hd; ++d) static_cast<float*>(k)[kt + static_cast<size_t>(d) * tokens] = head[1][d];
-      }
+      storeHead(qh, hd, q + dst);
+      storeHead(kh, hd, k + dst);
+      std::copy(src + 2 * D + h * hd, src + 2 * D + (h + 1) * hd, v + dst);
     }
   }
+}
+
+}  // namespace
+
+void ViTModel::splitHeads(const void* qkv, int tokens, int64_t row_begin, int64_t row_end, const RopeTable* rope, void* q,
+                          void* k, void* v) const {
+  const float scale = 1.0f / std::sqrt(static_cast<float>(config_.headDim()));
+  const int D = config_.hidden_size, H = config_.num_heads, hd = config_.headDim(), prefix = config_.prefixTokens();
+  if (compute_ == DnnlType::bf16)
+    splitHeadsOf(static_cast<const uint16_t*>(qkv), row_begin, row_end, tokens, D, H, hd, prefix, rope, scale,
+                 static_cast<uint16_t*>(q), static_cast<uint16_t*>(k), static_cast<uint16_t*>(v));
+  else
+    splitHeadsOf(static_cast<const float*>(qkv), row_begin, row_end, tokens, D, H, hd, prefix, rope, scale,
+                 static_cast<float*>(q), static_cast<float*>(k), static_cast<float*>(v));
 }
 
 void ViTModel::layerNorm(const float* x, size_t rows, const std::vector<float>& w, const std::vector<float>& b, void* out) const {
@@ -185,31 +202,70 @@ std::vector<FeatureGrid> ViTModel::forward(const std::vector<const float*>& imag
   const size_t M = static_cast<size_t>(B) * T, esize = compute_ == DnnlType::bf16 ? 2 : 4;
   if (M > static_cast<size_t>(INT32_MAX / std::max(3 * D, F))) throw Error("ViT: batch too large");
 
+  // Every thread owns a contiguous share of the token rows and runs the row-wise work of each layer (LayerNorm,
+  // the products on its rows with oneDNN single-threaded inside the region, the head split, the MLP) on them;
+  // only attention mixes rows, so a layer costs two barriers instead of a thread hand-off per operation (on this
+  // 2-core VM a hand-off costs ~50 us, a fifth of a 256 x 256 pass), and each thread's rows stay in its cache.
+  const int threads = std::max(1, std::min(omp_get_max_threads(), static_cast<int>(M)));
+  std::vector<size_t> row_begin(static_cast<size_t>(threads) + 1);
+  for (int t = 0; t <= threads; ++t) row_begin[static_cast<size_t>(t)] = M * static_cast<size_t>(t) / static_cast<size_t>(threads);
+  // MLP rows per chunk: a thread's share in equal chunks of at most kMlpRows (the hidden activations stay in cache).
+  const auto chunkRows = [](size_t rows) {
+    const size_t chunks = std::max<size_t>(1, (rows + kMlpRows - 1) / kMlpRows);
+    return (rows + chunks - 1) / chunks;
+  };
+  size_t mlp_rows = 0;
+  for (Layer& layer : layers_)
+    for (int t = 0; t < threads; ++t) {
+      const size_t rows = row_begin[static_cast<size_t>(t) + 1] - row_begin[static_cast<size_t>(t)], chunk = chunkRows(rows);
+      mlp_rows = std::max(mlp_rows, chunk);
+      for (PackedLinear* linear : {&layer.qkv, &layer.proj}) linear->prepare(static_cast<int>(rows));
+      for (size_t r0 = 0; r0 < rows; r0 += chunk)
+        for (PackedLinear* linear : {&layer.fc1, &layer.fc2}) linear->prepare(static_cast<int>(std::min(chunk, rows - r0)));
+    }
+  attention_.prepareTeam(B, H, T, config_.headDim(), compute_, threads);
+  const RopeTable* rope_table = config_.variant == ViTVariant::Dinov3 ? &rope(hp, wp) : nullptr;
+
   float* h = hidden_.as<float>(M * D);  // the residual stream, always f32
-  void* normed = normed_.reserve(M * D * esize);
-  float* qkv = qkv_.as<float>(M * 3 * D);
+  uint8_t* normed = static_cast<uint8_t*>(normed_.reserve(M * D * esize));
+  uint8_t* qkv = static_cast<uint8_t*>(qkv_.reserve(M * 3 * D * esize));
   void* q = q_.reserve(M * D * esize);
   void* k = k_.reserve(M * D * esize);
   void* v = v_.reserve(M * D * esize);
-  void* context = context_.reserve(M * D * esize);
-  const size_t mlp_chunks = (M + kMlpRows - 1) / kMlpRows, mlp_rows = (M + mlp_chunks - 1) / mlp_chunks;
-  void* mlp = mlp_.reserve(mlp_rows * F * esize);
+  uint8_t* context = static_cast<uint8_t*>(context_.reserve(M * D * esize));
+  uint8_t* mlp = static_cast<uint8_t*>(mlp_.reserve(static_cast<size_t>(threads) * mlp_rows * F * esize));
 
   embedTokens(images, height, width, h);
-  for (Layer& layer : layers_) {
-    // h = h + ls1 * Attn(LN1(h))
-    layerNorm(h, M, layer.norm1_w, layer.norm1_b, normed);
-    layer.qkv.run(normed, qkv, static_cast<int>(M));
-    splitHeads(qkv, B, T, hp, wp, q, k, v);
-    attention_.run(q, k, v, B, H, T, config_.headDim(), compute_, context);
-    layer.proj.run(context, h, static_cast<int>(M));
-    // h = h + ls2 * MLP(LN2(h)), in equal chunks of rows
-    for (size_t r0 = 0; r0 < M; r0 += mlp_rows) {
-      const int rows = static_cast<int>(std::min<size_t>(mlp_rows, M - r0));
-      float* hr = h + r0 * D;
-      layerNorm(hr, static_cast<size_t>(rows), layer.norm2_w, layer.norm2_b, normed);
-      layer.fc1.run(normed, mlp, rows);
-      layer.fc2.run(mlp, hr, rows);
+#pragma omp parallel num_threads(threads)
+  {
+    // Parts are dealt out by thread number; normally one per thread (a smaller team takes several each).
+    const auto team = static_cast<size_t>(omp_get_num_threads()), me = static_cast<size_t>(omp_get_thread_num());
+    const auto forMyParts = [&](auto&& work) {
+      for (size_t part = me; part < static_cast<size_t>(threads); part += team)
+        work(row_begin[part], row_begin[part + 1] - row_begin[part]);
+    };
+    uint8_t* my_mlp = mlp + me * mlp_rows * F * esize;
+    for (Layer& layer : layers_) {
+      // h = h + ls1 * Attn(LN1(h))
+      forMyParts([&](size_t r_begin, size_t rows) {
+        layerNorm(h + r_begin * D, rows, layer.norm1_w, layer.norm1_b, normed + r_begin * D * esize);
+        layer.qkv.run(normed + r_begin * D * esize, qkv + r_begin * 3 * D * esize, static_cast<int>(rows));
+        splitHeads(qkv, T, static_cast<int64_t>(r_begin), static_cast<int64_t>(r_begin + rows), rope_table, q, k, v);
+      });
+#pragma omp barrier
+      attention_.runInTeam(q, k, v, B, H, T, config_.headDim(), compute_, context);  // ends with a barrier
+      forMyParts([&](size_t r_begin, size_t rows) {
+        layer.proj.run(context + r_begin * D * esize, h + r_begin * D, static_cast<int>(rows));
+        // h = h + ls2 * MLP(LN2(h)), in chunks of rows
+        const size_t chunk = chunkRows(rows);
+        for (size_t r0 = r_begin; r0 < r_begin + rows; r0 += chunk) {
+          const int n = static_cast<int>(std::min(chunk, r_begin + rows - r0));
+          layerNorm(h + r0 * D, static_cast<size_t>(n), layer.norm2_w, layer.norm2_b, normed + r0 * D * esize);
+          layer.fc1.run(normed + r0 * D * esize, my_mlp, n);
+          layer.fc2.run(my_mlp, h + r0 * D, n);
+        }
+      });
+      // The next layer's LayerNorm reads only rows this thread wrote: no barrier needed here.
     }
   }
   // Final norm on the patch tokens only; prefix tokens are discarded.

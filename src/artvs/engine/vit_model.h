@@ -49,9 +49,10 @@ class ViTModel {
   void embedTokens(const std::vector<const float*>& images, int height, int width, float* tokens);
   const std::vector<float>& patchPositions(int hp, int wp);
   const RopeTable& rope(int hp, int wp);
-  // qkv [B, T, 3D] f32 -> q, v [B * H, T, hd] and k^T [B * H, hd, T] of the compute type (RoPE on patch tokens,
-  // q scaled).
-  void splitHeads(const float* qkv, int batch, int tokens, int hp, int wp, void* q, void* k, void* v);
+  // Rows [row_begin, row_end) of qkv [B * T, 3D] -> q, k, v [B * H, T, hd], all of the compute type (RoPE on
+  // patch tokens when `rope` is given, q scaled).
+  void splitHeads(const void* qkv, int tokens, int64_t row_begin, int64_t row_end, const RopeTable* rope, void* q, void* k,
+                  void* v) const;
   void layerNorm(const float* x, size_t rows, const std::vector<float>& w, const std::vector<float>& b, void* out) const;
 
   ViTConfig config_;
