@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <set>
+#include <utility>
+#include <vector>
 
 #include <opencv2/features2d.hpp>
 
@@ -104,4 +107,61 @@ TEST(PatchGeometry, MapsPatchCentresToOriginalPixels) {
   EXPECT_DOUBLE_EQ(c[0].current.y(), 15.5 * 16 * 1080.0 / 256.0);
   EXPECT_DOUBLE_EQ(c[0].score, 0.5);
   EXPECT_EQ(c[0].tile, -1);
+}
+
+namespace {
+
+// Plain double loop: first maximum (lowest index) per row and per column, pairs that choose each other.
+std::vector<std::pair<int, int>> naiveBuddies(const Eigen::MatrixXf& s) {
+  std::vector<int> row_arg(static_cast<size_t>(s.rows())), col_arg(static_cast<size_t>(s.cols()));
+  for (int i = 0; i < s.rows(); ++i)
+    for (int j = 1; j < s.cols(); ++j)
+      if (s(i, j) > s(i, row_arg[static_cast<size_t>(i)])) row_arg[static_cast<size_t>(i)] = j;
+  for (int j = 0; j < s.cols(); ++j)
+    for (int i = 1; i < s.rows(); ++i)
+      if (s(i, j) > s(col_arg[static_cast<size_t>(j)], j)) col_arg[static_cast<size_t>(j)] = i;
+  std::vector<std::pair<int, int>> out;
+  for (int i = 0; i < s.rows(); ++i)
+    if (col_arg[static_cast<size_t>(row_arg[static_cast<size_t>(i)])] == i) out.push_back({i, row_arg[static_cast<size_t>(i)]});
+  return out;
+}
+
+std::vector<std::pair<int, int>> pairsOf(const PatchMatches& m) {
+  std::vector<std::pair<int, int>> out;
+  for (const PatchMatch& x : m) out.push_back({x.desired, x.current});
+  return out;
+}
+
+}  // namespace
+
+TEST(BestBuddies, LargeMatricesSplitOverThreadsGiveTheOnePassResult) {
+  // 1200 x 1100 entries of only four values: ties everywhere, also across the column ranges of the threads. The
+  // lowest index must win every tie, as in one pass.
+  Rng rng(5);
+  Eigen::MatrixXf s(1200, 1100);
+  for (Eigen::Index j = 0; j < s.cols(); ++j)
+    for (Eigen::Index i = 0; i < s.rows(); ++i) s(i, j) = static_cast<float>(rng.below(4));
+  for (const int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    EXPECT_EQ(pairsOf(bestBuddies(s)), naiveBuddies(s)) << threads << " threads";
+  }
+  omp_set_num_threads(omp_get_num_procs());
+}
+
+TEST(BestBuddies, FullSizeSimilarityIsTheSameOnOneOrSeveralThreads) {
+  // 40 x 40 patch grids: 2.56 M similarities, above the size where the shifted sums are shared over the threads.
+  // Every entry must be bit-identical (each sum keeps its order), and the buddies equal OpenCV's cross-check.
+  const FeatureGrid d = randomGrid(40, 40, 8, 21), c = randomGrid(40, 40, 8, 22);
+  omp_set_num_threads(1);
+  const Eigen::MatrixXf one = binnedCosineSimilarity(d, c);
+  omp_set_num_threads(2);
+  Eigen::MatrixXf two;
+  binnedCosineSimilarity(d, c, two);
+  binnedCosineSimilarity(d, c, two);  // reused storage
+  omp_set_num_threads(omp_get_num_procs());
+  ASSERT_EQ(one.rows(), two.rows());
+  EXPECT_TRUE((one.array() == two.array()).all());
+  std::set<std::pair<int, int>> ours;
+  for (const PatchMatch& m : bestBuddies(two)) ours.insert({m.desired, m.current});
+  EXPECT_EQ(ours, crossCheckedPairs(d, c));
 }

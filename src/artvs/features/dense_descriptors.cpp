@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "artvs/core/error.h"
 
@@ -19,6 +20,10 @@ void checkGrid(const FeatureGrid& g, const char* what) {
 }
 
 int clampIndex(int v, int n) { return std::clamp(v, 0, n - 1); }
+
+// Similarity matrices at least this large (entries) are filled by several threads; smaller ones (a 256 x 256
+// tile: 65536) stay on the calling thread, where the tiles themselves may be shared out.
+constexpr int64_t kParallelEntries = int64_t{1} << 20;
 
 // Norms below this are treated as zero vectors (their cosine with anything is 0).
 constexpr float kTinyNorm = 1e-12f;
@@ -65,22 +70,37 @@ FeatureGrid normalizeDescriptors(const FeatureGrid& grid) {
   return out;
 }
 
-Eigen::MatrixXf tokenDotProducts(const FeatureGrid& desired, const FeatureGrid& current) {
+void tokenDotProducts(const FeatureGrid& desired, const FeatureGrid& current, Eigen::MatrixXf& out) {
   checkGrid(desired, "desired");
   checkGrid(current, "current");
   if (desired.dim != current.dim) throw Error("dense descriptors: desired and current token widths differ");
-  return tokens(desired) * tokens(current).transpose();
+  out.resize(desired.count(), current.count());  // keeps the storage when the size is unchanged
+  out.noalias() = tokens(desired) * tokens(current).transpose();
 }
 
-Eigen::MatrixXf binnedCosineSimilarity(const FeatureGrid& desired, const FeatureGrid& current) {
-  const Eigen::MatrixXf s = tokenDotProducts(desired, current);
+Eigen::MatrixXf tokenDotProducts(const FeatureGrid& desired, const FeatureGrid& current) {
+  Eigen::MatrixXf out;
+  tokenDotProducts(desired, current, out);
+  return out;
+}
+
+void binnedCosineSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Eigen::MatrixXf& out) {
+  // The token products are scratch: kept per thread, because at full resolution (6030 x 6030, 145 MB) a fresh
+  // matrix every iteration costs more in page faults than the shifted sums below.
+  // (Bound to a plain reference: inside the parallel loop a thread_local name would mean each worker's own.)
+  thread_local Eigen::MatrixXf scratch;
+  Eigen::MatrixXf& s = scratch;
+  tokenDotProducts(desired, current, s);
   const int nd = desired.count(), cc = current.cols, cr = current.rows;
-  Eigen::MatrixXf out = Eigen::MatrixXf::Zero(nd, current.count());
+  out.resize(nd, current.count());
+  out.setZero();
 
   // Column-major: column j of the output (current patch (yj, xj)) gathers, for each offset o = (dy, dx), the column
   // of S at the clamped current neighbour, read at the clamped desired neighbours. Within one desired grid row the
   // clamped neighbours are a contiguous run shifted by dx except at the two ends, so each add is a vector op.
+  // Output columns are independent: shared over the threads for large grids (each sum keeps its order).
   const int dr = desired.rows, dc = desired.cols;
+#pragma omp parallel for schedule(static) if (static_cast<int64_t>(nd) * current.count() >= kParallelEntries)
   for (int yj = 0; yj < cr; ++yj)
     for (int xj = 0; xj < cc; ++xj) {
       auto dst = out.col(yj * cc + xj);
@@ -109,21 +129,37 @@ Eigen::MatrixXf binnedCosineSimilarity(const FeatureGrid& desired, const Feature
   const Eigen::VectorXf inv_c = binnedNorms(current).unaryExpr(&safeInverse);
   out.array().colwise() *= inv_d.array();
   out.array().rowwise() *= inv_c.transpose().array();
+}
+
+Eigen::MatrixXf binnedCosineSimilarity(const FeatureGrid& desired, const FeatureGrid& current) {
+  Eigen::MatrixXf out;
+  binnedCosineSimilarity(desired, current, out);
   return out;
 }
 
-Eigen::MatrixXf cosineSimilarity(const FeatureGrid& desired, const FeatureGrid& current) {
-  Eigen::MatrixXf out = tokenDotProducts(desired, current);
+void cosineSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Eigen::MatrixXf& out) {
+  tokenDotProducts(desired, current, out);
   const Eigen::VectorXf inv_d = tokens(desired).rowwise().norm().unaryExpr(&safeInverse);
   const Eigen::VectorXf inv_c = tokens(current).rowwise().norm().unaryExpr(&safeInverse);
   out.array().colwise() *= inv_d.array();
   out.array().rowwise() *= inv_c.transpose().array();
+}
+
+Eigen::MatrixXf cosineSimilarity(const FeatureGrid& desired, const FeatureGrid& current) {
+  Eigen::MatrixXf out;
+  cosineSimilarity(desired, current, out);
   return out;
 }
 
+void patchSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Binning binning, Eigen::MatrixXf& out) {
+  if (binning == Binning::LogHierarchy1) binnedCosineSimilarity(desired, current, out);
+  else cosineSimilarity(desired, current, out);
+}
+
 Eigen::MatrixXf patchSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Binning binning) {
-  return binning == Binning::LogHierarchy1 ? binnedCosineSimilarity(desired, current)
-                                           : cosineSimilarity(desired, current);
+  Eigen::MatrixXf out;
+  patchSimilarity(desired, current, binning, out);
+  return out;
 }
 
 }  // namespace artvs

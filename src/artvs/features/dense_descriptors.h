@@ -30,4 +30,11 @@ Eigen::MatrixXf cosineSimilarity(const FeatureGrid& desired, const FeatureGrid& 
 // The similarity the matcher uses for a given binning choice.
 Eigen::MatrixXf patchSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Binning binning);
 
+// The same three into a caller's matrix, resized (its storage reused when the size is unchanged: a servo loop at
+// full resolution keeps one 145 MB matrix instead of mapping a fresh one every iteration).
+void tokenDotProducts(const FeatureGrid& desired, const FeatureGrid& current, Eigen::MatrixXf& out);
+void binnedCosineSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Eigen::MatrixXf& out);
+void cosineSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Eigen::MatrixXf& out);
+void patchSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Binning binning, Eigen::MatrixXf& out);
+
 }  // namespace artvs

@@ -1,23 +1,48 @@
 #include "artvs/matching/best_buddies.h"
 
+#include <omp.h>
+
+#include <algorithm>
+#include <vector>
+
 namespace artvs {
 
 PatchMatches bestBuddies(const Eigen::MatrixXf& similarity) {
   const Eigen::Index nd = similarity.rows(), nc = similarity.cols();
   if (nd == 0 || nc == 0) return {};
   // One pass over the column-major matrix gives both argmaxes: per column directly, per row by running maxima.
-  Eigen::VectorXf row_best = similarity.col(0);
-  Eigen::VectorXi row_arg = Eigen::VectorXi::Zero(nd);
+  // Large matrices (the full-resolution pass: 6030 x 6030) split the columns into one contiguous range per thread;
+  // the ranges' row maxima are then merged in column order, so ties resolve exactly as in one pass.
+  const int parts = nd * nc >= (Eigen::Index{1} << 20) ? std::max(1, omp_get_max_threads()) : 1;
+  std::vector<Eigen::VectorXf> part_best(static_cast<size_t>(parts));
+  std::vector<Eigen::VectorXi> part_arg(static_cast<size_t>(parts));
   Eigen::VectorXi col_arg(nc);
-  for (Eigen::Index j = 0; j < nc; ++j) {
-    Eigen::Index i_best = 0;
-    similarity.col(j).maxCoeff(&i_best);  // first maximum: lowest index on ties
-    col_arg(j) = static_cast<int>(i_best);
-    if (j == 0) continue;
-    // Strictly greater: the lowest column wins ties.
-    const auto better = similarity.col(j).array() > row_best.array();
-    row_arg = better.select(static_cast<int>(j), row_arg);
-    row_best = better.select(similarity.col(j), row_best);
+#pragma omp parallel for schedule(static, 1) num_threads(parts) if (parts > 1)
+  for (int p = 0; p < parts; ++p) {
+    const Eigen::Index j0 = nc * p / parts, j1 = nc * (p + 1) / parts;
+    Eigen::VectorXf& row_best = part_best[static_cast<size_t>(p)];
+    Eigen::VectorXi& row_arg = part_arg[static_cast<size_t>(p)];
+    if (j0 == j1) continue;
+    row_best = similarity.col(j0);
+    row_arg = Eigen::VectorXi::Constant(nd, static_cast<int>(j0));
+    for (Eigen::Index j = j0; j < j1; ++j) {
+      Eigen::Index i_best = 0;
+      similarity.col(j).maxCoeff(&i_best);  // first maximum: lowest index on ties
+      col_arg(j) = static_cast<int>(i_best);
+      if (j == j0) continue;
+      // Strictly greater: the lowest column wins ties.
+      const auto better = similarity.col(j).array() > row_best.array();
+      row_arg = better.select(static_cast<int>(j), row_arg);
+      row_best = better.select(similarity.col(j), row_best);
+    }
+  }
+  Eigen::VectorXf row_best = part_best[0];
+  Eigen::VectorXi row_arg = part_arg[0];
+  for (size_t p = 1; p < part_best.size(); ++p) {
+    if (part_best[p].size() == 0) continue;
+    const auto better = part_best[p].array() > row_best.array();
+    row_arg = better.select(part_arg[p], row_arg);
+    row_best = better.select(part_best[p], row_best);
   }
   PatchMatches out;
   for (Eigen::Index i = 0; i < nd; ++i) {

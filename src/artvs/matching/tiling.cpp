@@ -89,12 +89,13 @@ TiledMatching matchTiles(const std::vector<FeatureGrid>& desired, const std::vec
   TiledMatching out;
   std::vector<PatchMatches> per_tile(n);
   const int side = current_grid.tile_size / patch_size;
-  for (size_t t = 0; t < n; ++t) {
+  for (size_t t = 0; t < n; ++t)
     if (desired[t].cols != side || current[t].cols != side || desired[t].rows != side || current[t].rows != side)
       throw Error("tiling: a tile's feature grid is not (S / patch size) patches square");
-    per_tile[t] = bestBuddies(patchSimilarity(desired[t], current[t], binning));
-    out.candidates += static_cast<int>(per_tile[t].size());
-  }
+  // Tiles are independent (each matches only its counterpart): one per thread at a time.
+#pragma omp parallel for schedule(dynamic, 1)
+  for (size_t t = 0; t < n; ++t) per_tile[t] = bestBuddies(patchSimilarity(desired[t], current[t], binning));
+  for (const PatchMatches& m : per_tile) out.candidates += static_cast<int>(m.size());
   for (const TiledPatchMatch& m : selectTiledMatches(per_tile, k, rng)) {
     const auto c = toCorrespondences({m.match}, desired_grid.patchGeometry(m.tile, patch_size),
                                      current_grid.patchGeometry(m.tile, patch_size), m.tile);

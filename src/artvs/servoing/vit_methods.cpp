@@ -51,7 +51,10 @@ MethodStep singlePassStep(Backbone& backbone, const FeatureGrid& desired, cv::Si
   const FeatureGrid grid = backbone.extract(std::vector<cv::Mat>{current}, input).front();
   step.detect_s = clock.seconds();
   clock.restart();
-  const PatchMatches buddies = bestBuddies(patchSimilarity(desired, grid, p.binning));
+  // Kept per thread: the full-resolution similarity is 145 MB, mapped afresh it costs page faults every iteration.
+  thread_local Eigen::MatrixXf similarity;
+  patchSimilarity(desired, grid, p.binning, similarity);
+  const PatchMatches buddies = bestBuddies(similarity);
   step.candidates = static_cast<int>(buddies.size());
   if (step.candidates >= p.min_matches) {
     const int ps = backbone.patchSize();
