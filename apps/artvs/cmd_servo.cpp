@@ -98,7 +98,7 @@ void addServoCommand(CLI::App& app) {
   cmd->add_option("--depth", o->depth, "current depth: .npy (m), 16-bit PNG (mm) or float TIFF (m)")->required();
   cmd->add_option("--intrinsics", o->intrinsics, "fx,fy,cx,cy of the current camera in pixels")->required();
   cmd->add_option("--method", o->method, "artvs | vitvs | sift | orb | akaze");
-  cmd->add_option("--backbone", o->backbone, "builtin or a checkpoint folder");
+  cmd->add_option("--backbone", o->backbone, "builtin, builtin-centred or a checkpoint folder");
   cmd->add_option("--phase", o->phase, "ART-VS phase: coarse | tiled")->check(CLI::IsMember({"coarse", "tiled"}));
   cmd->add_option("--gain", o->gain, "IBVS gain (0.1 on the robot)");
   cmd->add_option("--matches", o->matches, "correspondences K");

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "artvs/core/error.h"
+#include "artvs/engine/backbone.h"
 #include "artvs/engine/builtin_backbone.h"
 #include "artvs/features/dense_descriptors.h"
 #include "artvs/matching/best_buddies.h"
@@ -95,4 +97,38 @@ TEST(BuiltinBackbone, FastOrientedGradientsMatchReference) {
       for (size_t i = 0; i < fast.data.size(); ++i) worst = std::max(worst, std::abs(fast.data[i] - ref.data[i]));
       EXPECT_LT(worst, 2e-4f) << "scales " << scales.size() << ", input " << input;
     }
+}
+
+namespace {
+
+// Mean cosine of the best buddies between two images' binned descriptors.
+double meanBuddyCosine(Backbone& b, const cv::Mat& d, const cv::Mat& c) {
+  const auto grids = b.extract({d, c}, {256, 256});
+  const PatchMatches bb = bestBuddies(patchSimilarity(grids[0], grids[1], Binning::LogHierarchy1));
+  double sum = 0;
+  for (const PatchMatch& m : bb) sum += m.cosine;
+  return bb.empty() ? 0.0 : sum / static_cast<double>(bb.size());
+}
+
+}  // namespace
+
+// Why the centred variant exists: two unrelated noise images (what the benchmark's perturbation leaves of erased or
+// wrapped areas) look alike to the plain descriptor, whose near-uniform histograms match with cosines near 1, but
+// not to the centred one. Real structure still matches: a translated photo keeps its buddies right.
+TEST(BuiltinBackbone, CentredCellsSeparateNoiseFromStructure) {
+  cv::Mat noise_a(256, 256, CV_8UC3), noise_b(256, 256, CV_8UC3);
+  cv::randu(noise_a, 0, 255);
+  cv::randu(noise_b, 0, 255);
+  auto plain = openBackbone("builtin");
+  auto centred = openBackbone("builtin-centred");
+  EXPECT_EQ(centred->name(), "builtin-centred");
+  const double plain_noise = meanBuddyCosine(*plain, noise_a, noise_b);
+  const double centred_noise = meanBuddyCosine(*centred, noise_a, noise_b);
+  std::cout << "[ builtin  ] noise-to-noise buddy cosine: plain " << plain_noise << ", centred " << centred_noise << "\n";
+  EXPECT_GT(plain_noise, 0.9);
+  EXPECT_LT(centred_noise, 0.7);
+  const cv::Mat photo = klimtOrSkip();
+  if (photo.empty()) GTEST_SKIP() << "visp-images-data not installed";
+  EXPECT_GT(correctShare(*centred, photo, 48, 32, Binning::LogHierarchy1, 1.0), 0.9);
+  EXPECT_GT(correctShare(*centred, photo, 40, 24, Binning::LogHierarchy1, 12.0), 0.9);
 }

@@ -12,7 +12,7 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
   static const std::vector<std::pair<std::string, std::string>> keys = {
       {"method", "oracle | sift | orb | akaze | vitvs | artvs"},
       {"label", "row name in reports (default: method)"},
-      {"backbone", "ViT methods: builtin or a checkpoint folder"},
+      {"backbone", "ViT methods: builtin, builtin-centred or a checkpoint folder"},
       {"precision", "backbone precision: f32 | bf16"},
       {"pos_interp", "DINOv2 position-embedding resize: hf | official"},
       {"threads", "backbone threads (0: all cores)"},

@@ -11,6 +11,11 @@ namespace artvs {
 
 std::unique_ptr<Backbone> openBackbone(const std::string& spec, const BackboneOptions& options) {
   if (spec == "builtin") return makeBuiltinBackbone(options);
+  if (spec == "builtin-centred") {
+    BuiltinBackboneParams params;
+    params.centre_cells = true;
+    return makeBuiltinBackbone(params, options);
+  }
   std::error_code ec;
   if (std::filesystem::exists(spec, ec)) return openViTBackbone(spec, options);
   // A bare model name ("dinov3-vits16", "dinov2-small") is looked up under $ARTVS_WEIGHTS_DIR, or under weights/
@@ -24,7 +29,7 @@ std::unique_ptr<Backbone> openBackbone(const std::string& spec, const BackboneOp
     throw Error("backbone '" + spec + "' not found: neither a path nor " + candidate.string() +
                 (from_env ? " (ARTVS_WEIGHTS_DIR)" : " (set ARTVS_WEIGHTS_DIR or run scripts/fetch-weights.sh)"));
   }
-  throw Error("backbone '" + spec + "' not found: not \"builtin\" and not an existing checkpoint path");
+  throw Error("backbone '" + spec + "' not found: not \"builtin\", \"builtin-centred\" or an existing checkpoint path");
 }
 
 }  // namespace artvs

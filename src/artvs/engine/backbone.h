@@ -42,7 +42,8 @@ class Backbone {
   FeatureGrid extract(const cv::Mat& image) { return extract(std::vector<cv::Mat>{image}, {nativeSize(), nativeSize()}).front(); }
 };
 
-// "builtin" gives the training-free backbone; anything else is a checkpoint folder (config.json + model.safetensors)
+// "builtin" gives the training-free backbone, "builtin-centred" its variant with centred cell histograms
+// (BuiltinBackboneParams::centre_cells); anything else is a checkpoint folder (config.json + model.safetensors)
 // or a path to config.json / model.safetensors. Errors name the missing or malformed file.
 std::unique_ptr<Backbone> openBackbone(const std::string& spec, const BackboneOptions& options = {});
 

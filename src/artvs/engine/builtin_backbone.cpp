@@ -49,7 +49,7 @@ float sum8(const float* v, int n, F f) {
 
 // SIFT-style normalisation of one 128-D block: L2, clip at 0.2, L2, then optionally RootSIFT (L1, sqrt), which
 // turns Euclidean/cosine comparison into the Hellinger kernel.
-void normaliseBlock(float* v, int n, bool root) {
+void normaliseSift(float* v, int n, bool root) {
   auto l2 = [&] {
     const float s = sum8(v, n, [](float x) { return x * x; });
     const float inv = s > 1e-20f ? 1.0f / std::sqrt(s) : 0.0f;
@@ -62,6 +62,26 @@ void normaliseBlock(float* v, int n, bool root) {
   const float s = sum8(v, n, [](float x) { return std::abs(x); });
   const float inv = s > 1e-20f ? 1.0f / s : 0.0f;
   for (int i = 0; i < n; ++i) v[i] = std::sqrt(std::max(v[i], 0.0f) * inv);
+}
+
+// Subtracts each cell's mean over its 8 orientations, then L2-normalises the block. An isotropic histogram (image
+// noise, erased areas filled with noise) becomes near zero instead of the same near-uniform vector everywhere, so
+// noise patches stop matching each other with cosines close to 1.
+void centreCells(float* v, int n) {
+  for (int cell = 0; cell + kOrientations <= n; cell += kOrientations) {
+    float mean = 0;
+    for (int o = 0; o < kOrientations; ++o) mean += v[cell + o];
+    mean /= kOrientations;
+    for (int o = 0; o < kOrientations; ++o) v[cell + o] -= mean;
+  }
+  const float s = sum8(v, n, [](float x) { return x * x; });
+  const float inv = s > 1e-20f ? 1.0f / std::sqrt(s) : 0.0f;
+  for (int i = 0; i < n; ++i) v[i] *= inv;
+}
+
+void normaliseBlock(float* v, int n, bool root, bool centre) {
+  normaliseSift(v, n, root);
+  if (centre) centreCells(v, n);
 }
 
 // Where one axis of the descriptor grid reads the blurred channel maps: for every (token, cell) the two pixels of
@@ -125,7 +145,7 @@ void orientedMaps(const cv::Mat& gray, std::vector<float>& maps) {
 // (65 or 129 taps) but reads it only at the cell centres, a sparse grid (~18 x 18 points for 256 x 256); so the
 // separable blur is evaluated at just those rows (vertical pass, full width) and then those columns. Same kernel
 // (cv::getGaussianKernel, as cv::GaussianBlur uses for float) and BORDER_REFLECT: equal up to float rounding.
-void sparseOrientedBlock(const std::vector<float>& maps, int rows, int cols, double scale, int offset, bool root,
+void sparseOrientedBlock(const std::vector<float>& maps, int rows, int cols, double scale, int offset, bool root, bool centre,
                          FeatureGrid& g) {
   const float cell = static_cast<float>(scale * kPatch / kCells);
   const double sigma = 0.5 * cell;
@@ -192,7 +212,7 @@ void sparseOrientedBlock(const std::vector<float>& maps, int rows, int cols, dou
             h[o] = (1 - ay) * ((1 - ax) * p00[o] + ax * p01[o]) + ay * ((1 - ax) * p10[o] + ax * p11[o]);
         }
       }
-      normaliseBlock(v, kBlockDim, root);
+      normaliseBlock(v, kBlockDim, root, centre);
     }
 }
 
@@ -210,7 +230,7 @@ class BuiltinBackbone : public Backbone {
     if (params_.colour_weight < 0) throw Error("builtin backbone: colour_weight must be >= 0");
   }
 
-  std::string name() const override { return "builtin"; }
+  std::string name() const override { return params_.centre_cells ? "builtin-centred" : "builtin"; }
   int patchSize() const override { return kPatch; }
   int nativeSize() const override { return kNative; }
   int tokenDim() const override {
@@ -249,7 +269,7 @@ class BuiltinBackbone : public Backbone {
       if (params_.kind == BuiltinDescriptor::Sift)
         siftBlock(gray, params_.scales[s], offset, g);
       else if (fast)
-        sparseOrientedBlock(maps, gray.rows, gray.cols, params_.scales[s], offset, params_.root, g);
+        sparseOrientedBlock(maps, gray.rows, gray.cols, params_.scales[s], offset, params_.root, params_.centre_cells, g);
       else
         orientedGradientBlock(gray, params_.scales[s], offset, g);
     }
@@ -282,7 +302,7 @@ class BuiltinBackbone : public Backbone {
                   bilinear(dir, cx + (static_cast<float>(ix) - 1.5f) * cell, cy + (static_cast<float>(iy) - 1.5f) * cell);
         }
     }
-    for (int i = 0; i < g.count(); ++i) normaliseBlock(g.data.data() + static_cast<size_t>(i) * g.dim + offset, kBlockDim, params_.root);
+    for (int i = 0; i < g.count(); ++i) normaliseBlock(g.data.data() + static_cast<size_t>(i) * g.dim + offset, kBlockDim, params_.root, params_.centre_cells);
   }
 
   // Upright SIFT at every patch centre. OpenCV's SIFT window is about 6 keypoint sizes wide (4 x 4 cells of
@@ -301,7 +321,7 @@ class BuiltinBackbone : public Backbone {
     for (int i = 0; i < g.count(); ++i) {
       float* v = g.data.data() + static_cast<size_t>(i) * g.dim + offset;
       std::copy(desc.ptr<float>(i), desc.ptr<float>(i) + kBlockDim, v);
-      normaliseBlock(v, kBlockDim, params_.root);
+      normaliseBlock(v, kBlockDim, params_.root, params_.centre_cells);
     }
   }
 

@@ -19,6 +19,9 @@ struct BuiltinBackboneParams {
   // matched best of the variants tried on translated photos (Klimt, Solvay; half-patch shifts included).
   std::vector<double> scales = {4.0, 8.0};
   bool root = true;            // RootSIFT (L1 normalise, square root) after the SIFT-style clip at 0.2
+  // Subtract each cell's mean orientation response after the normalisation, then L2 again: noise and erased areas
+  // (isotropic histograms) no longer match each other with cosines near 1. Backbone name "builtin-centred".
+  bool centre_cells = false;
   double colour_weight = 0.0;  // > 0 appends the patch's mean CIE Lab colour (scaled to about unit range) times this
   // OrientedGradients only: the direct implementation (full-image Gaussian blur of every channel, then sampling),
   // about 10x slower; kept as the reference the fast sparse evaluation is tested and benchmarked against.
