@@ -86,7 +86,7 @@ cv::Mat drawOverlay(const cv::Mat& desired, const cv::Mat& current, const Corres
 void addServoCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("servo", "One servo step on your own images: matches, twist and an overlay");
   struct Options {
-    std::string desired, current, depth, intrinsics, method = "artvs", backbone = "builtin", phase = "coarse", out;
+    std::string desired, current, depth, intrinsics, method = "artvs", backbone = "builtin", tiled_backbone, phase = "coarse", out;
     double gain = 0.1;
     int matches = 24;
     uint64_t seed = 0;
@@ -99,6 +99,7 @@ void addServoCommand(CLI::App& app) {
   cmd->add_option("--intrinsics", o->intrinsics, "fx,fy,cx,cy of the current camera in pixels")->required();
   cmd->add_option("--method", o->method, "artvs | vitvs | sift | orb | akaze");
   cmd->add_option("--backbone", o->backbone, "builtin, builtin-centred or a checkpoint folder");
+  cmd->add_option("--tiled-backbone", o->tiled_backbone, "ART-VS tiled phase only: another backbone (default: --backbone)");
   cmd->add_option("--phase", o->phase, "ART-VS phase: coarse | tiled")->check(CLI::IsMember({"coarse", "tiled"}));
   cmd->add_option("--gain", o->gain, "IBVS gain (0.1 on the robot)");
   cmd->add_option("--matches", o->matches, "correspondences K");
@@ -113,6 +114,7 @@ void addServoCommand(CLI::App& app) {
     MethodConfig mc;
     mc.name = o->method;
     mc.backbone = o->backbone;
+    mc.tiled_backbone = o->tiled_backbone;
     mc.max_matches = o->matches;
     const MethodFactory factory(mc);
     auto method = factory.make(PosterScene{}, camera);

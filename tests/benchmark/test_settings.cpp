@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "artvs/benchmark/method_factory.h"
 #include "artvs/benchmark/sim_settings.h"
 #include "artvs/core/error.h"
 
@@ -24,8 +25,9 @@ TEST(SimSettings, EveryKeyIsApplied) {
                    {"seed", "7"},       {"clock", "fps:16.4"},   {"max_iterations", "99"}, {"gain", "0.1"},
                    {"matches", "30"},   {"tau", "0.3"},          {"grid", "5"},           {"size", "308"},
                    {"binning", "false"}, {"shard", "1/3"},       {"precision", "bf16"},   {"pos_interp", "official"},
-                   {"align_score", "all"}, {"threads", "1"}};
+                   {"align_score", "all"}, {"threads", "1"}, {"tiled_backbone", "builtin-centred"}};
   const SimRunConfig c = simRunConfigFrom(s);
+  EXPECT_EQ(c.method.tiled_backbone, "builtin-centred");
   EXPECT_EQ(c.method.name, "artvs");
   EXPECT_EQ(c.label, "row");
   EXPECT_EQ(c.trials, 100);
@@ -115,4 +117,15 @@ TEST(SimSettings, EveryShippedPresetLoads) {
     EXPECT_EQ(c.perturb, e.path().stem().string().find("perturbed") != std::string::npos) << e.path();
   }
   EXPECT_GE(n, 16);
+}
+
+TEST(MethodFactory, TiledBackboneIsForArtVsOnly) {
+  MethodConfig c;
+  c.name = "vitvs";
+  c.tiled_backbone = "builtin-centred";
+  EXPECT_THROW(MethodFactory{c}, Error);
+  c.name = "artvs";
+  EXPECT_NO_THROW(MethodFactory{c});
+  c.tiled_backbone = "no-such-backbone-folder/";
+  EXPECT_THROW(MethodFactory{c}, Error);
 }

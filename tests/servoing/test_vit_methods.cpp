@@ -214,3 +214,27 @@ TEST(ArtVsMethod, HonoursTauAndGridOverride) {
   EXPECT_EQ(s.matches.size(), 24u);
   for (const Correspondence& c : s.matches) EXPECT_NEAR((c.current - c.desired).norm(), 0.0, 1e-9);
 }
+
+TEST(ArtVsMethod, TiledPhaseUsesItsOwnBackboneWhenGiven) {
+  auto coarse = std::make_shared<BlockCodeBackbone>(), tiled = std::make_shared<BlockCodeBackbone>();
+  ArtVsMethod m(coarse, exactParams(), tiled);
+  m.setDesired(frame(shiftedImage(0, 0)), 3);
+  m.match(frame(shiftedImage(4, 0)));
+  m.match(frame(shiftedImage(0, 0)));  // switches
+  ASSERT_EQ(m.phase(), Phase::Tiled);
+  const size_t coarse_calls = coarse->calls.size();
+  EXPECT_TRUE(tiled->calls.empty());
+  const MethodStep s = m.match(frame(shiftedImage(0, 0)));
+  EXPECT_EQ(s.phase, Phase::Tiled);
+  EXPECT_EQ(s.candidates, 4 * 256);
+  EXPECT_EQ(coarse->calls.size(), coarse_calls);  // the coarse backbone saw no tile
+  ASSERT_EQ(tiled->calls.size(), 2u);              // desired tiles once, then the current tiles
+  for (const auto& call : tiled->calls) EXPECT_EQ(call.batch, 4u);
+
+  // A tiled backbone with another patch grid cannot share the coarse phase's geometry.
+  class OtherNative : public BlockCodeBackbone {
+   public:
+    int nativeSize() const override { return 224; }
+  };
+  EXPECT_THROW(ArtVsMethod(coarse, exactParams(), std::make_shared<OtherNative>()), Error);
+}

@@ -20,6 +20,10 @@ MethodFactory::MethodFactory(const MethodConfig& config) : config_(config) {
   if (config.tau <= 0 || config.tau >= 1) throw Error("tau must lie in (0, 1)");
   if (config.grid < 0) throw Error("grid must be positive (or 0 for the formula)");
   if (isVitMethod(config.name)) backbone_ = openBackbone(config.backbone, config.backbone_options);
+  if (!config.tiled_backbone.empty()) {
+    if (config.name != "artvs") throw Error("tiled_backbone applies to artvs only");
+    tiled_backbone_ = openBackbone(config.tiled_backbone, config.backbone_options);
+  }
 }
 
 std::unique_ptr<ServoMethod> MethodFactory::make(const PosterScene& scene, const CameraIntrinsics& camera) const {
@@ -38,7 +42,7 @@ std::unique_ptr<ServoMethod> MethodFactory::make(const PosterScene& scene, const
   p.binning = config_.binning ? Binning::LogHierarchy1 : Binning::None;
   p.alignment_score = config_.align_all_buddies ? AlignmentScore::AllBestBuddies : AlignmentScore::SelectedPairs;
   if (config_.name == "vitvs") return std::make_unique<VitVsMethod>(backbone_, p);
-  return std::make_unique<ArtVsMethod>(backbone_, p);
+  return std::make_unique<ArtVsMethod>(backbone_, p, tiled_backbone_);
 }
 
 }  // namespace artvs

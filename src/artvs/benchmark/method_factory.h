@@ -13,6 +13,7 @@ namespace artvs {
 struct MethodConfig {
   std::string name = "oracle";       // oracle | sift | orb | akaze | vitvs | artvs
   std::string backbone = "builtin";  // ViT methods: "builtin" or a checkpoint folder
+  std::string tiled_backbone;        // ART-VS: the tiled phase's backbone when it differs (empty: `backbone`)
   BackboneOptions backbone_options;
   int max_matches = 24;              // K
   int align_matches = 48;            // K for rotation alignment
@@ -38,7 +39,7 @@ class MethodFactory {
 
  private:
   MethodConfig config_;
-  std::shared_ptr<Backbone> backbone_;
+  std::shared_ptr<Backbone> backbone_, tiled_backbone_;
 };
 
 }  // namespace artvs

@@ -13,6 +13,7 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"method", "oracle | sift | orb | akaze | vitvs | artvs"},
       {"label", "row name in reports (default: method)"},
       {"backbone", "ViT methods: builtin, builtin-centred or a checkpoint folder"},
+      {"tiled_backbone", "ART-VS tiled phase only: another backbone, same patch and native size (default: backbone)"},
       {"precision", "backbone precision: f32 | bf16"},
       {"pos_interp", "DINOv2 position-embedding resize: hf | official"},
       {"threads", "backbone threads (0: all cores)"},
@@ -106,6 +107,7 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     if (key == "method") c.method.name = v;
     else if (key == "label") c.label = v;
     else if (key == "backbone") c.method.backbone = v;
+    else if (key == "tiled_backbone") c.method.tiled_backbone = v;
     else if (key == "precision") {
       if (v == "f32") c.method.backbone_options.precision = Precision::F32;
       else if (v == "bf16") c.method.backbone_options.precision = Precision::BF16;

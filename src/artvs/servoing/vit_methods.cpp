@@ -103,9 +103,13 @@ MethodStep VitVsMethod::match(const Frame& current) {
 
 // ---- ART-VS ----
 
-ArtVsMethod::ArtVsMethod(std::shared_ptr<Backbone> backbone, VitMethodParams params)
-    : backbone_(requireBackbone(std::move(backbone))), params_(params) {
+ArtVsMethod::ArtVsMethod(std::shared_ptr<Backbone> backbone, VitMethodParams params, std::shared_ptr<Backbone> tiled_backbone)
+    : backbone_(requireBackbone(std::move(backbone))),
+      tiled_backbone_(tiled_backbone ? std::move(tiled_backbone) : backbone_),
+      params_(params) {
   checkParams(params_, *backbone_);
+  if (tiled_backbone_->patchSize() != backbone_->patchSize() || tiled_backbone_->nativeSize() != backbone_->nativeSize())
+    throw Error("artvs: the tiled-phase backbone must have the same patch size and native size as the coarse one");
 }
 
 void ArtVsMethod::setDesired(const Frame& desired, uint64_t seed) {
@@ -154,15 +158,15 @@ MethodStep ArtVsMethod::matchTiled(const cv::Mat& current) {
   Stopwatch clock;
   // Desired tiles are encoded once (METHOD.md section 5: the reference recomputes them every iteration).
   if (desired_tile_features_.empty())
-    desired_tile_features_ = backbone_->extract(cutTiles(desired_image_, desired_tiles_),
+    desired_tile_features_ = tiled_backbone_->extract(cutTiles(desired_image_, desired_tiles_),
                                                 {desired_tiles_.tile_size, desired_tiles_.tile_size});
   TileGrid current_tiles = desired_tiles_;
   current_tiles.image = current.size();
   const std::vector<FeatureGrid> tiles =
-      backbone_->extract(cutTiles(current, current_tiles), {current_tiles.tile_size, current_tiles.tile_size});
+      tiled_backbone_->extract(cutTiles(current, current_tiles), {current_tiles.tile_size, current_tiles.tile_size});
   step.detect_s = clock.seconds();
   clock.restart();
-  TiledMatching m = matchTiles(desired_tile_features_, tiles, desired_tiles_, current_tiles, backbone_->patchSize(),
+  TiledMatching m = matchTiles(desired_tile_features_, tiles, desired_tiles_, current_tiles, tiled_backbone_->patchSize(),
                                params_.k, params_.binning, rng_);
   step.candidates = m.candidates;
   if (static_cast<int>(m.matches.size()) >= params_.min_matches) step.matches = std::move(m.matches);

@@ -49,7 +49,9 @@ class VitVsMethod : public ServoMethod {
 // ART-VS: coarse phase at native S, one permanent switch to the tiled refinement phase.
 class ArtVsMethod : public ServoMethod {
  public:
-  explicit ArtVsMethod(std::shared_ptr<Backbone> backbone, VitMethodParams params = {});
+  // tiled_backbone: the tiled phase's backbone, if it differs (same patch and native size); null: `backbone`.
+  explicit ArtVsMethod(std::shared_ptr<Backbone> backbone, VitMethodParams params = {},
+                       std::shared_ptr<Backbone> tiled_backbone = nullptr);
   std::string name() const override { return "artvs"; }
   void setDesired(const Frame& desired, uint64_t seed) override;
   // Also restarts the e_0 measurement while still coarse: e_0 is taken after alignment.
@@ -66,7 +68,7 @@ class ArtVsMethod : public ServoMethod {
   MethodStep matchCoarse(const cv::Mat& current);
   MethodStep matchTiled(const cv::Mat& current);
 
-  std::shared_ptr<Backbone> backbone_;
+  std::shared_ptr<Backbone> backbone_, tiled_backbone_;
   VitMethodParams params_;
   Rng rng_{0};
   cv::Mat desired_image_;
