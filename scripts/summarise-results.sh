@@ -31,8 +31,9 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
     results/vit/{artvs,vitvs}.builtin.{clean,perturbed}.fixed.s5.jsonl
   report "The same at the paper's FPS for each row (ART-VS 16.4 / 11.9, ViT-VS-308 15.1 / 14.4)" \
     results/vit/{artvs,vitvs}.builtin.{clean,perturbed}.fps-*.s5.jsonl
-  report "Built-in variants under perturbation: plain vs centred cell histograms (builtin-centred), same poses" \
-    results/vit/artvs.builtin.perturbed.fixed.s5.jsonl results/vit/artvs.builtin-centred.perturbed.fixed.s5.jsonl
+  report "Built-in variants, fixed clock: plain, centred cell histograms (builtin-centred), and plain coarse + centred tiles (--tiled-backbone builtin-centred)" \
+    results/vit/artvs.builtin.{clean,perturbed}.fixed.s5.jsonl results/vit/artvs.builtin-centred.perturbed.fixed.s5.jsonl \
+    results/vit/artvs.builtin-tiledcentred.{clean,perturbed}.fixed.s5.jsonl
   report "tau ablation: ART-VS, built-in backbone, unperturbed, fixed clock, every 10th pose" \
     results/vit/artvs.builtin.clean.fixed.tau0.1.s10.jsonl "$tmp/tau0.2.jsonl" \
     results/vit/artvs.builtin.clean.fixed.tau0.{3,4}.s10.jsonl
