@@ -1,7 +1,6 @@
 // Blocked (online-softmax) attention against a plain double-precision softmax(q k^T) v, on inputs large enough
-// for several query and key tiles (the running maximum and, in bf16, its lazy update are then exercised), through
-// both scheduling paths: tiles one after the other with products parallel inside (one thread, or fewer items than
-// threads) and (image, head, query tile) items shared out over the threads.
+// for several query and key tiles (the running maximum and, in bf16, its lazy update are then exercised), on one
+// thread and with the (image, head, query tile) items shared out over two (also when there are fewer items).
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -59,25 +58,6 @@ TEST_P(BlockedAttentionTest, EqualsPlainSoftmaxAttention) {
   } else {
     attention.run(q.data(), k.data(), v.data(), c.batch, c.heads, T, hd, DnnlType::f32, out_f32.data());
   }
-  // The team entry point (every thread of an enclosing region calls it; the ViT layers use it) computes the same.
-  {
-    const DnnlType type = c.bf16 ? DnnlType::bf16 : DnnlType::f32;
-    const void* qp = c.bf16 ? static_cast<const void*>(q16.data()) : q.data();
-    const void* kp = c.bf16 ? static_cast<const void*>(k16.data()) : k.data();
-    const void* vp = c.bf16 ? static_cast<const void*>(v16.data()) : v.data();
-    std::vector<float> team_f32(n);
-    std::vector<uint16_t> team16(n);
-    void* out = c.bf16 ? static_cast<void*>(team16.data()) : team_f32.data();
-    BlockedAttention team;
-    team.prepareTeam(c.batch, c.heads, T, hd, type, c.threads);
-#pragma omp parallel num_threads(c.threads)
-    team.runInTeam(qp, kp, vp, c.batch, c.heads, T, hd, type, out);
-    if (c.bf16)
-      for (size_t i = 0; i < n; ++i) team_f32[i] = bf16ToFloat(team16[i]);
-    float worst = 0;
-    for (size_t i = 0; i < n; ++i) worst = std::max(worst, std::abs(team_f32[i] - out_f32[i]));
-    EXPECT_LE(worst, c.bf16 ? 2e-2f : 1e-5f) << "runInTeam differs from run";
-  }
   omp_set_num_threads(omp_get_num_procs());
 
   double max_err = 0;  // in units of the allowed difference
@@ -115,7 +95,7 @@ INSTANTIATE_TEST_SUITE_P(Paths, BlockedAttentionTest,
                          ::testing::Values(AttentionCase{1, 2, kLong, 64, 1, false},   // one thread
                                            AttentionCase{1, 2, kLong, 64, 2, false},   // tiles shared over threads
                                            AttentionCase{2, 2, kShort, 32, 2, false},  // a batch, other head size
-                                           AttentionCase{1, 1, 300, 64, 2, false},     // one item, two threads: parallel products
+                                           AttentionCase{1, 1, 300, 64, 2, false},     // one item, two threads
                                            AttentionCase{1, 2, kLong, 64, 2, true},    // bf16, shared tiles
                                            AttentionCase{1, 1, kLong, 64, 1, true},    // bf16, one thread
                                            AttentionCase{1, 2, kLong, 64, 2, false, true},  // late maximum

@@ -13,6 +13,7 @@ class BlockedAttention {
  public:
   // q, k, v: [batch * heads, tokens, head_dim] of `type` (f32 or bf16); q already scaled by head_dim^-0.5.
   // out: [batch, tokens, heads * head_dim] of `type` (heads merged back, ready for the output projection).
+  // Opens its own parallel region over the (image, head, query tile) items.
   void run(const void* q, const void* k, const void* v, int batch, int heads, int tokens, int head_dim, DnnlType type,
            void* out);
 
@@ -26,8 +27,6 @@ class BlockedAttention {
   // Tile sizes (tokens), balanced so that no sliver tile remains; small inputs run as a single tile per head.
   static constexpr int kQueryBlock = 320;
   static constexpr int kKeyBlock = 1536;
-  // Score elements per tile group: several (image, head) pairs share one batched product when N is small.
-  static constexpr int64_t kScoresPerTile = 1 << 19;
 
  private:
   // Scratch of one worker: score tile, probabilities (bf16 mode), output accumulator, running max and sum, oneDNN.
@@ -38,10 +37,8 @@ class BlockedAttention {
   static Problem problem(const void* q, const void* k, const void* v, int batch, int heads, int tokens, int head_dim,
                          DnnlType type, void* out);
   void prepare(const Problem& pr);
-  // Items of the shared schedule: (image, head) pair and query tile.
+  // One item of the shared schedule: an (image, head) pair's query tile against all key tiles.
   void attendItem(const Problem& pr, int64_t item, Workspace& ws);
-  // Query rows [q_begin, q_end) of the (image, head) pairs p0 .. p0 + g - 1.
-  void attendGroup(const Problem& pr, int64_t p0, int64_t g, int64_t q_begin, int64_t q_end, Workspace& ws);
 
   BatchMatmulCache matmuls_;
   std::vector<Workspace> workspaces_;

@@ -215,15 +215,21 @@ std::vector<FeatureGrid> ViTModel::forward(const std::vector<const float*>& imag
     return (rows + chunks - 1) / chunks;
   };
   size_t mlp_rows = 0;
-  for (Layer& layer : layers_)
-    for (int t = 0; t < threads; ++t) {
-      const size_t rows = row_begin[static_cast<size_t>(t) + 1] - row_begin[static_cast<size_t>(t)], chunk = chunkRows(rows);
-      mlp_rows = std::max(mlp_rows, chunk);
-      for (PackedLinear* linear : {&layer.qkv, &layer.proj}) linear->prepare(static_cast<int>(rows));
-      for (size_t r0 = 0; r0 < rows; r0 += chunk)
-        for (PackedLinear* linear : {&layer.fc1, &layer.fc2}) linear->prepare(static_cast<int>(std::min(chunk, rows - r0)));
-    }
-  attention_.prepareTeam(B, H, T, config_.headDim(), compute_, threads);
+  for (int t = 0; t < threads; ++t)
+    mlp_rows = std::max(mlp_rows, chunkRows(row_begin[static_cast<size_t>(t) + 1] - row_begin[static_cast<size_t>(t)]));
+  // Primitives for every row count the shares use, created before the region (creation is not thread-safe); a servo
+  // loop calls with the same shape every frame, so this runs once per shape.
+  if (prepared_for_ != std::make_tuple(B, T, threads)) {
+    for (Layer& layer : layers_)
+      for (int t = 0; t < threads; ++t) {
+        const size_t rows = row_begin[static_cast<size_t>(t) + 1] - row_begin[static_cast<size_t>(t)], chunk = chunkRows(rows);
+        for (PackedLinear* linear : {&layer.qkv, &layer.proj}) linear->prepare(static_cast<int>(rows));
+        for (size_t r0 = 0; r0 < rows; r0 += chunk)
+          for (PackedLinear* linear : {&layer.fc1, &layer.fc2}) linear->prepare(static_cast<int>(std::min(chunk, rows - r0)));
+      }
+    attention_.prepareTeam(B, H, T, config_.headDim(), compute_, threads);
+    prepared_for_ = std::make_tuple(B, T, threads);
+  }
   const RopeTable* rope_table = config_.variant == ViTVariant::Dinov3 ? &rope(hp, wp) : nullptr;
 
   float* h = hidden_.as<float>(M * D);  // the residual stream, always f32

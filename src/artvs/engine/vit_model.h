@@ -3,6 +3,7 @@
 // weights packed for oneDNN once at construction, a forward pass over a batch of equally sized images.
 #include <cstddef>  // before feature_grid.h, which uses size_t without including it
 #include <map>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -69,6 +70,7 @@ class ViTModel {
   std::map<std::pair<int, int>, std::vector<float>> patch_positions_;  // resized embedding per grid
   std::map<std::pair<int, int>, RopeTable> ropes_;                     // RoPE tables per grid
   BlockedAttention attention_;
+  std::tuple<int, int, int> prepared_for_{0, 0, 0};  // (batch, tokens, threads) whose primitives exist
   ComputeBuffer patches_, hidden_, normed_, qkv_, q_, k_, v_, context_, mlp_;
 };
 

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <utility>
 #include <vector>
 
 namespace artvs {
@@ -36,8 +37,8 @@ PatchMatches bestBuddies(const Eigen::MatrixXf& similarity) {
       row_best = better.select(similarity.col(j), row_best);
     }
   }
-  Eigen::VectorXf row_best = part_best[0];
-  Eigen::VectorXi row_arg = part_arg[0];
+  Eigen::VectorXf row_best = std::move(part_best[0]);
+  Eigen::VectorXi row_arg = std::move(part_arg[0]);
   for (size_t p = 1; p < part_best.size(); ++p) {
     if (part_best[p].size() == 0) continue;
     const auto better = part_best[p].array() > row_best.array();
