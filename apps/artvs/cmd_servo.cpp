@@ -99,7 +99,7 @@ void addServoCommand(CLI::App& app) {
   cmd->add_option("--intrinsics", o->intrinsics, "fx,fy,cx,cy of the current camera in pixels")->required();
   cmd->add_option("--method", o->method, "artvs | vitvs | sift | orb | akaze");
   cmd->add_option("--backbone", o->backbone, "builtin, builtin-centred or a checkpoint folder");
-  cmd->add_option("--tiled-backbone", o->tiled_backbone, "ART-VS tiled phase only: another backbone (default: --backbone)");
+  cmd->add_option("--tiled-backbone", o->tiled_backbone, "ART-VS tiled phase only: another backbone (default: --backbone; builtin-centred for builtin)");
   cmd->add_option("--phase", o->phase, "ART-VS phase: coarse | tiled")->check(CLI::IsMember({"coarse", "tiled"}));
   cmd->add_option("--gain", o->gain, "IBVS gain (0.1 on the robot)");
   cmd->add_option("--matches", o->matches, "correspondences K");
@@ -136,6 +136,9 @@ void addServoCommand(CLI::App& app) {
     ip.gain = o->gain;
     IbvsController control(camera, ip);
     const IbvsOutput out = control.update(step.matches, depth);
+    if (const auto* art = dynamic_cast<const ArtVsMethod*>(method.get()))
+      std::printf("backbones: %s (coarse), %s (tiles)\n", art->coarseBackbone().name().c_str(),
+                  art->tiledBackbone().name().c_str());
     std::printf("phase: %s, candidates: %d, correspondences: %zu, used: %d, dropped for depth: %d\n",
                 step.phase == Phase::Tiled ? "tiled" : "coarse", step.candidates, step.matches.size(), out.used,
                 out.dropped_depth);

@@ -112,3 +112,21 @@ TEST(Cli, ResumeRunsOnlyTheTrialsTheOutputFileLacks) {
   EXPECT_NE(lines[1].find("\"index\":7"), std::string::npos) << lines[1];
   expectError(artvs("sim --method oracle --index 3 --resume --quiet"), "--resume needs --out");
 }
+
+// The offline step on a rendered pair at the desired pose: every correspondence is exact, the overlay is written,
+// and the built-in ART-VS reports its default pairing (plain coarse, centred tiles).
+TEST(Cli, ServoOnARenderedPairPrintsMatchesTwistAndOverlay) {
+  const auto dir = std::filesystem::temp_directory_path() / "artvs_cli_test";
+  const std::string d = (dir / "servo_desired.png").string(), depth = (dir / "servo_depth.npy").string(),
+                    overlay = (dir / "servo_overlay.png").string();
+  std::filesystem::remove(overlay);
+  ASSERT_EQ(artvs("render --desired --out " + d + " --depth-out " + depth).code, 0);
+  const CliRun r = artvs("servo --desired " + d + " --current " + d + " --depth " + depth +
+                         " --intrinsics 1130.1787,1130.1787,720,540 --phase tiled --out " + overlay);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("backbones: builtin (coarse), builtin-centred (tiles)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("phase: tiled"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("mean pixel error: 0.00 px"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("twist (vx vy vz"), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(overlay));
+}

@@ -6,6 +6,8 @@
 #include "artvs/benchmark/method_factory.h"
 #include "artvs/benchmark/sim_settings.h"
 #include "artvs/core/error.h"
+#include "artvs/servoing/vit_methods.h"
+#include "artvs/simulation/scene.h"
 
 using namespace artvs;
 
@@ -128,4 +130,31 @@ TEST(MethodFactory, TiledBackboneIsForArtVsOnly) {
   EXPECT_NO_THROW(MethodFactory{c});
   c.tiled_backbone = "no-such-backbone-folder/";
   EXPECT_THROW(MethodFactory{c}, Error);
+}
+
+TEST(MethodFactory, BuiltinArtVsTilesDefaultToCentredHistograms) {
+  MethodConfig c;
+  c.name = "artvs";
+  EXPECT_EQ(tiledBackboneFor(c), "builtin-centred");
+  c.backbone = "some/checkpoint";
+  EXPECT_EQ(tiledBackboneFor(c), "some/checkpoint");
+  c.backbone = "builtin";
+  c.tiled_backbone = "builtin";  // the plain tiles stay reachable
+  EXPECT_EQ(tiledBackboneFor(c), "builtin");
+
+  PosterScene scene;  // only the oracle reads the scene
+  scene.texture = cv::Mat(60, 80, CV_8UC3, cv::Scalar(90, 120, 150));
+  const auto methodOf = [&](const MethodConfig& config) {
+    const MethodFactory factory(config);
+    return factory.make(scene, simulationCamera());
+  };
+  c.tiled_backbone.clear();
+  auto m = methodOf(c);
+  const auto* art = dynamic_cast<const ArtVsMethod*>(m.get());
+  ASSERT_NE(art, nullptr);
+  EXPECT_EQ(art->coarseBackbone().name(), "builtin");
+  EXPECT_EQ(art->tiledBackbone().name(), "builtin-centred");
+  c.tiled_backbone = "builtin";
+  m = methodOf(c);
+  EXPECT_EQ(dynamic_cast<const ArtVsMethod&>(*m).tiledBackbone().name(), "builtin");
 }

@@ -33,12 +33,13 @@ TEST(ArtVsBuiltinSlow, ConvergesOnEasyPosesBelowOneCentimetre) {
   const Renderer renderer(scene, camera);
   const RenderedFrame d = renderer.render(desired_wMc);
   const Frame desired{d.image, d.depth, desired_wMc};
-  std::shared_ptr<Backbone> backbone = openBackbone("builtin");
+  // The built-in default pairing of `artvs sim --backbone builtin`: plain coarse, centred tiles.
+  std::shared_ptr<Backbone> backbone = openBackbone("builtin"), tiles = openBackbone("builtin-centred");
   TrialConfig cfg;
   cfg.max_iterations = 400;
   const auto poses = easyPoses();
   for (size_t i = 0; i < 4; ++i) {
-    ArtVsMethod method(backbone);
+    ArtVsMethod method(backbone, {}, tiles);
     const TrialResult r = runTrial(method, desired, desired_wMc, renderer, poses[i].wMc, i, cfg);
     EXPECT_TRUE(r.converged) << "pose " << i << ": " << r.stop_reason << ", et " << r.et_cm << " cm, rotation " << r.rotation_deg << ", iterations " << r.iterations;
     EXPECT_LT(r.et_cm, 1.0) << "pose " << i;

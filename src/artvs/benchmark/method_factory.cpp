@@ -9,6 +9,11 @@ namespace artvs {
 
 bool isVitMethod(const std::string& name) { return name == "vitvs" || name == "artvs"; }
 
+std::string tiledBackboneFor(const MethodConfig& config) {
+  if (!config.tiled_backbone.empty()) return config.tiled_backbone;
+  return config.backbone == "builtin" ? "builtin-centred" : config.backbone;
+}
+
 bool isKnownMethod(const std::string& name) {
   return name == "oracle" || name == "sift" || name == "orb" || name == "akaze" || isVitMethod(name);
 }
@@ -20,10 +25,9 @@ MethodFactory::MethodFactory(const MethodConfig& config) : config_(config) {
   if (config.tau <= 0 || config.tau >= 1) throw Error("tau must lie in (0, 1)");
   if (config.grid < 0) throw Error("grid must be positive (or 0 for the formula)");
   if (isVitMethod(config.name)) backbone_ = openBackbone(config.backbone, config.backbone_options);
-  if (!config.tiled_backbone.empty()) {
-    if (config.name != "artvs") throw Error("tiled_backbone applies to artvs only");
-    tiled_backbone_ = openBackbone(config.tiled_backbone, config.backbone_options);
-  }
+  if (!config.tiled_backbone.empty() && config.name != "artvs") throw Error("tiled_backbone applies to artvs only");
+  if (config.name == "artvs" && tiledBackboneFor(config) != config.backbone)
+    tiled_backbone_ = openBackbone(tiledBackboneFor(config), config.backbone_options);
 }
 
 std::unique_ptr<ServoMethod> MethodFactory::make(const PosterScene& scene, const CameraIntrinsics& camera) const {

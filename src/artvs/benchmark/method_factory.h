@@ -13,7 +13,7 @@ namespace artvs {
 struct MethodConfig {
   std::string name = "oracle";       // oracle | sift | orb | akaze | vitvs | artvs
   std::string backbone = "builtin";  // ViT methods: "builtin" or a checkpoint folder
-  std::string tiled_backbone;        // ART-VS: the tiled phase's backbone when it differs (empty: `backbone`)
+  std::string tiled_backbone;        // ART-VS: the tiled phase's backbone (empty: tiledBackboneFor's default)
   BackboneOptions backbone_options;
   int max_matches = 24;              // K
   int align_matches = 48;            // K for rotation alignment
@@ -25,6 +25,10 @@ struct MethodConfig {
 };
 
 bool isVitMethod(const std::string& name);
+// ART-VS's tiled-phase backbone: `tiled_backbone` when set, else `backbone`, except that the built-in backbone's
+// tiles default to "builtin-centred": its plain histograms make noise patches of perturbed views match each other
+// (cosine ~1), the centred ones do not, and as the coarse backbone the centred variant diverges (README, results).
+std::string tiledBackboneFor(const MethodConfig& config);
 bool isKnownMethod(const std::string& name);
 
 // Loads (once) what a method needs and builds fresh method objects from it, one per trial.

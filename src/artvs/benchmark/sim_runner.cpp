@@ -75,7 +75,7 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
   j["peak_rss_mb"] = peak_rss_mb;
   if (isVitMethod(c.method.name)) {
     j["backbone"] = c.method.backbone;
-    if (!c.method.tiled_backbone.empty()) j["tiled_backbone"] = c.method.tiled_backbone;
+    if (c.method.name == "artvs") j["tiled_backbone"] = tiledBackboneFor(c.method);
     j["tau"] = c.method.tau;
     j["grid"] = c.method.grid;
   }

@@ -13,7 +13,7 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"method", "oracle | sift | orb | akaze | vitvs | artvs"},
       {"label", "row name in reports (default: method)"},
       {"backbone", "ViT methods: builtin, builtin-centred or a checkpoint folder"},
-      {"tiled_backbone", "ART-VS tiled phase only: another backbone, same patch and native size (default: backbone)"},
+      {"tiled_backbone", "ART-VS tiled phase only: another backbone, same patch and native size (default: backbone; builtin-centred for builtin)"},
       {"precision", "backbone precision: f32 | bf16"},
       {"pos_interp", "DINOv2 position-embedding resize: hf | official"},
       {"threads", "backbone threads (0: all cores)"},

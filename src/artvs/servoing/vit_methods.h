@@ -59,6 +59,8 @@ class ArtVsMethod : public ServoMethod {
   MethodStep match(const Frame& current) override;
 
   Phase phase() const { return phase_; }
+  const Backbone& coarseBackbone() const { return *backbone_; }
+  const Backbone& tiledBackbone() const { return *tiled_backbone_; }
   // Offline single steps (`artvs servo --phase tiled`): start in the given phase instead of waiting for the switch.
   void forcePhase(Phase phase) { phase_ = phase; }
   // e_0: mean pixel error at the first successful coarse iteration after alignment; unset before it.
