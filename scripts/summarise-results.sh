@@ -27,15 +27,27 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
   echo
   report "Classical baselines, Hollywood poster, paper-FPS clocks" results/classical/*.hollywood*.jsonl
   report "Classical baselines, default poster (Solvay), paper-FPS clocks" results/classical/*.solvay*.jsonl
-  report "ART-VS vs single-pass ViT-VS (256), built-in backbone, Hollywood poster, fixed clock" \
-    results/vit/{artvs,vitvs}.builtin.{clean,perturbed}.fixed.s5.jsonl
+  report "ART-VS (built-in default: plain coarse phase, centred tiles) vs single-pass ViT-VS (256), built-in backbone, Hollywood poster, fixed clock" \
+    results/vit/artvs.builtin-tiledcentred.{clean,perturbed}.fixed.s5.jsonl results/vit/vitvs.builtin.{clean,perturbed}.fixed.s5.jsonl
   report "The same at the paper's FPS for each row (ART-VS 16.4 / 11.9, ViT-VS-308 15.1 / 14.4)" \
-    results/vit/{artvs,vitvs}.builtin.{clean,perturbed}.fps-*.s5.jsonl
-  report "Built-in variants, fixed clock: plain, centred cell histograms (builtin-centred), and plain coarse + centred tiles (--tiled-backbone builtin-centred)" \
+    results/vit/artvs.builtin-tiledcentred.{clean,perturbed}.fps-*.s5.jsonl results/vit/vitvs.builtin.{clean,perturbed}.fps-*.s5.jsonl
+  report "Built-in variants, fixed clock: plain tiles (--tiled-backbone builtin), centred cell histograms in both phases (builtin-centred), and the default (plain coarse + centred tiles)" \
     results/vit/artvs.builtin.{clean,perturbed}.fixed.s5.jsonl results/vit/artvs.builtin-centred.perturbed.fixed.s5.jsonl \
     results/vit/artvs.builtin-tiledcentred.{clean,perturbed}.fixed.s5.jsonl
-  report "tau ablation: ART-VS, built-in backbone, unperturbed, fixed clock, every 10th pose" \
+  report "tau ablation: ART-VS, built-in backbone with plain tiles, unperturbed, fixed clock, every 10th pose" \
     results/vit/artvs.builtin.clean.fixed.tau0.1.s10.jsonl "$tmp/tau0.2.jsonl" \
     results/vit/artvs.builtin.clean.fixed.tau0.{3,4}.s10.jsonl
+  cat <<'PAPER'
+## For comparison: the paper's Table I (Gazebo, Hollywood poster, 500 trials, RTX-class GPU, wall clock)
+
+| Method | Perturbed | Converged [%] | Position [cm] | Orientation [deg] | FPS |
+|---|---|---|---|---|---|
+| SIFT-IBVS | no / yes | 94.8 / 38.8 | 0.06 +- 0.03 / 0.29 +- 0.62 | 0.05 +- 0.02 / 0.25 +- 0.51 | 2.9 / 2.8 |
+| AKAZE-IBVS | no / yes | 90.6 / 64.8 | 0.03 +- 0.01 / 0.09 +- 0.06 | 0.03 +- 0.01 / 0.08 +- 0.06 | 2.1 / 1.7 |
+| ORB-IBVS | no / yes | 95.4 / 48.0 | 0.17 +- 0.11 / 0.46 +- 3.68 | 0.13 +- 0.10 / 0.39 +- 3.24 | 22.4 / 20.8 |
+| ViT-VS DINOv2-308 | no / yes | 100.0 / 76.6 | 1.86 +- 1.07 / 2.15 +- 1.21 | 1.50 +- 0.78 / 1.83 +- 0.98 | 15.1 / 14.4 |
+| ViT-VS DINOv3-1440 | no / yes | 100.0 / 81.0 | 0.52 +- 0.19 / 1.65 +- 1.00 | 0.44 +- 0.17 / 1.43 +- 0.88 | 1.1 / 0.9 |
+| ART-VS DINOv3-6x6 | no / yes | 100.0 / 95.4 | 0.75 +- 0.36 / 1.01 +- 0.61 | 0.61 +- 0.32 / 0.88 +- 0.56 | 16.4 / 11.9 |
+PAPER
 } > results/summary.md
 cat results/summary.md
