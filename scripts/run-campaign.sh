@@ -4,6 +4,8 @@
 # kernels). Every job runs with --resume, so a stopped campaign picks up where it ended: run it again.
 # Usage: scripts/run-campaign.sh JOBS [WORKERS=2] [BUILD=build]
 # Progress: one line per finished trial in the job's log (its --out path with .log for .jsonl, per shard).
+# Jobs that share an --out file must select disjoint trials (shards do): --resume reads the file only at the start,
+# so two running jobs can both run a trial neither had found (the records are identical; `artvs report` drops repeats).
 set -euo pipefail
 jobs=${1:?usage: scripts/run-campaign.sh JOBS [WORKERS] [BUILD]}; workers=${2:-2}; build=${3:-build}
 artvs="$build/bin/artvs"
