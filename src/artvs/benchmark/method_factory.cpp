@@ -26,8 +26,10 @@ MethodFactory::MethodFactory(const MethodConfig& config) : config_(config) {
   if (config.grid < 0) throw Error("grid must be positive (or 0 for the formula)");
   if (isVitMethod(config.name)) backbone_ = openBackbone(config.backbone, config.backbone_options);
   if (!config.tiled_backbone.empty() && config.name != "artvs") throw Error("tiled_backbone applies to artvs only");
-  if (config.name == "artvs" && tiledBackboneFor(config) != config.backbone)
-    tiled_backbone_ = openBackbone(tiledBackboneFor(config), config.backbone_options);
+  if (config.name == "artvs") {
+    const std::string tiled = tiledBackboneFor(config);
+    if (tiled != config.backbone) tiled_backbone_ = openBackbone(tiled, config.backbone_options);
+  }
 }
 
 std::unique_ptr<ServoMethod> MethodFactory::make(const PosterScene& scene, const CameraIntrinsics& camera) const {
