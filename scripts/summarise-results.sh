@@ -25,8 +25,8 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
   echo "method with a ViT. FPS: single-threaded trials, two at a time, on a shared 2-core machine; the speed"
   echo "figures are in results/servo_cost_*.txt and results/engine/."
   echo
-  report "Classical baselines, Hollywood poster, paper-FPS clocks" results/classical/*.hollywood*.jsonl
-  report "Classical baselines, default poster (Solvay), paper-FPS clocks" results/classical/*.solvay*.jsonl
+  report "Classical baselines, Hollywood poster, paper-FPS clocks" results/classical/*.hollywood.s*.jsonl
+  report "Classical baselines, default poster (Solvay), paper-FPS clocks" results/classical/*.solvay.s*.jsonl
   report "ART-VS (built-in default: plain coarse phase, centred tiles) vs single-pass ViT-VS (256), built-in backbone, Hollywood poster, fixed clock" \
     results/vit/artvs.builtin-tiledcentred.{clean,perturbed}.fixed.s5.jsonl results/vit/vitvs.builtin.{clean,perturbed}.fixed.s5.jsonl
   report "The same at the paper's FPS for each row (ART-VS 16.4 / 11.9, ViT-VS-308 15.1 / 14.4)" \
