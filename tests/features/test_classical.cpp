@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -48,6 +50,41 @@ TEST_P(ClassicalMatcherTest, CorrespondencesFollowAKnownHomography) {
     }
   }
   EXPECT_GE(inliers, 22) << classicalKindName(GetParam());
+}
+
+// A trial replayed alone must give the record it gave inside a sharded run: the matches of one image may not depend
+// on what the process matched before (FLANN builds its randomized kd-trees from global random state).
+TEST_P(ClassicalMatcherTest, MatchesDoNotDependOnEarlierCallsOrGlobalRandomState) {
+  const cv::Mat desired = defaultPhoto();
+  ASSERT_FALSE(desired.empty()) << "visp-images-data missing (scripts/install-deps.sh installs it)";
+  auto warped = [&](double angle_deg, double scale) {
+    cv::Mat H = cv::getRotationMatrix2D(cv::Point2f(640, 440), angle_deg, scale);
+    cv::Mat out;
+    cv::warpAffine(desired, out, H, desired.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(128, 128, 128));
+    return out;
+  };
+  const cv::Mat current = warped(20.0, 0.7);
+  ClassicalMatcher fresh(GetParam());
+  fresh.setDesired(desired);
+  ClassicalTiming t_fresh;
+  const Correspondences expected = fresh.match(current, &t_fresh);
+
+  ClassicalMatcher used(GetParam());
+  used.setDesired(desired);
+  for (int i = 0; i < 3; ++i) {
+    (void)used.match(warped(5.0 * i, 0.8), nullptr);
+    std::srand(1234u + static_cast<unsigned>(i));
+    cv::theRNG() = cv::RNG(987654321ull + static_cast<uint64>(i));
+  }
+  ClassicalTiming t_used;
+  const Correspondences got = used.match(current, &t_used);
+  EXPECT_EQ(t_used.candidates, t_fresh.candidates) << classicalKindName(GetParam());
+  ASSERT_EQ(got.size(), expected.size());
+  for (size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].current, expected[i].current) << "match " << i;
+    EXPECT_EQ(got[i].desired, expected[i].desired) << "match " << i;
+    EXPECT_EQ(got[i].score, expected[i].score) << "match " << i;
+  }
 }
 
 TEST_P(ClassicalMatcherTest, FeaturelessImageGivesNoMatchesNotACrash) {

@@ -1,6 +1,7 @@
 #include "artvs/features/classical_matcher.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 #include <opencv2/flann.hpp>
 #include <opencv2/imgproc.hpp>
@@ -55,7 +56,21 @@ void ClassicalMatcher::detect(const cv::Mat& image, std::vector<cv::KeyPoint>& k
   detector_->detectAndCompute(grey, cv::noArray(), kps, desc);
 }
 
-void ClassicalMatcher::setDesired(const cv::Mat& image) { detect(image, desired_kps_, desired_desc_); }
+void ClassicalMatcher::setDesired(const cv::Mat& image) {
+  detect(image, desired_kps_, desired_desc_);
+  matcher_->clear();
+  if (kind_ != ClassicalKind::Sift || desired_desc_.rows < 2) return;
+  // FLANN draws its randomized kd-trees from std::rand and cv::theRNG. Seeding both here makes the index, and so
+  // every match against it, a function of the desired image alone: a trial replayed alone gives the record it gave
+  // in a sharded run. Built once per desired image instead of once per frame.
+  constexpr unsigned kFlannSeed = 0x5eed;
+  const cv::RNG caller_rng = cv::theRNG();
+  cv::theRNG() = cv::RNG(kFlannSeed);
+  std::srand(kFlannSeed);
+  matcher_->add(std::vector<cv::Mat>{desired_desc_});
+  matcher_->train();
+  cv::theRNG() = caller_rng;
+}
 
 Correspondences ClassicalMatcher::match(const cv::Mat& image, ClassicalTiming* timing) const {
   Stopwatch sw;
@@ -69,7 +84,7 @@ Correspondences ClassicalMatcher::match(const cv::Mat& image, ClassicalTiming* t
   if (!desc.empty() && !desired_desc_.empty() && desc.rows >= 2 && desired_desc_.rows >= 2) {
     if (kind_ == ClassicalKind::Sift) {
       std::vector<std::vector<cv::DMatch>> knn;
-      matcher_->knnMatch(desc, desired_desc_, knn, 2);
+      matcher_->knnMatch(desc, knn, 2);  // against the index built in setDesired
       for (const auto& pair : knn)
         if (pair.size() == 2 && pair[0].distance < params_.ratio * pair[1].distance) good.push_back(pair[0]);
     } else {
