@@ -86,7 +86,8 @@ TEST(Cli, SimWritesOneJsonLinePerTrialAndReportSummarisesThem) {
   while (std::getline(in, line)) {
     ++lines;
     for (const char* key : {"\"index\"", "\"method\"", "\"perturbed\"", "\"converged\"", "\"stop_reason\"",
-                            "\"iterations\"", "\"et0_cm\"", "\"er0_deg\"", "\"et_cm\"", "\"er_deg\"", "\"compute_s\""})
+                            "\"iterations\"", "\"et0_cm\"", "\"er0_deg\"", "\"et_cm\"", "\"er_deg\"", "\"compute_s\"",
+                            "\"poster\"", "\"clock\""})
       EXPECT_NE(line.find(key), std::string::npos) << key;
   }
   EXPECT_EQ(lines, 2);
@@ -100,16 +101,19 @@ TEST(Cli, ResumeRunsOnlyTheTrialsTheOutputFileLacks) {
   std::filesystem::remove(out);
   const std::string common = "sim --method oracle --trials 500 --max-iterations 5 --out " + out;
   ASSERT_EQ(artvs(common + " --index 3 --quiet").code, 0);
-  // Trial 3 is on record: only 7 runs. Under another label nothing is on record: both run.
+  // Trial 3 is on record: only 7 runs. Under another label or on another poster nothing is on record: both run.
   const CliRun again = artvs(common + " --index 3 --index 7 --resume");
   ASSERT_EQ(again.code, 0) << again.output;
   EXPECT_NE(again.output.find("resume: 1 of 2 trials already in"), std::string::npos) << again.output;
   ASSERT_EQ(artvs(common + " --index 3 --index 7 --resume --label other --quiet").code, 0);
+  const std::string small_solvay = "/usr/share/visp-images-data/ViSP-images/Solvay/Solvay_conference_1927_Version2_1280x881.png";
+  ASSERT_EQ(artvs(common + " --index 3 --index 7 --resume --poster " + small_solvay + " --quiet").code, 0);
   std::ifstream in(out);
   std::vector<std::string> lines;
   for (std::string line; std::getline(in, line);) lines.push_back(line);
-  ASSERT_EQ(lines.size(), 4u);
+  ASSERT_EQ(lines.size(), 6u);
   EXPECT_NE(lines[1].find("\"index\":7"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[4].find("1280x881.png"), std::string::npos) << lines[4];
   expectError(artvs("sim --method oracle --index 3 --resume --quiet"), "--resume needs --out");
 }
 

@@ -65,6 +65,35 @@ TEST(Report, SummariseGroupsAndAveragesConvergedOnly) {
   EXPECT_NE(reportCsv(rows).find("orb,1,1,1,100"), std::string::npos);
 }
 
+// The same trial index on another poster or at another clock is another experiment: its own row, not a repeat.
+TEST(Report, PostersAndClocksAreSeparateRows) {
+  auto on = [](int index, const std::string& poster, const std::string& clock, bool converged) {
+    nlohmann::json j = record(index, "orb", false, converged, 0.2, 0.1, 700, 10.0);
+    j["poster"] = poster;
+    j["clock"] = clock;
+    return j;
+  };
+  const std::string hollywood = "../shared/benchmark/hollywood/poster.png";
+  const std::string solvay = "/usr/share/visp-images-data/ViSP-images/Solvay/Solvay_conference_1927_Version2_2126x1463.png";
+  const auto rows = summarise({on(0, hollywood, "fps:22.4", true), on(5, hollywood, "fps:22.4", true),
+                               on(0, solvay, "fps:22.4", false), on(0, hollywood, "fixed", true),
+                               on(5, hollywood, "fps:22.4", false)});  // the only true repeat
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].trials, 2);
+  EXPECT_EQ(rows[0].duplicates, 1);
+  EXPECT_EQ(rows[1].poster, solvay);
+  EXPECT_EQ(rows[1].converged, 0);
+  EXPECT_EQ(rows[2].clock, "fixed");
+  const std::string md = reportMarkdown(rows);
+  EXPECT_NE(md.find("| orb @ hollywood/poster.png [fps:22.4] | no | 2 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| orb @ Solvay/Solvay_conference_1927_Version2_2126x1463.png [fps:22.4] | no | 1 |"),
+            std::string::npos) << md;
+  EXPECT_NE(md.find("| orb @ hollywood/poster.png [fixed] | no | 1 |"), std::string::npos) << md;
+  // One poster and one clock per label: the Method cell is the bare label.
+  EXPECT_NE(reportMarkdown({rows[0]}).find("| orb | no | 2 |"), std::string::npos);
+  EXPECT_NE(reportCsv(rows).find(",fixed\n"), std::string::npos);
+}
+
 TEST(Report, AlignmentIsJudgedAgainstTheIdealRotation) {
   auto aligning = [](int index, int rotation, int ideal) {
     nlohmann::json j = record(index, "artvs", false, true, 1.0, 1.0, 10, 1.0);

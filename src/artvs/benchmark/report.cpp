@@ -2,10 +2,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "artvs/benchmark/method_factory.h"
 #include "artvs/core/error.h"
@@ -84,12 +86,14 @@ int idealRotationOf(const nlohmann::json& j) {
 }  // namespace
 
 std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records) {
-  std::vector<std::pair<std::string, bool>> order;
-  std::map<std::pair<std::string, bool>, std::vector<const nlohmann::json*>> groups;
-  std::map<std::pair<std::string, bool>, int> duplicates;
-  std::map<std::pair<std::string, bool>, std::set<int>> seen;
+  using Key = std::tuple<std::string, bool, std::string, std::string>;  // label, perturbed, poster, clock
+  std::vector<Key> order;
+  std::map<Key, std::vector<const nlohmann::json*>> groups;
+  std::map<Key, int> duplicates;
+  std::map<Key, std::set<int>> seen;
   for (const auto& j : records) {
-    const auto key = std::make_pair(j["label"].get<std::string>(), j["perturbed"].get<bool>());
+    const Key key{j["label"].get<std::string>(), j["perturbed"].get<bool>(), j.value("poster", ""),
+                  j.value("clock", "")};
     if (!groups.count(key)) order.push_back(key);
     if (!seen[key].insert(j["index"].get<int>()).second) {
       ++duplicates[key];
@@ -100,8 +104,7 @@ std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records) {
   std::vector<ReportRow> rows;
   for (const auto& key : order) {
     ReportRow r;
-    r.label = key.first;
-    r.perturbed = key.second;
+    std::tie(r.label, r.perturbed, r.poster, r.clock) = key;
     r.duplicates = duplicates[key];
     std::vector<double> et, er;
     double iters = 0, compute = 0, switch_sum = 0;
@@ -139,6 +142,31 @@ std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records) {
   return rows;
 }
 
+namespace {
+
+// "hollywood/poster.png" for ".../benchmark/hollywood/poster.png": enough of the path to tell posters apart.
+std::string shortPosterName(const std::string& path) {
+  if (path.empty()) return "poster?";
+  const std::filesystem::path p(path);
+  const std::string parent = p.parent_path().filename().string();
+  return parent.empty() ? p.filename().string() : parent + "/" + p.filename().string();
+}
+
+std::string methodCell(const ReportRow& row, const std::vector<ReportRow>& rows) {
+  bool poster_differs = false, clock_differs = false;
+  for (const auto& other : rows) {
+    if (other.label != row.label) continue;
+    poster_differs = poster_differs || other.poster != row.poster;
+    clock_differs = clock_differs || other.clock != row.clock;
+  }
+  std::string cell = row.label;
+  if (poster_differs) cell += " @ " + shortPosterName(row.poster);
+  if (clock_differs) cell += " [" + (row.clock.empty() ? std::string("clock?") : row.clock) + "]";
+  return cell;
+}
+
+}  // namespace
+
 std::string reportMarkdown(const std::vector<ReportRow>& rows) {
   std::ostringstream s;
   s << "| Method | Perturbed | Trials | Converged [%] (95% CI) | Position [cm] | Orientation [deg] | Iterations | "
@@ -155,7 +183,7 @@ std::string reportMarkdown(const std::vector<ReportRow>& rows) {
     const std::string aligned =
         r.alignment_judged ? std::to_string(r.aligned) + "/" + std::to_string(r.alignment_judged) : "-";
     std::snprintf(buf, sizeof buf, "| %s | %s | %d | %.1f (%.1f-%.1f) | %.2f +- %.2f | %.2f +- %.2f | %.0f | %s | %.1f | %.0f | %s |\n",
-                  r.label.c_str(), r.perturbed ? "yes" : "no", r.trials, r.rate, r.rate_lo, r.rate_hi, r.et_mean,
+                  methodCell(r, rows).c_str(), r.perturbed ? "yes" : "no", r.trials, r.rate, r.rate_lo, r.rate_hi, r.et_mean,
                   r.et_std, r.er_mean, r.er_std, r.iterations_mean, sw.c_str(), r.effective_fps, r.peak_rss_mb, aligned.c_str());
     s << buf;
   }
@@ -165,12 +193,12 @@ std::string reportMarkdown(const std::vector<ReportRow>& rows) {
 std::string reportCsv(const std::vector<ReportRow>& rows) {
   std::ostringstream s;
   s << "label,perturbed,trials,converged,rate,rate_lo,rate_hi,et_mean,et_std,er_mean,er_std,iterations_mean,"
-       "switch_mean,switched,effective_fps,peak_rss_mb,aligned,alignment_judged\n";
+       "switch_mean,switched,effective_fps,peak_rss_mb,aligned,alignment_judged,poster,clock\n";
   for (const auto& r : rows)
     s << r.label << ',' << (r.perturbed ? 1 : 0) << ',' << r.trials << ',' << r.converged << ',' << r.rate << ','
       << r.rate_lo << ',' << r.rate_hi << ',' << r.et_mean << ',' << r.et_std << ',' << r.er_mean << ',' << r.er_std
       << ',' << r.iterations_mean << ',' << r.switch_mean << ',' << r.switched << ',' << r.effective_fps << ','
-      << r.peak_rss_mb << ',' << r.aligned << ',' << r.alignment_judged << '\n';
+      << r.peak_rss_mb << ',' << r.aligned << ',' << r.alignment_judged << ',' << r.poster << ',' << r.clock << '\n';
   return s.str();
 }
 
@@ -182,7 +210,8 @@ nlohmann::json reportJson(const std::vector<ReportRow>& rows) {
                  {"et_std", r.et_std}, {"er_mean", r.er_mean}, {"er_std", r.er_std},
                  {"iterations_mean", r.iterations_mean}, {"switch_mean", r.switch_mean}, {"switched", r.switched},
                  {"effective_fps", r.effective_fps}, {"peak_rss_mb", r.peak_rss_mb}, {"duplicates", r.duplicates},
-                 {"aligned", r.aligned}, {"alignment_judged", r.alignment_judged}});
+                 {"aligned", r.aligned}, {"alignment_judged", r.alignment_judged}, {"poster", r.poster},
+                 {"clock", r.clock}});
   return a;
 }
 

@@ -15,6 +15,8 @@ std::pair<double, double> wilsonInterval(int k, int n, double z = 1.959963984540
 struct ReportRow {
   std::string label;
   bool perturbed = false;
+  std::string poster;                            // as recorded; empty for records older than the field
+  std::string clock;                             // "fixed", "wall" or "fps:F"
   int trials = 0, converged = 0;
   double rate = 0, rate_lo = 0, rate_hi = 0;     // percent
   double et_mean = 0, et_std = 0, er_mean = 0, er_std = 0;  // over converged trials
@@ -31,9 +33,11 @@ struct ReportRow {
 // Reads JSONL files (shards of one or several runs); a malformed line is an Error naming file and line.
 std::vector<nlohmann::json> readTrialRecords(const std::vector<std::string>& paths);
 
-// Groups by (label, perturbed), keeping the first record of each trial index, in first-seen order.
+// Groups by (label, perturbed, poster, clock), keeping the first record of each trial index, in first-seen order:
+// the same trial index on another poster or clock is another experiment, not a repeat.
 std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records);
 
+// The Method cell names the label, plus the poster and/or clock where rows of that label differ in them.
 std::string reportMarkdown(const std::vector<ReportRow>& rows);
 std::string reportCsv(const std::vector<ReportRow>& rows);
 nlohmann::json reportJson(const std::vector<ReportRow>& rows);

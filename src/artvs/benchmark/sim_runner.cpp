@@ -46,6 +46,8 @@ std::vector<int> selectTrialIndices(const SimRunConfig& c) {
 uint64_t perturbationSeed(uint64_t run_seed, int index) { return Rng::forStream(run_seed, 2 * static_cast<uint64_t>(index)).next(); }
 uint64_t methodSeed(uint64_t run_seed, int index) { return Rng::forStream(run_seed, 2 * static_cast<uint64_t>(index) + 1).next(); }
 
+std::string recordedPoster(const SimRunConfig& c) { return c.poster.empty() ? defaultPosterPath() : c.poster; }
+
 nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double peak_rss_mb) {
   nlohmann::json j;
   j["index"] = r.index;
@@ -54,6 +56,7 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
   j["perturbed"] = c.perturb;
   j["overflow"] = c.perturbation.overflow == Overflow::Wrap ? "wrap" : "clip";
   j["clock"] = c.trial.clock.toString();
+  j["poster"] = recordedPoster(c);
   j["seed"] = c.seed;
   j["trials"] = c.trials;
   j["converged"] = r.converged;
@@ -107,11 +110,15 @@ std::string formatDuration(double s) {
 }  // namespace
 
 std::vector<int> trialsNotYetRecorded(const std::vector<int>& indices, const std::string& path, const std::string& label,
-                                      uint64_t seed) {
+                                      uint64_t seed, const std::string& poster) {
   if (!std::filesystem::exists(path)) return indices;
   std::set<int> done;
-  for (const nlohmann::json& r : readTrialRecords({path}))
-    if (r.value("label", "") == label && r.value("seed", uint64_t{0}) == seed) done.insert(r.value("index", -1));
+  for (const nlohmann::json& r : readTrialRecords({path})) {
+    // Records written before the poster was recorded count for any poster.
+    const bool same_poster = !r.contains("poster") || r["poster"].get<std::string>() == poster;
+    if (r.value("label", "") == label && r.value("seed", uint64_t{0}) == seed && same_poster)
+      done.insert(r.value("index", -1));
+  }
   std::vector<int> left;
   for (const int i : indices)
     if (!done.count(i)) left.push_back(i);
@@ -126,7 +133,7 @@ SimRunSummary runSimulation(const SimRunConfig& config) {
   if (config.resume) {
     if (config.out_path.empty()) throw Error("--resume needs --out");
     const size_t selected = indices.size();
-    indices = trialsNotYetRecorded(indices, config.out_path, with_label.label, config.seed);
+    indices = trialsNotYetRecorded(indices, config.out_path, with_label.label, config.seed, recordedPoster(config));
     if (config.progress)
       std::fprintf(stderr, "resume: %zu of %zu trials already in %s\n", selected - indices.size(), selected,
                    config.out_path.c_str());

@@ -27,7 +27,7 @@ struct SimRunConfig {
   TrialConfig trial;
   int shard_index = 0, shard_count = 1;
   std::string out_path;         // JSONL file; empty: standard output
-  bool resume = false;          // skip the trials out_path already holds (same label and seed)
+  bool resume = false;          // skip the trials out_path already holds (same label, seed and poster)
   std::string trace_dir;        // non-empty: one CSV trace per trial there
   bool progress = true;
 };
@@ -35,10 +35,13 @@ struct SimRunConfig {
 // The trial indices a run visits, after first / stride / explicit indices / sharding.
 std::vector<int> selectTrialIndices(const SimRunConfig& config);
 
-// `indices` less those whose trial `path` already records under `label` and `seed` (nothing when `path` does not
-// exist yet): a long run that was stopped continues where it ended.
+// `indices` less those whose trial `path` already records under `label`, `seed` and `poster` (nothing when `path`
+// does not exist yet): a long run that was stopped continues where it ended.
 std::vector<int> trialsNotYetRecorded(const std::vector<int>& indices, const std::string& path, const std::string& label,
-                                      uint64_t seed);
+                                      uint64_t seed, const std::string& poster);
+
+// The poster path a trial record names: the configured one, or the default poster's.
+std::string recordedPoster(const SimRunConfig& config);
 
 // The generators of trial `index`: one for the perturbation, one for the method.
 uint64_t perturbationSeed(uint64_t run_seed, int index);
