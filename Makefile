@@ -28,10 +28,11 @@ bench: build
 	@./scripts/run-benchmarks.sh $(BUILD)
 
 # Unit tests under AddressSanitizer + UndefinedBehaviorSanitizer (what CI runs besides `make test`); test suites
-# named *Slow (long closed-loop runs) are left to the optimised build.
+# named *Slow (long closed-loop runs) are left to the optimised build. -O1 -g1 (line tables, enough for the
+# sanitizers' stack traces): GCC 12 compiles Eigen-heavy files under UBSan 2-2.5x slower at -O2 -g.
 asan: deps
 	@test -f build-asan/build.ninja || cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DARTVS_SANITIZE=ON -DARTVS_BUILD_BENCH=OFF
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DARTVS_SANITIZE=ON -DARTVS_BUILD_BENCH=OFF
 	@cmake --build build-asan -j $(JOBS)
 	@cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS) -E "Slow\."
 
