@@ -20,6 +20,16 @@ echo "demo: one offline servo step on a rendered pair -> $out/overlay.png"
 "$artvs" render --pose-index 300 --trials 500 --out "$out/current.png" --depth-out "$out/current_depth.npy"
 "$artvs" servo --desired "$out/desired.png" --current "$out/current.png" --depth "$out/current_depth.npy" \
   --intrinsics 1130.1736,1130.1736,720,540 --align --out "$out/overlay.png" > "$out/servo.txt"
+# Figures (Debian's python3-matplotlib, from scripts/install-deps.sh).
+figures=()
+if /usr/bin/python3 -c 'import matplotlib' 2>/dev/null; then
+  plot="/usr/bin/python3 $(dirname "$0")/plot-results.py"
+  $plot summary --artvs "$artvs" --out "$out/summary.png" --title "demo: 2 poses, default poster" "$out"/*.jsonl >/dev/null
+  $plot trace --out "$out/trace.png" --title "demo: ART-VS (built-in backbone) per iteration" "$out"/traces/*.csv >/dev/null
+  figures=(summary.png trace.png)
+else
+  echo "demo: no figures (python3-matplotlib missing: scripts/install-deps.sh installs it)"
+fi
 {
   echo "# ART-VS demo (built-in backbone, default poster)"
   echo
@@ -29,6 +39,7 @@ echo "demo: one offline servo step on a rendered pair -> $out/overlay.png"
   echo
   echo "Poses 0 and 250 of the 500, fixed clock (dt = 1/15 s), 600-iteration cap (the benchmark uses 1500)."
   echo "Per-trial records: $out/*.jsonl; per-iteration traces: $out/traces/; one servo step: $out/servo.txt, $out/overlay.png."
+  for f in "${figures[@]}"; do printf '\n![%s](%s)\n' "${f%.png}" "$f"; done
 } > "$out/report.md"
 cat "$out/report.md"
 echo "demo: report written to $out/report.md"

@@ -8,6 +8,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   ocl-icd-opencl-dev opencl-headers libgtest-dev libgmock-dev libbenchmark-dev
   libvisp-dev visp-images-data  # ocl-icd: the Debian oneDNN CMake package requires OpenCL
+  python3-matplotlib  # figures (scripts/plot-results.py)
 )
 # Optional: Debian's PyTorch for the speed comparison script (scripts/compare-torch.py).
 if [ "${ARTVS_WITH_TORCH:-0}" = "1" ]; then PACKAGES+=(python3-torch python3-numpy); fi

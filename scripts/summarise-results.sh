@@ -13,6 +13,16 @@ report() { # title, files...
   "$artvs" report "${files[@]}"
   echo
 }
+figure() { # file, title, trial files...: a summary figure in results/plots/ and its Markdown link
+  local name=$1 title=$2; shift 2
+  local files=()
+  for f in "$@"; do [ -s "$f" ] && files+=("$f"); done
+  [ ${#files[@]} -gt 0 ] || return 0
+  mkdir -p results/plots
+  /usr/bin/python3 scripts/plot-results.py summary --artvs "$artvs" --out "results/plots/$name" --title "$title" \
+    "${files[@]}" >/dev/null
+  printf '![%s](plots/%s)\n\n' "$title" "$name"
+}
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 # tau = 0.20 on the same 50 poses as the other tau rows: the multiples of 10 of the stride-5 run.
 [ -s results/vit/artvs.builtin.clean.fixed.s5.jsonl ] &&
@@ -37,6 +47,12 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
   report "tau ablation: ART-VS, built-in backbone with plain tiles, unperturbed, fixed clock, every 10th pose" \
     results/vit/artvs.builtin.clean.fixed.tau0.1.s10.jsonl "$tmp/tau0.2.jsonl" \
     results/vit/artvs.builtin.clean.fixed.tau0.{3,4}.s10.jsonl
+  echo "## Figures (scripts/plot-results.py: convergence with its 95% interval, final errors of converged trials)"
+  echo
+  figure classical.png "Classical baselines at the paper's FPS clocks (diamonds: paper, Table I)" \
+    results/classical/*.hollywood.s*.jsonl results/classical/*.solvay.s*.jsonl
+  figure vit-builtin.png "ART-VS vs ViT-VS, built-in backbone (not the paper's ViTs), Hollywood, fixed clock" \
+    results/vit/artvs.builtin-tiledcentred.{clean,perturbed}.fixed.s5.jsonl results/vit/vitvs.builtin.{clean,perturbed}.fixed.s5.jsonl
   cat <<'PAPER'
 ## For comparison: the paper's Table I (Gazebo, Hollywood poster, 500 trials, RTX-class GPU, wall clock)
 
