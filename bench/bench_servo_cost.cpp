@@ -112,9 +112,12 @@ int main(int argc, char** argv) {
   int iterations = 3;
   Precision precision = Precision::F32;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--coarse-fraction") && i + 1 < argc) coarse_fraction = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--precision") && i + 1 < argc) precision = std::strcmp(argv[++i], "bf16") ? Precision::F32 : Precision::BF16;
+    if (!std::strcmp(argv[i], "--coarse-fraction") && i + 1 < argc)
+      coarse_fraction = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc)
+      iterations = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--precision") && i + 1 < argc)
+      precision = std::strcmp(argv[++i], "bf16") ? Precision::F32 : Precision::BF16;
     else {
       std::fprintf(stderr, "usage: %s [--coarse-fraction F] [--iterations N] [--precision f32|bf16]\n", argv[0]);
       return 2;
@@ -136,7 +139,8 @@ int main(int argc, char** argv) {
   const double art = coarse_fraction * total[0] + (1 - coarse_fraction) * total[1];
   std::printf("ART-VS effective per-iteration time with %.0f%% coarse iterations: %.1f ms (%.2f FPS)\n",
               100 * coarse_fraction, 1e3 * art, 1.0 / art);
-  std::printf("effective FPS ratio ART-VS / full-resolution ViT-VS: %.2f (paper, RTX 4060 Ti: over 13)\n", total[2] / art);
+  std::printf("effective FPS ratio ART-VS / full-resolution ViT-VS: %.2f (paper, RTX 4060 Ti: over 13)\n",
+              total[2] / art);
   std::printf("peak memory ratio ART-VS (tiled) / full-resolution: %.2f (paper, VRAM: 0.73)\n",
               std::max(r[0].peak_mb, r[1].peak_mb) / r[2].peak_mb);
   return 0;

@@ -24,7 +24,7 @@ namespace {
 using artvs::Precision;
 using artvs::ViTConfig;
 
-std::map<Precision, double> g_peak_gflops;  // filled by the matmul benchmarks, which run first
+std::map<Precision, double> g_peak_gflops;    // filled by the matmul benchmarks, which run first
 std::map<std::string, double> g_f32_seconds;  // per case, for the bf16 speed-up
 int g_threads = 0;                            // --threads=N (0: all cores)
 
@@ -68,7 +68,8 @@ artvs::ViTModel& model(const ViTConfig& config, Precision precision) {
   const auto key = std::make_pair(static_cast<int>(config.variant), precision);
   auto& slot = models[key];
   if (!slot)
-    slot = std::make_unique<artvs::ViTModel>(config, artvs::randomViTWeights(config, 7), precision, artvs::PosInterp::Hf, g_threads);
+    slot = std::make_unique<artvs::ViTModel>(config, artvs::randomViTWeights(config, 7), precision,
+                                             artvs::PosInterp::Hf, g_threads);
   return *slot;
 }
 
@@ -93,8 +94,10 @@ void BM_ViT(benchmark::State& state, std::string label, ViTConfig config, int wi
   // Fraction of the oneDNN product peak of the same precision (measured first in this run).
   state.counters["of_peak"] = g_peak_gflops.count(precision) ? gflops / g_peak_gflops[precision] : 0.0;
   state.counters["peak_MB"] = static_cast<double>(artvs::peakResidentBytes()) / (1 << 20);
-  if (precision == Precision::F32) g_f32_seconds[label] = seconds;
-  else if (g_f32_seconds.count(label)) state.counters["bf16_speedup"] = g_f32_seconds[label] / seconds;
+  if (precision == Precision::F32)
+    g_f32_seconds[label] = seconds;
+  else if (g_f32_seconds.count(label))
+    state.counters["bf16_speedup"] = g_f32_seconds[label] / seconds;
 }
 
 }  // namespace
@@ -104,8 +107,12 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i)
     if (std::string(argv[i]).rfind("--threads=", 0) == 0) g_threads = std::stoi(std::string(argv[i]).substr(10));
   omp_set_num_threads(g_threads > 0 ? g_threads : omp_get_num_procs());
-  benchmark::RegisterBenchmark("matmul_peak/f32", BM_MatmulPeak, Precision::F32)->Arg(2048)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("matmul_peak/bf16", BM_MatmulPeak, Precision::BF16)->Arg(2048)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("matmul_peak/f32", BM_MatmulPeak, Precision::F32)
+      ->Arg(2048)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("matmul_peak/bf16", BM_MatmulPeak, Precision::BF16)
+      ->Arg(2048)
+      ->Unit(benchmark::kMillisecond);
   const ViTConfig v2 = artvs::dinov2SmallConfig(), v3 = artvs::dinov3SmallConfig();
   struct Case {
     std::string name;
@@ -118,8 +125,8 @@ int main(int argc, char** argv) {
                                    {"dinov3_s16_1440x1072", v3, 1440, 1072, 1}};
   for (const Case& c : cases)
     for (const Precision p : {Precision::F32, Precision::BF16})
-      benchmark::RegisterBenchmark(("vit/" + c.name + "/" + precisionName(p)).c_str(), BM_ViT, c.name, c.config, c.width,
-                                   c.height, c.batch, p)
+      benchmark::RegisterBenchmark(("vit/" + c.name + "/" + precisionName(p)).c_str(), BM_ViT, c.name, c.config,
+                                   c.width, c.height, c.batch, p)
           ->Unit(benchmark::kMillisecond)
           ->MinTime(1.0)
           ->UseRealTime();

@@ -1,6 +1,6 @@
 // artvs extract: backbone features of one image as a float32 .npy [Hp, Wp, D].
-#include <opencv2/imgcodecs.hpp>
 #include <spdlog/spdlog.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "artvs/core/error.h"
 #include "artvs/core/npy.h"
@@ -29,7 +29,8 @@ void runExtract(const ExtractArgs& args) {
   BackboneOptions options;
   options.threads = args.threads;
   options.precision = args.precision == "bf16" ? Precision::BF16 : Precision::F32;
-  if (!args.pos_interp.empty()) options.pos_interp = args.pos_interp == "official" ? PosInterp::Official : PosInterp::Hf;
+  if (!args.pos_interp.empty())
+    options.pos_interp = args.pos_interp == "official" ? PosInterp::Official : PosInterp::Hf;
   const cv::Mat image = cv::imread(args.image, cv::IMREAD_COLOR);
   if (image.empty()) throw Error("cannot read image: " + args.image);
   auto backbone = openBackbone(args.model, options);
@@ -58,7 +59,9 @@ void addExtractCommand(CLI::App& app) {
                   "checkpoint folder (config.json + model.safetensors), either file, a model name under "
                   "$ARTVS_WEIGHTS_DIR, or \"builtin\"")
       ->required();
-  cmd->add_option("--image", args->image, "input image (any format OpenCV reads)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--image", args->image, "input image (any format OpenCV reads)")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "output .npy file")->required();
   cmd->add_option("--size", args->size, "model input size WxH (multiples of the patch size); default: the image size");
   cmd->add_option("--pos-interp", args->pos_interp, "DINOv2 position-embedding resize: hf (default) or official")

@@ -20,10 +20,11 @@ void printInfo(const std::string& model) {
             << "patch:           " << k.patch_size << "\n"
             << "registers:       " << k.num_registers << "\n"
             << "position:        "
-            << (k.learnedPositions() ? "learned " + std::to_string(k.positionGrid()) + " x " + std::to_string(k.positionGrid()) +
-                                           (k.variant == ViTVariant::Dinov2WithRegisters ? " (antialiased bicubic resize)"
-                                                                                         : " (bicubic resize)")
-                                     : "RoPE (theta " + (std::ostringstream() << k.rope_theta).str() + ")")
+            << (k.learnedPositions()
+                    ? "learned " + std::to_string(k.positionGrid()) + " x " + std::to_string(k.positionGrid()) +
+                          (k.variant == ViTVariant::Dinov2WithRegisters ? " (antialiased bicubic resize)"
+                                                                        : " (bicubic resize)")
+                    : "RoPE (theta " + (std::ostringstream() << k.rope_theta).str() + ")")
             << "\n"
             << "native size:     " << k.native_size << " x " << k.native_size << "\n"
             << "layer norm eps:  " << k.layer_norm_eps << "\n"

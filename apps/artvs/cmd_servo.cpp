@@ -35,9 +35,12 @@ cv::Mat readDepth(const std::string& path, cv::Size expected) {
   } else {
     const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH);
     if (raw.empty()) throw Error("cannot read depth image " + path);
-    if (raw.type() == CV_16U) raw.convertTo(depth, CV_32F, 1e-3);
-    else if (raw.type() == CV_32F) depth = raw;
-    else throw Error("depth image " + path + " must be 16-bit (mm) or 32-bit float (m)");
+    if (raw.type() == CV_16U)
+      raw.convertTo(depth, CV_32F, 1e-3);
+    else if (raw.type() == CV_32F)
+      depth = raw;
+    else
+      throw Error("depth image " + path + " must be 16-bit (mm) or 32-bit float (m)");
   }
   if (depth.size() != expected)
     throw Error("depth " + path + " is " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
@@ -86,7 +89,8 @@ cv::Mat drawOverlay(const cv::Mat& desired, const cv::Mat& current, const Corres
 void addServoCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("servo", "One servo step on your own images: matches, twist and an overlay");
   struct Options {
-    std::string desired, current, depth, intrinsics, method = "artvs", backbone = "builtin", tiled_backbone, phase = "coarse", out;
+    std::string desired, current, depth, intrinsics, method = "artvs", backbone = "builtin", tiled_backbone,
+                                                     phase = "coarse", out;
     double gain = 0.1;
     int matches = 24;
     uint64_t seed = 0;
@@ -99,7 +103,8 @@ void addServoCommand(CLI::App& app) {
   cmd->add_option("--intrinsics", o->intrinsics, "fx,fy,cx,cy of the current camera in pixels")->required();
   cmd->add_option("--method", o->method, "artvs | vitvs | sift | orb | akaze");
   cmd->add_option("--backbone", o->backbone, "builtin, builtin-centred or a checkpoint folder");
-  cmd->add_option("--tiled-backbone", o->tiled_backbone, "ART-VS tiled phase only: another backbone (default: --backbone; builtin-centred for builtin)");
+  cmd->add_option("--tiled-backbone", o->tiled_backbone,
+                  "ART-VS tiled phase only: another backbone (default: --backbone; builtin-centred for builtin)");
   cmd->add_option("--phase", o->phase, "ART-VS phase: coarse | tiled")->check(CLI::IsMember({"coarse", "tiled"}));
   cmd->add_option("--gain", o->gain, "IBVS gain (0.1 on the robot)");
   cmd->add_option("--matches", o->matches, "correspondences K");
@@ -122,9 +127,11 @@ void addServoCommand(CLI::App& app) {
     const Frame frame{current, depth, std::nullopt};
     if (o->align) {
       const auto a = method->alignRotation(frame);
-      if (a) std::cout << "rotation alignment: rotate the image by " << *a << " deg, i.e. roll the camera by " << -*a
-                       << " deg about its optical axis\n";
-      else std::cout << "rotation alignment: not used by " << o->method << "\n";
+      if (a)
+        std::cout << "rotation alignment: rotate the image by " << *a << " deg, i.e. roll the camera by " << -*a
+                  << " deg about its optical axis\n";
+      else
+        std::cout << "rotation alignment: not used by " << o->method << "\n";
     }
     if (o->phase == "tiled") {
       auto* art = dynamic_cast<ArtVsMethod*>(method.get());
@@ -145,7 +152,8 @@ void addServoCommand(CLI::App& app) {
     std::printf("mean pixel error: %.2f px\n", meanPixelError(step.matches));
     std::printf("# tile current_u current_v desired_u desired_v score\n");
     for (const auto& m : step.matches)
-      std::printf("%d %.2f %.2f %.2f %.2f %.4f\n", m.tile, m.current.x(), m.current.y(), m.desired.x(), m.desired.y(), m.score);
+      std::printf("%d %.2f %.2f %.2f %.2f %.4f\n", m.tile, m.current.x(), m.current.y(), m.desired.x(), m.desired.y(),
+                  m.score);
     if (out.valid)
       std::printf("twist (vx vy vz [m/s] wx wy wz [rad/s]): %.6f %.6f %.6f %.6f %.6f %.6f\n", out.command[0],
                   out.command[1], out.command[2], out.command[3], out.command[4], out.command[5]);

@@ -16,7 +16,8 @@ void addSimCommand(CLI::App& app) {
   cmd->add_option("--config", *preset, "YAML preset (configs/*.yaml); flags override it")->check(CLI::ExistingFile);
   for (const auto& [key, help] : simSettingKeys()) {
     std::string flag = "--" + key;
-    for (auto& ch : flag) if (ch == '_') ch = '-';
+    for (auto& ch : flag)
+      if (ch == '_') ch = '-';
     if (key == "perturb" || key == "binning" || key == "resume") continue;  // boolean switches below
     if (key == "index") {
       flags->emplace_back(key, cmd->add_option("--index", *indices, "run only these trial indices (replay)"));

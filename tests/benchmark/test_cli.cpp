@@ -47,9 +47,11 @@ void expectError(const CliRun& r, const std::string& needle) {
 }  // namespace
 
 TEST(Cli, UnreadablePosterIsAClearError) {
-  expectError(artvs("sim --method oracle --first 4 --quiet --poster /nonexistent/poster.png"), "/nonexistent/poster.png");
+  expectError(artvs("sim --method oracle --first 4 --quiet --poster /nonexistent/poster.png"),
+              "/nonexistent/poster.png");
   expectError(artvs("sim --method oracle --first 4 --quiet --poster " + tempFile("empty.png", "")), "empty.png");
-  expectError(artvs("sim --method oracle --first 4 --quiet --poster " + tempFile("junk.png", "not an image")), "junk.png");
+  expectError(artvs("sim --method oracle --first 4 --quiet --poster " + tempFile("junk.png", "not an image")),
+              "junk.png");
 }
 
 TEST(Cli, ImpossibleOptionsAreRejected) {
@@ -78,16 +80,17 @@ TEST(Cli, PosesCsvHasTheDocumentedHeader) {
 TEST(Cli, SimWritesOneJsonLinePerTrialAndReportSummarisesThem) {
   const auto out = (std::filesystem::temp_directory_path() / "artvs_cli_test" / "oracle.jsonl").string();
   std::filesystem::remove(out);
-  const CliRun r = artvs("sim --method oracle --trials 500 --index 3 --index 7 --max-iterations 30 --quiet --out " + out);
+  const CliRun r =
+      artvs("sim --method oracle --trials 500 --index 3 --index 7 --max-iterations 30 --quiet --out " + out);
   ASSERT_EQ(r.code, 0) << r.output;
   std::ifstream in(out);
   std::string line;
   int lines = 0;
   while (std::getline(in, line)) {
     ++lines;
-    for (const char* key : {"\"index\"", "\"method\"", "\"perturbed\"", "\"converged\"", "\"stop_reason\"",
-                            "\"iterations\"", "\"et0_cm\"", "\"er0_deg\"", "\"et_cm\"", "\"er_deg\"", "\"compute_s\"",
-                            "\"poster\"", "\"clock\""})
+    for (const char* key :
+         {"\"index\"", "\"method\"", "\"perturbed\"", "\"converged\"", "\"stop_reason\"", "\"iterations\"",
+          "\"et0_cm\"", "\"er0_deg\"", "\"et_cm\"", "\"er_deg\"", "\"compute_s\"", "\"poster\"", "\"clock\""})
       EXPECT_NE(line.find(key), std::string::npos) << key;
   }
   EXPECT_EQ(lines, 2);
@@ -106,7 +109,8 @@ TEST(Cli, ResumeRunsOnlyTheTrialsTheOutputFileLacks) {
   ASSERT_EQ(again.code, 0) << again.output;
   EXPECT_NE(again.output.find("resume: 1 of 2 trials already in"), std::string::npos) << again.output;
   ASSERT_EQ(artvs(common + " --index 3 --index 7 --resume --label other --quiet").code, 0);
-  const std::string small_solvay = "/usr/share/visp-images-data/ViSP-images/Solvay/Solvay_conference_1927_Version2_1280x881.png";
+  const std::string small_solvay =
+      "/usr/share/visp-images-data/ViSP-images/Solvay/Solvay_conference_1927_Version2_1280x881.png";
   ASSERT_EQ(artvs(common + " --index 3 --index 7 --resume --poster " + small_solvay + " --quiet").code, 0);
   std::ifstream in(out);
   std::vector<std::string> lines;

@@ -30,17 +30,24 @@ TEST(Report, WilsonIntervalKnownValues) {
 namespace {
 nlohmann::json record(int index, const std::string& label, bool perturbed, bool converged, double et, double er,
                       int iterations, double compute_s, int sw = -1) {
-  return {{"index", index}, {"label", label}, {"perturbed", perturbed}, {"converged", converged}, {"et_cm", et},
-          {"er_deg", er}, {"iterations", iterations}, {"compute_s", compute_s}, {"switch_iteration", sw},
+  return {{"index", index},
+          {"label", label},
+          {"perturbed", perturbed},
+          {"converged", converged},
+          {"et_cm", et},
+          {"er_deg", er},
+          {"iterations", iterations},
+          {"compute_s", compute_s},
+          {"switch_iteration", sw},
           {"peak_rss_mb", 100.0 + index}};
 }
 }  // namespace
 
 TEST(Report, SummariseGroupsAndAveragesConvergedOnly) {
   std::vector<nlohmann::json> recs = {
-      record(0, "orb", false, true, 1.0, 0.5, 100, 1.0),   record(1, "orb", false, true, 3.0, 1.5, 300, 1.0),
+      record(0, "orb", false, true, 1.0, 0.5, 100, 1.0),     record(1, "orb", false, true, 3.0, 1.5, 300, 1.0),
       record(2, "orb", false, false, 50.0, 40.0, 1500, 8.0), record(0, "orb", true, true, 2.0, 1.0, 200, 2.0, 50),
-      record(0, "orb", false, true, 9.0, 9.0, 10, 1.0),    // a repeated trial from another shard: dropped
+      record(0, "orb", false, true, 9.0, 9.0, 10, 1.0),  // a repeated trial from another shard: dropped
   };
   const auto rows = summarise(recs);
   ASSERT_EQ(rows.size(), 2u);
@@ -74,7 +81,8 @@ TEST(Report, PostersAndClocksAreSeparateRows) {
     return j;
   };
   const std::string hollywood = "../shared/benchmark/hollywood/poster.png";
-  const std::string solvay = "/usr/share/visp-images-data/ViSP-images/Solvay/Solvay_conference_1927_Version2_2126x1463.png";
+  const std::string solvay =
+      "/usr/share/visp-images-data/ViSP-images/Solvay/Solvay_conference_1927_Version2_2126x1463.png";
   const auto rows = summarise({on(0, hollywood, "fps:22.4", true), on(5, hollywood, "fps:22.4", true),
                                on(0, solvay, "fps:22.4", false), on(0, hollywood, "fixed", true),
                                on(5, hollywood, "fps:22.4", false)});  // the only true repeat
@@ -87,7 +95,8 @@ TEST(Report, PostersAndClocksAreSeparateRows) {
   const std::string md = reportMarkdown(rows);
   EXPECT_NE(md.find("| orb @ hollywood/poster.png [fps:22.4] | no | 2 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| orb @ Solvay/Solvay_conference_1927_Version2_2126x1463.png [fps:22.4] | no | 1 |"),
-            std::string::npos) << md;
+            std::string::npos)
+      << md;
   EXPECT_NE(md.find("| orb @ hollywood/poster.png [fixed] | no | 1 |"), std::string::npos) << md;
   // One poster and one clock per label: the Method cell is the bare label.
   EXPECT_NE(reportMarkdown({rows[0]}).find("| orb | no | 2 |"), std::string::npos);
@@ -139,7 +148,8 @@ TEST(Report, MalformedLinesAreErrorsNamingFileAndLine) {
   }
   {
     std::ofstream out(path);
-    out << R"({"index": 0, "label": "x"})" << "\n";
+    out << R"({"index": 0, "label": "x"})"
+        << "\n";
   }
   EXPECT_THROW(readTrialRecords({path}), Error);
   EXPECT_THROW(readTrialRecords({(dir / "missing.jsonl").string()}), Error);

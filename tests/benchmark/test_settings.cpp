@@ -22,12 +22,29 @@ std::string writeFile(const std::string& name, const std::string& text) {
 }  // namespace
 
 TEST(SimSettings, EveryKeyIsApplied) {
-  SimSettings s = {{"method", "artvs"}, {"label", "row"},        {"backbone", "builtin"}, {"trials", "100"},
-                   {"first", "8"},      {"stride", "2"},         {"perturb", "true"},     {"overflow", "clip"},
-                   {"seed", "7"},       {"clock", "fps:16.4"},   {"max_iterations", "99"}, {"gain", "0.1"},
-                   {"matches", "30"},   {"tau", "0.3"},          {"grid", "5"},           {"size", "308"},
-                   {"binning", "false"}, {"shard", "1/3"},       {"precision", "bf16"},   {"pos_interp", "official"},
-                   {"align_score", "all"}, {"threads", "1"}, {"tiled_backbone", "builtin-centred"}};
+  SimSettings s = {{"method", "artvs"},
+                   {"label", "row"},
+                   {"backbone", "builtin"},
+                   {"trials", "100"},
+                   {"first", "8"},
+                   {"stride", "2"},
+                   {"perturb", "true"},
+                   {"overflow", "clip"},
+                   {"seed", "7"},
+                   {"clock", "fps:16.4"},
+                   {"max_iterations", "99"},
+                   {"gain", "0.1"},
+                   {"matches", "30"},
+                   {"tau", "0.3"},
+                   {"grid", "5"},
+                   {"size", "308"},
+                   {"binning", "false"},
+                   {"shard", "1/3"},
+                   {"precision", "bf16"},
+                   {"pos_interp", "official"},
+                   {"align_score", "all"},
+                   {"threads", "1"},
+                   {"tiled_backbone", "builtin-centred"}};
   const SimRunConfig c = simRunConfigFrom(s);
   EXPECT_EQ(c.method.tiled_backbone, "builtin-centred");
   EXPECT_EQ(c.method.name, "artvs");

@@ -19,9 +19,9 @@ inline std::filesystem::path sharedDir() { return std::filesystem::path(ARTVS_SH
 }  // namespace artvs::test
 
 // Resolves `rel` under shared/ into `var`; skips (or fails under CI=true) when it does not exist.
-#define ARTVS_REQUIRE_SHARED(var, rel)                                                              \
-  const std::filesystem::path var = ::artvs::test::sharedDir() / (rel);                           \
-  if (!std::filesystem::exists(var)) {                                                            \
-    if (::artvs::test::runningInCi()) FAIL() << "shared file missing under CI=true: " << var;     \
+#define ARTVS_REQUIRE_SHARED(var, rel)                                                             \
+  const std::filesystem::path var = ::artvs::test::sharedDir() / (rel);                            \
+  if (!std::filesystem::exists(var)) {                                                             \
+    if (::artvs::test::runningInCi()) FAIL() << "shared file missing under CI=true: " << var;      \
     GTEST_SKIP() << "shared/ not present (" << var << "): skipping; CI=true makes this a failure"; \
   }

@@ -42,7 +42,8 @@ inline std::string safetensorsBytes(const std::vector<RawTensor>& tensors) {
   header["__metadata__"] = {{"format", "pt"}};
   std::string data;
   for (const RawTensor& t : tensors) {
-    header[t.name] = {{"dtype", t.dtype}, {"shape", t.shape}, {"data_offsets", {data.size(), data.size() + t.bytes.size()}}};
+    header[t.name] = {
+        {"dtype", t.dtype}, {"shape", t.shape}, {"data_offsets", {data.size(), data.size() + t.bytes.size()}}};
     data.append(reinterpret_cast<const char*>(t.bytes.data()), t.bytes.size());
   }
   return withHeader(header.dump(), data);
@@ -55,9 +56,9 @@ inline void writeFile(const std::filesystem::path& path, const std::string& byte
 
 // A tiny DINOv2 (D 8, 2 heads, 1 layer, patch 2, learned 2 x 2 position grid): config.json and tensors.
 inline nlohmann::json tinyDinov2Config() {
-  return {{"model_type", "dinov2"}, {"hidden_size", 8},     {"num_attention_heads", 2}, {"num_hidden_layers", 1},
-          {"mlp_ratio", 4},         {"patch_size", 2},      {"image_size", 4},          {"num_channels", 3},
-          {"layer_norm_eps", 1e-6}, {"qkv_bias", true},     {"hidden_act", "gelu"}};
+  return {{"model_type", "dinov2"}, {"hidden_size", 8}, {"num_attention_heads", 2}, {"num_hidden_layers", 1},
+          {"mlp_ratio", 4},         {"patch_size", 2},  {"image_size", 4},          {"num_channels", 3},
+          {"layer_norm_eps", 1e-6}, {"qkv_bias", true}, {"hidden_act", "gelu"}};
 }
 
 inline std::vector<RawTensor> tinyDinov2Tensors() {

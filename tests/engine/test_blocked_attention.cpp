@@ -92,12 +92,12 @@ TEST_P(BlockedAttentionTest, EqualsPlainSoftmaxAttention) {
 constexpr int kLong = BlockedAttention::kKeyBlock + 200;
 constexpr int kShort = BlockedAttention::kQueryBlock * 2 + 60;
 INSTANTIATE_TEST_SUITE_P(Paths, BlockedAttentionTest,
-                         ::testing::Values(AttentionCase{1, 2, kLong, 64, 1, false},   // one thread
-                                           AttentionCase{1, 2, kLong, 64, 2, false},   // tiles shared over threads
-                                           AttentionCase{2, 2, kShort, 32, 2, false},  // a batch, other head size
-                                           AttentionCase{1, 1, 300, 64, 2, false},     // one item, two threads
-                                           AttentionCase{1, 2, kLong, 64, 2, true},    // bf16, shared tiles
-                                           AttentionCase{1, 1, kLong, 64, 1, true},    // bf16, one thread
+                         ::testing::Values(AttentionCase{1, 2, kLong, 64, 1, false},        // one thread
+                                           AttentionCase{1, 2, kLong, 64, 2, false},        // tiles shared over threads
+                                           AttentionCase{2, 2, kShort, 32, 2, false},       // a batch, other head size
+                                           AttentionCase{1, 1, 300, 64, 2, false},          // one item, two threads
+                                           AttentionCase{1, 2, kLong, 64, 2, true},         // bf16, shared tiles
+                                           AttentionCase{1, 1, kLong, 64, 1, true},         // bf16, one thread
                                            AttentionCase{1, 2, kLong, 64, 2, false, true},  // late maximum
                                            AttentionCase{1, 2, kLong, 64, 2, true, true}));
 

@@ -23,14 +23,14 @@ std::string parseError(const std::string& bytes) {
 }
 
 std::string twoTensorHeader(const std::string& a_offsets, const std::string& b_offsets) {
-  return R"({"a":{"dtype":"F32","shape":[2],"data_offsets":)" + a_offsets + R"(},"b":{"dtype":"F32","shape":[2],"data_offsets":)" +
-         b_offsets + "}}";
+  return R"({"a":{"dtype":"F32","shape":[2],"data_offsets":)" + a_offsets +
+         R"(},"b":{"dtype":"F32","shape":[2],"data_offsets":)" + b_offsets + "}}";
 }
 
 TEST(Safetensors, ReadsF32F16AndBf16) {
   RawTensor f32 = test::f32Tensor("w32", {2, 2});
   RawTensor f16{"w16", "F16", {3}, {0x00, 0x3c, 0x00, 0xc0, 0x01, 0x00}};  // 1, -2, smallest subnormal
-  RawTensor bf16{"wbf", "BF16", {2}, {0x80, 0x3f, 0x40, 0xc0}};          // 1, -3
+  RawTensor bf16{"wbf", "BF16", {2}, {0x80, 0x3f, 0x40, 0xc0}};            // 1, -3
   const auto dir = test::freshTempDir("reads");
   test::writeFile(dir / "m.safetensors", test::safetensorsBytes({f32, f16, bf16}));
   const SafetensorsFile file((dir / "m.safetensors").string());
@@ -101,14 +101,14 @@ TEST(Safetensors, ByteCountDoesNotMatchShape) {
 }
 
 TEST(Safetensors, ShapeProductOverflow) {
-  const std::string header =
-      R"({"huge":{"dtype":"F32","shape":[4294967296,4294967296,16],"data_offsets":[0,4]}})";
+  const std::string header = R"({"huge":{"dtype":"F32","shape":[4294967296,4294967296,16],"data_offsets":[0,4]}})";
   const std::string msg = parseError(test::withHeader(header, std::string(4, '\0')));
   EXPECT_NE(msg.find("does not match"), std::string::npos) << msg;
 }
 
 TEST(Safetensors, DuplicateTensorNames) {
-  const std::string header = R"({"w":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},"w":{"dtype":"F32","shape":[1],"data_offsets":[4,8]}})";
+  const std::string header =
+      R"({"w":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},"w":{"dtype":"F32","shape":[1],"data_offsets":[4,8]}})";
   const std::string msg = parseError(test::withHeader(header, std::string(8, '\0')));
   EXPECT_NE(msg.find("tensor 'w': appears more than once"), std::string::npos) << msg;
 }
@@ -124,13 +124,12 @@ TEST(Safetensors, HeaderFieldsAreChecked) {
   EXPECT_NE(parseError(test::withHeader(R"({"w":{"dtype":"F32","shape":[1],"data_offsets":[0]}})", ""))
                 .find("\"data_offsets\" is not an array of two integers"),
             std::string::npos);
-  EXPECT_NE(parseError(test::withHeader(R"({"__metadata__":{"format":1}})", "")).find("__metadata__"), std::string::npos);
+  EXPECT_NE(parseError(test::withHeader(R"({"__metadata__":{"format":1}})", "")).find("__metadata__"),
+            std::string::npos);
   EXPECT_EQ(parseError(test::withHeader(R"({"__metadata__":{"format":"pt"}})", "")), "");
 }
 
-TEST(Safetensors, MissingFileIsAnError) {
-  EXPECT_THROW(SafetensorsFile("/nonexistent/model.safetensors"), Error);
-}
+TEST(Safetensors, MissingFileIsAnError) { EXPECT_THROW(SafetensorsFile("/nonexistent/model.safetensors"), Error); }
 
 }  // namespace
 }  // namespace artvs

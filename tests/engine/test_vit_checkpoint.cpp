@@ -43,9 +43,9 @@ TEST(VitConfig, ReadsSizesAndEpsFromTheFile) {
   EXPECT_EQ(c.positionGrid(), 2);
   EXPECT_DOUBLE_EQ(c.layer_norm_eps, 1e-6);
   EXPECT_EQ(c.native_size, 224);
-  nlohmann::json v3 = {{"model_type", "dinov3_vit"}, {"hidden_size", 384}, {"num_attention_heads", 6},
-                       {"num_hidden_layers", 12},   {"intermediate_size", 1536}, {"patch_size", 16},
-                       {"num_register_tokens", 4},  {"rope_theta", 100.0},  {"layer_norm_eps", 1e-5}};
+  nlohmann::json v3 = {{"model_type", "dinov3_vit"}, {"hidden_size", 384},        {"num_attention_heads", 6},
+                       {"num_hidden_layers", 12},    {"intermediate_size", 1536}, {"patch_size", 16},
+                       {"num_register_tokens", 4},   {"rope_theta", 100.0},       {"layer_norm_eps", 1e-5}};
   const ViTConfig d3 = parseViTConfig(v3.dump(), "config.json");
   EXPECT_EQ(d3.native_size, 256);
   EXPECT_EQ(d3.prefixTokens(), 5);
@@ -95,8 +95,10 @@ TEST_F(VitCheckpointFolder, MisShapedTensor) {
     if (t.name == "embeddings.position_embeddings") t = test::f32Tensor(t.name, {1, 10, 4});
   test::writeCheckpoint(dir, test::tinyDinov2Config(), tensors);
   const std::string msg = loadError(dir);
-  EXPECT_NE(msg.find("tensor 'embeddings.position_embeddings' has shape [1, 10, 4], expected [1, 5, 8] for model_type dinov2"),
-            std::string::npos)
+  EXPECT_NE(
+      msg.find(
+          "tensor 'embeddings.position_embeddings' has shape [1, 10, 4], expected [1, 5, 8] for model_type dinov2"),
+      std::string::npos)
       << msg;
 }
 
@@ -177,7 +179,9 @@ TEST_F(VitCheckpointFolder, OfficialInterpolationOnlyForDinov2) {
   options.pos_interp = PosInterp::Official;
   EXPECT_THROW(openBackbone(dir.string(), options), Error);
   options.pos_interp = PosInterp::Hf;
-  EXPECT_EQ(openBackbone(dir.string(), options)->extract({cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3))}, {4, 4})[0].count(), 4);
+  EXPECT_EQ(
+      openBackbone(dir.string(), options)->extract({cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3))}, {4, 4})[0].count(),
+      4);
 }
 
 }  // namespace

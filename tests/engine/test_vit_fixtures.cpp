@@ -119,7 +119,8 @@ TEST_P(VitFixture, ThreadCountDoesNotChangeTheResult) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Folders, VitFixture,
-                         ::testing::Values("dinov2_vits14_hf", "dinov2_vits14_official", "dinov2_vits14_reg", "dinov3_vits16"));
+                         ::testing::Values("dinov2_vits14_hf", "dinov2_vits14_official", "dinov2_vits14_reg",
+                                           "dinov3_vits16"));
 
 }  // namespace
 }  // namespace artvs

@@ -30,7 +30,8 @@ inline FixtureFolder readFixtureFolder(const std::filesystem::path& dir) {
   std::ifstream in(dir / "cases.json");
   const nlohmann::json j = nlohmann::json::parse(in);
   FixtureFolder f;
-  for (const auto& c : j["cases"]) f.cases.push_back({c["case"].get<std::string>(), c["height"].get<int>(), c["width"].get<int>()});
+  for (const auto& c : j["cases"])
+    f.cases.push_back({c["case"].get<std::string>(), c["height"].get<int>(), c["width"].get<int>()});
   if (j.contains("pos_embed_interpolation"))
     f.options.pos_interp = j["pos_embed_interpolation"] == "official" ? PosInterp::Official : PosInterp::Hf;
   return f;

@@ -13,7 +13,8 @@ using namespace artvs;
 namespace {
 
 cv::Mat defaultPhoto() {
-  const cv::Mat img = cv::imread("/usr/share/visp-images-data/ViSP-images/Solvay/Solvay_conference_1927_Version2_1280x881.png");
+  const cv::Mat img =
+      cv::imread("/usr/share/visp-images-data/ViSP-images/Solvay/Solvay_conference_1927_Version2_1280x881.png");
   return img;
 }
 
@@ -30,7 +31,8 @@ TEST_P(ClassicalMatcherTest, CorrespondencesFollowAKnownHomography) {
   H.at<double>(0, 2) += 25;
   H.at<double>(1, 2) -= 15;
   cv::Mat current;
-  cv::warpPerspective(desired, current, H, desired.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(128, 128, 128));
+  cv::warpPerspective(desired, current, H, desired.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                      cv::Scalar(128, 128, 128));
 
   ClassicalMatcher m(GetParam());
   m.setDesired(desired);

@@ -124,7 +124,8 @@ TEST(BuiltinBackbone, CentredCellsSeparateNoiseFromStructure) {
   EXPECT_EQ(centred->name(), "builtin-centred");
   const double plain_noise = meanBuddyCosine(*plain, noise_a, noise_b);
   const double centred_noise = meanBuddyCosine(*centred, noise_a, noise_b);
-  std::cout << "[ builtin  ] noise-to-noise buddy cosine: plain " << plain_noise << ", centred " << centred_noise << "\n";
+  std::cout << "[ builtin  ] noise-to-noise buddy cosine: plain " << plain_noise << ", centred " << centred_noise
+            << "\n";
   EXPECT_GT(plain_noise, 0.9);
   EXPECT_LT(centred_noise, 0.7);
   const cv::Mat photo = klimtOrSkip();

@@ -3,8 +3,8 @@
 #include <cmath>
 
 #include "artvs/core/random.h"
-#include "common/random_grid.h"
 #include "artvs/features/dense_descriptors.h"
+#include "common/random_grid.h"
 
 using namespace artvs;
 

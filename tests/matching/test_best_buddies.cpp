@@ -8,9 +8,9 @@
 #include <opencv2/features2d.hpp>
 
 #include "artvs/core/random.h"
-#include "common/random_grid.h"
 #include "artvs/features/dense_descriptors.h"
 #include "artvs/matching/best_buddies.h"
+#include "common/random_grid.h"
 
 using namespace artvs;
 
@@ -62,9 +62,9 @@ TEST(BestBuddies, EqualsOpenCvCrossCheckOnShiftedCopy) {
 
 TEST(BestBuddies, KeepsOnlyMutualPairsWithTheirCosine) {
   Eigen::MatrixXf s(3, 3);
-  s << 0.9f, 0.1f, 0.0f,   // 0 -> 0, and 0 is column 0's best: buddy
-      0.8f, 0.2f, 0.3f,    // 1 -> 0, but column 0 prefers 0: not a buddy
-      0.0f, 0.7f, 0.6f;    // 2 -> 1, column 1's best is 2: buddy
+  s << 0.9f, 0.1f, 0.0f,  // 0 -> 0, and 0 is column 0's best: buddy
+      0.8f, 0.2f, 0.3f,   // 1 -> 0, but column 0 prefers 0: not a buddy
+      0.0f, 0.7f, 0.6f;   // 2 -> 1, column 1's best is 2: buddy
   const PatchMatches bb = bestBuddies(s);
   ASSERT_EQ(bb.size(), 2u);
   EXPECT_EQ(bb[0].desired, 0);
@@ -122,7 +122,8 @@ std::vector<std::pair<int, int>> naiveBuddies(const Eigen::MatrixXf& s) {
       if (s(i, j) > s(col_arg[static_cast<size_t>(j)], j)) col_arg[static_cast<size_t>(j)] = i;
   std::vector<std::pair<int, int>> out;
   for (int i = 0; i < s.rows(); ++i)
-    if (col_arg[static_cast<size_t>(row_arg[static_cast<size_t>(i)])] == i) out.push_back({i, row_arg[static_cast<size_t>(i)]});
+    if (col_arg[static_cast<size_t>(row_arg[static_cast<size_t>(i)])] == i)
+      out.push_back({i, row_arg[static_cast<size_t>(i)]});
   return out;
 }
 

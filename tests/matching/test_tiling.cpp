@@ -37,8 +37,7 @@ TEST(CutTiles, ResizesToCanvasAndCutsRowMajor) {
   const TileGrid g = squareTileGrid({600, 450}, 200);  // n = 3, canvas 600 x 600
   ASSERT_EQ(g.cols, 3);
   cv::Mat img(450, 600, CV_8UC3);
-  for (int t = 0; t < 9; ++t)
-    img(cv::Rect((t % 3) * 200, (t / 3) * 150, 200, 150)).setTo(cv::Scalar::all(20 + 25 * t));
+  for (int t = 0; t < 9; ++t) img(cv::Rect((t % 3) * 200, (t / 3) * 150, 200, 150)).setTo(cv::Scalar::all(20 + 25 * t));
   const std::vector<cv::Mat> tiles = cutTiles(img, g);
   ASSERT_EQ(tiles.size(), 9u);
   for (int t = 0; t < 9; ++t) {

@@ -92,8 +92,8 @@ TEST(Ibvs, MatchesVispServoEyeInHandCurrent) {
     for (size_t i = 0; i < s.matches.size(); ++i) {
       const auto& m = s.matches[i];
       const Eigen::Vector2d xc = cam.normalise(m.current), xd = cam.normalise(m.desired);
-      const double Z = s.depth.at<float>(static_cast<int>(std::lround(m.current.y())),
-                                         static_cast<int>(std::lround(m.current.x())));
+      const double Z =
+          s.depth.at<float>(static_cast<int>(std::lround(m.current.y())), static_cast<int>(std::lround(m.current.x())));
       cur[i].buildFrom(xc.x(), xc.y(), Z);
       des[i].buildFrom(xd.x(), xd.y(), Z);
       task.addFeature(cur[i], des[i]);
@@ -148,7 +148,8 @@ TEST(Ibvs, InvalidDepthDropsPointsAndSkipsBelowFour) {
   // Four good points are enough; zeros and out-of-image points are dropped.
   auto t = randomScenario(10, 6);
   const auto& m0 = t.matches[0];
-  t.depth.at<float>(static_cast<int>(std::lround(m0.current.y())), static_cast<int>(std::lround(m0.current.x()))) = 0.0f;
+  t.depth.at<float>(static_cast<int>(std::lround(m0.current.y())), static_cast<int>(std::lround(m0.current.x()))) =
+      0.0f;
   t.matches[1].current = {-50, 20};
   out = ctrl.update(t.matches, t.depth);
   EXPECT_TRUE(out.valid);

@@ -228,7 +228,7 @@ TEST(ArtVsMethod, TiledPhaseUsesItsOwnBackboneWhenGiven) {
   EXPECT_EQ(s.phase, Phase::Tiled);
   EXPECT_EQ(s.candidates, 4 * 256);
   EXPECT_EQ(coarse->calls.size(), coarse_calls);  // the coarse backbone saw no tile
-  ASSERT_EQ(tiled->calls.size(), 2u);              // desired tiles once, then the current tiles
+  ASSERT_EQ(tiled->calls.size(), 2u);             // desired tiles once, then the current tiles
   for (const auto& call : tiled->calls) EXPECT_EQ(call.batch, 4u);
 
   // A tiled backbone with another patch grid cannot share the coarse phase's geometry.

@@ -41,7 +41,8 @@ TEST(ArtVsBuiltinSlow, ConvergesOnEasyPosesBelowOneCentimetre) {
   for (size_t i = 0; i < 4; ++i) {
     ArtVsMethod method(backbone, {}, tiles);
     const TrialResult r = runTrial(method, desired, desired_wMc, renderer, poses[i].wMc, i, cfg);
-    EXPECT_TRUE(r.converged) << "pose " << i << ": " << r.stop_reason << ", et " << r.et_cm << " cm, rotation " << r.rotation_deg << ", iterations " << r.iterations;
+    EXPECT_TRUE(r.converged) << "pose " << i << ": " << r.stop_reason << ", et " << r.et_cm << " cm, rotation "
+                             << r.rotation_deg << ", iterations " << r.iterations;
     EXPECT_LT(r.et_cm, 1.0) << "pose " << i;
     EXPECT_GE(r.switch_iteration, 0) << "pose " << i << " never reached the tiled phase";
   }

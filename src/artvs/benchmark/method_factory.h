@@ -15,13 +15,13 @@ struct MethodConfig {
   std::string backbone = "builtin";  // ViT methods: "builtin" or a checkpoint folder
   std::string tiled_backbone;        // ART-VS: the tiled phase's backbone (empty: tiledBackboneFor's default)
   BackboneOptions backbone_options;
-  int max_matches = 24;              // K
-  int align_matches = 48;            // K for rotation alignment
-  double tau = 0.20;                 // ART-VS phase switch
-  int grid = 0;                      // ART-VS tile grid n (0: from the image size)
+  int max_matches = 24;                   // K
+  int align_matches = 48;                 // K for rotation alignment
+  double tau = 0.20;                      // ART-VS phase switch
+  int grid = 0;                           // ART-VS tile grid n (0: from the image size)
   int input_width = 0, input_height = 0;  // ViT-VS single-pass input (0: backbone native size)
   bool binning = true;
-  bool align_all_buddies = false;    // rotation score over all best buddies instead of the K selected
+  bool align_all_buddies = false;  // rotation score over all best buddies instead of the K selected
 };
 
 bool isVitMethod(const std::string& name);

@@ -71,8 +71,7 @@ int idealRotationOf(const nlohmann::json& j) {
   if (j.contains("ideal_rotation_deg")) return j["ideal_rotation_deg"].get<int>();
   const std::string method = j.value("method", "");
   const int n = j.value("trials", 0), index = j.value("index", -1);
-  if ((!isVitMethod(method) && method != "oracle") || n <= 0 || n % 4 || index < 0 || index >= n)
-    return -1;
+  if ((!isVitMethod(method) && method != "oracle") || n <= 0 || n % 4 || index < 0 || index >= n) return -1;
   static std::map<int, std::vector<InitialPose>> pose_sets;
   auto& poses = pose_sets[n];
   if (poses.empty()) {
@@ -182,9 +181,11 @@ std::string reportMarkdown(const std::vector<ReportRow>& rows) {
     }
     const std::string aligned =
         r.alignment_judged ? std::to_string(r.aligned) + "/" + std::to_string(r.alignment_judged) : "-";
-    std::snprintf(buf, sizeof buf, "| %s | %s | %d | %.1f (%.1f-%.1f) | %.2f +- %.2f | %.2f +- %.2f | %.0f | %s | %.1f | %.0f | %s |\n",
-                  methodCell(r, rows).c_str(), r.perturbed ? "yes" : "no", r.trials, r.rate, r.rate_lo, r.rate_hi, r.et_mean,
-                  r.et_std, r.er_mean, r.er_std, r.iterations_mean, sw.c_str(), r.effective_fps, r.peak_rss_mb, aligned.c_str());
+    std::snprintf(buf, sizeof buf,
+                  "| %s | %s | %d | %.1f (%.1f-%.1f) | %.2f +- %.2f | %.2f +- %.2f | %.0f | %s | %.1f | %.0f | %s |\n",
+                  methodCell(r, rows).c_str(), r.perturbed ? "yes" : "no", r.trials, r.rate, r.rate_lo, r.rate_hi,
+                  r.et_mean, r.et_std, r.er_mean, r.er_std, r.iterations_mean, sw.c_str(), r.effective_fps,
+                  r.peak_rss_mb, aligned.c_str());
     s << buf;
   }
   return s.str();
@@ -205,12 +206,26 @@ std::string reportCsv(const std::vector<ReportRow>& rows) {
 nlohmann::json reportJson(const std::vector<ReportRow>& rows) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& r : rows)
-    a.push_back({{"label", r.label}, {"perturbed", r.perturbed}, {"trials", r.trials}, {"converged", r.converged},
-                 {"rate", r.rate}, {"rate_lo", r.rate_lo}, {"rate_hi", r.rate_hi}, {"et_mean", r.et_mean},
-                 {"et_std", r.et_std}, {"er_mean", r.er_mean}, {"er_std", r.er_std},
-                 {"iterations_mean", r.iterations_mean}, {"switch_mean", r.switch_mean}, {"switched", r.switched},
-                 {"effective_fps", r.effective_fps}, {"peak_rss_mb", r.peak_rss_mb}, {"duplicates", r.duplicates},
-                 {"aligned", r.aligned}, {"alignment_judged", r.alignment_judged}, {"poster", r.poster},
+    a.push_back({{"label", r.label},
+                 {"perturbed", r.perturbed},
+                 {"trials", r.trials},
+                 {"converged", r.converged},
+                 {"rate", r.rate},
+                 {"rate_lo", r.rate_lo},
+                 {"rate_hi", r.rate_hi},
+                 {"et_mean", r.et_mean},
+                 {"et_std", r.et_std},
+                 {"er_mean", r.er_mean},
+                 {"er_std", r.er_std},
+                 {"iterations_mean", r.iterations_mean},
+                 {"switch_mean", r.switch_mean},
+                 {"switched", r.switched},
+                 {"effective_fps", r.effective_fps},
+                 {"peak_rss_mb", r.peak_rss_mb},
+                 {"duplicates", r.duplicates},
+                 {"aligned", r.aligned},
+                 {"alignment_judged", r.alignment_judged},
+                 {"poster", r.poster},
                  {"clock", r.clock}});
   return a;
 }

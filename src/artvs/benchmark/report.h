@@ -15,17 +15,17 @@ std::pair<double, double> wilsonInterval(int k, int n, double z = 1.959963984540
 struct ReportRow {
   std::string label;
   bool perturbed = false;
-  std::string poster;                            // as recorded; empty for records older than the field
-  std::string clock;                             // "fixed", "wall" or "fps:F"
+  std::string poster;  // as recorded; empty for records older than the field
+  std::string clock;   // "fixed", "wall" or "fps:F"
   int trials = 0, converged = 0;
-  double rate = 0, rate_lo = 0, rate_hi = 0;     // percent
+  double rate = 0, rate_lo = 0, rate_hi = 0;                // percent
   double et_mean = 0, et_std = 0, er_mean = 0, er_std = 0;  // over converged trials
   double iterations_mean = 0;
-  double switch_mean = -1;                       // mean first tiled iteration over trials that switched
+  double switch_mean = -1;  // mean first tiled iteration over trials that switched
   int switched = 0;
-  double effective_fps = 0;                      // total iterations / total compute seconds
+  double effective_fps = 0;  // total iterations / total compute seconds
   double peak_rss_mb = 0;
-  int duplicates = 0;                            // repeated trial indices dropped while merging
+  int duplicates = 0;  // repeated trial indices dropped while merging
   // Rotation alignment against its ground truth (idealRotationDeg), over the trials of methods that align.
   int aligned = 0, alignment_judged = 0;
 };

@@ -19,10 +19,12 @@
 namespace artvs {
 
 void validate(const SimRunConfig& c) {
-  if (c.trials <= 0 || c.trials % 4 != 0) throw Error("--trials must be a positive multiple of 4 (got " + std::to_string(c.trials) + ")");
+  if (c.trials <= 0 || c.trials % 4 != 0)
+    throw Error("--trials must be a positive multiple of 4 (got " + std::to_string(c.trials) + ")");
   if (c.first < 0 || c.first > c.trials) throw Error("--first must lie in [0, trials]");
   if (c.stride < 1) throw Error("--stride must be at least 1");
-  if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count) throw Error("--shard must be I/N with 0 <= I < N");
+  if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count)
+    throw Error("--shard must be I/N with 0 <= I < N");
   for (int i : c.indices)
     if (i < 0 || i >= c.trials) throw Error("trial index " + std::to_string(i) + " outside [0, trials)");
   if (c.trial.max_iterations < 1) throw Error("--max-iterations must be at least 1");
@@ -43,8 +45,12 @@ std::vector<int> selectTrialIndices(const SimRunConfig& c) {
   return out;
 }
 
-uint64_t perturbationSeed(uint64_t run_seed, int index) { return Rng::forStream(run_seed, 2 * static_cast<uint64_t>(index)).next(); }
-uint64_t methodSeed(uint64_t run_seed, int index) { return Rng::forStream(run_seed, 2 * static_cast<uint64_t>(index) + 1).next(); }
+uint64_t perturbationSeed(uint64_t run_seed, int index) {
+  return Rng::forStream(run_seed, 2 * static_cast<uint64_t>(index)).next();
+}
+uint64_t methodSeed(uint64_t run_seed, int index) {
+  return Rng::forStream(run_seed, 2 * static_cast<uint64_t>(index) + 1).next();
+}
 
 std::string recordedPoster(const SimRunConfig& c) { return c.poster.empty() ? defaultPosterPath() : c.poster; }
 
@@ -109,8 +115,8 @@ std::string formatDuration(double s) {
 
 }  // namespace
 
-std::vector<int> trialsNotYetRecorded(const std::vector<int>& indices, const std::string& path, const std::string& label,
-                                      uint64_t seed, const std::string& poster) {
+std::vector<int> trialsNotYetRecorded(const std::vector<int>& indices, const std::string& path,
+                                      const std::string& label, uint64_t seed, const std::string& poster) {
   if (!std::filesystem::exists(path)) return indices;
   std::set<int> done;
   for (const nlohmann::json& r : readTrialRecords({path})) {
@@ -187,7 +193,8 @@ SimRunSummary runSimulation(const SimRunConfig& config) {
     if (config.progress) {
       const double elapsed = total.seconds();
       const double eta = elapsed / static_cast<double>(k + 1) * static_cast<double>(indices.size() - k - 1);
-      std::fprintf(stderr, "%s[%zu/%zu] trial %d %s: %s after %d it, et %.2f cm, er %.2f deg | converged %d/%d | eta %s%s",
+      std::fprintf(stderr,
+                   "%s[%zu/%zu] trial %d %s: %s after %d it, et %.2f cm, er %.2f deg | converged %d/%d | eta %s%s",
                    tty ? "\r\033[K" : "", k + 1, indices.size(), index, with_label.label.c_str(),
                    r.converged ? "converged" : r.stop_reason.c_str(), r.iterations, r.et_cm, r.er_deg,
                    summary.converged, summary.trials, formatDuration(eta).c_str(), tty ? "" : "\n");

@@ -15,20 +15,20 @@ namespace artvs {
 
 struct SimRunConfig {
   MethodConfig method;
-  std::string label;            // row name in reports (default: the method name)
-  int trials = 500;             // N: size of the pose set (the set depends on N)
-  int first = 0;                // > 0: only the first M poses of the N
-  int stride = 1;               // keep every S-th pose
-  std::vector<int> indices;     // non-empty: exactly these trial indices (replay)
+  std::string label;         // row name in reports (default: the method name)
+  int trials = 500;          // N: size of the pose set (the set depends on N)
+  int first = 0;             // > 0: only the first M poses of the N
+  int stride = 1;            // keep every S-th pose
+  std::vector<int> indices;  // non-empty: exactly these trial indices (replay)
   bool perturb = false;
   PerturbationParams perturbation;
   uint64_t seed = 0;
-  std::string poster;           // empty: the default poster
+  std::string poster;  // empty: the default poster
   TrialConfig trial;
   int shard_index = 0, shard_count = 1;
-  std::string out_path;         // JSONL file; empty: standard output
-  bool resume = false;          // skip the trials out_path already holds (same label, seed and poster)
-  std::string trace_dir;        // non-empty: one CSV trace per trial there
+  std::string out_path;   // JSONL file; empty: standard output
+  bool resume = false;    // skip the trials out_path already holds (same label, seed and poster)
+  std::string trace_dir;  // non-empty: one CSV trace per trial there
   bool progress = true;
 };
 
@@ -37,8 +37,8 @@ std::vector<int> selectTrialIndices(const SimRunConfig& config);
 
 // `indices` less those whose trial `path` already records under `label`, `seed` and `poster` (nothing when `path`
 // does not exist yet): a long run that was stopped continues where it ended.
-std::vector<int> trialsNotYetRecorded(const std::vector<int>& indices, const std::string& path, const std::string& label,
-                                      uint64_t seed, const std::string& poster);
+std::vector<int> trialsNotYetRecorded(const std::vector<int>& indices, const std::string& path,
+                                      const std::string& label, uint64_t seed, const std::string& poster);
 
 // The poster path a trial record names: the configured one, or the default poster's.
 std::string recordedPoster(const SimRunConfig& config);

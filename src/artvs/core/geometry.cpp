@@ -55,9 +55,7 @@ Twist logSE3(const Pose& pose) {
 
 Pose integrateBodyTwist(const Pose& wMc, const Twist& v, double dt) { return wMc * expSE3(v * dt); }
 
-double translationErrorCm(const Pose& a, const Pose& b) {
-  return 100.0 * (a.translation() - b.translation()).norm();
-}
+double translationErrorCm(const Pose& a, const Pose& b) { return 100.0 * (a.translation() - b.translation()).norm(); }
 
 double rotationErrorDeg(const Pose& a, const Pose& b) {
   const Eigen::Matrix3d R = a.rotation().transpose() * b.rotation();

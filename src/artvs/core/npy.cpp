@@ -67,7 +67,8 @@ NpyArray readNpy(const std::string& path) {
 
 void writeNpy(const std::string& path, const std::vector<size_t>& shape, const float* data) {
   std::string shape_str = "(";
-  for (size_t i = 0; i < shape.size(); ++i) shape_str += std::to_string(shape[i]) + (shape.size() == 1 ? "," : i + 1 < shape.size() ? ", " : "");
+  for (size_t i = 0; i < shape.size(); ++i)
+    shape_str += std::to_string(shape[i]) + (shape.size() == 1 ? "," : i + 1 < shape.size() ? ", " : "");
   shape_str += ")";
   std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': " + shape_str + ", }";
   // Pad so that magic + length + header + newline is a multiple of 64 bytes.

@@ -39,7 +39,9 @@ class Backbone {
   virtual std::vector<FeatureGrid> extract(const std::vector<cv::Mat>& images, cv::Size input) = 0;
 
   // One image at the native size.
-  FeatureGrid extract(const cv::Mat& image) { return extract(std::vector<cv::Mat>{image}, {nativeSize(), nativeSize()}).front(); }
+  FeatureGrid extract(const cv::Mat& image) {
+    return extract(std::vector<cv::Mat>{image}, {nativeSize(), nativeSize()}).front();
+  }
 };
 
 // "builtin" gives the training-free backbone, "builtin-centred" its variant with centred cell histograms

@@ -45,7 +45,8 @@ void BlockedAttention::prepare(const Problem& pr) {
   if (pr.T % pr.bk_max) cols.push_back(pr.T % pr.bk_max);
   for (const int64_t bq : rows)
     for (const int64_t bk : cols) {
-      matmuls_.prepare(queryTile(bq, pr.hd, pr.type), keyTile(bk, pr.hd, pr.type), scoreTile(bq, bk, DnnlType::f32), false);
+      matmuls_.prepare(queryTile(bq, pr.hd, pr.type), keyTile(bk, pr.hd, pr.type), scoreTile(bq, bk, DnnlType::f32),
+                       false);
       for (const bool acc : {false, true})
         matmuls_.prepare(scoreTile(bq, bk, pr.type), valueTile(bk, pr.hd, pr.type), outTile(bq, pr.hd), acc);
     }
@@ -68,7 +69,8 @@ void BlockedAttention::attendItem(const Problem& pr, int64_t item, Workspace& ws
     const int64_t bk = std::min(pr.bk_max, T - k0);
     const bool first = k0 == 0;
     // S = Q K^T on this tile.
-    const auto& qk = matmuls_.prepare(queryTile(bq, hd, pr.type), keyTile(bk, hd, pr.type), scoreTile(bq, bk, DnnlType::f32), false);
+    const auto& qk =
+        matmuls_.prepare(queryTile(bq, hd, pr.type), keyTile(bk, hd, pr.type), scoreTile(bq, bk, DnnlType::f32), false);
     const auto& pv = matmuls_.prepare(scoreTile(bq, bk, pr.type), valueTile(bk, hd, pr.type), outTile(bq, hd), !first);
     void* scratch = ws.scratchpad.reserve(std::max(qk.scratch_bytes, pv.scratch_bytes));
     const size_t kv_at = static_cast<size_t>((pair * T + k0) * hd) * pr.esize;
@@ -77,8 +79,10 @@ void BlockedAttention::attendItem(const Problem& pr, int64_t item, Workspace& ws
     for (int64_t r = 0; r < bq; ++r) {
       float alpha = 0;
       const float* s = scores + r * bk;
-      const float sum = bf16 ? softmaxRowUpdateBf16(s, static_cast<int>(bk), &row_max[r], static_cast<uint16_t*>(probs) + r * bk, &alpha)
-                             : softmaxRowUpdate(s, static_cast<int>(bk), &row_max[r], static_cast<float*>(probs) + r * bk, &alpha);
+      const float sum =
+          bf16 ? softmaxRowUpdateBf16(s, static_cast<int>(bk), &row_max[r], static_cast<uint16_t*>(probs) + r * bk,
+                                      &alpha)
+               : softmaxRowUpdate(s, static_cast<int>(bk), &row_max[r], static_cast<float*>(probs) + r * bk, &alpha);
       row_sum[r] = row_sum[r] * alpha + sum;
       if (!first && alpha != 1.0f) {
         float* o = acc + r * hd;
@@ -109,10 +113,19 @@ void BlockedAttention::attendItem(const Problem& pr, int64_t item, Workspace& ws
 }
 
 BlockedAttention::Problem BlockedAttention::problem(const void* q, const void* k, const void* v, int batch, int heads,
-                                                   int tokens, int head_dim, DnnlType type, void* out) {
-  return {static_cast<const uint8_t*>(q), static_cast<const uint8_t*>(k), static_cast<const uint8_t*>(v), out, heads, tokens,
-          head_dim, static_cast<int64_t>(batch) * heads, type, type == DnnlType::bf16 ? 2u : 4u,
-          balancedBlock(tokens, kQueryBlock), balancedBlock(tokens, kKeyBlock)};
+                                                    int tokens, int head_dim, DnnlType type, void* out) {
+  return {static_cast<const uint8_t*>(q),
+          static_cast<const uint8_t*>(k),
+          static_cast<const uint8_t*>(v),
+          out,
+          heads,
+          tokens,
+          head_dim,
+          static_cast<int64_t>(batch) * heads,
+          type,
+          type == DnnlType::bf16 ? 2u : 4u,
+          balancedBlock(tokens, kQueryBlock),
+          balancedBlock(tokens, kKeyBlock)};
 }
 
 void BlockedAttention::prepareTeam(int batch, int heads, int tokens, int head_dim, DnnlType type, int threads) {

@@ -21,8 +21,8 @@ class BlockedAttention {
   // thread of the team calls runInTeam() with the same arguments; the (image, head, query tile) items are shared
   // out and all threads leave when the last item is done.
   void prepareTeam(int batch, int heads, int tokens, int head_dim, DnnlType type, int threads);
-  void runInTeam(const void* q, const void* k, const void* v, int batch, int heads, int tokens, int head_dim, DnnlType type,
-                 void* out);
+  void runInTeam(const void* q, const void* k, const void* v, int batch, int heads, int tokens, int head_dim,
+                 DnnlType type, void* out);
 
   // Tile sizes (tokens), balanced so that no sliver tile remains; small inputs run as a single tile per head.
   static constexpr int kQueryBlock = 320;

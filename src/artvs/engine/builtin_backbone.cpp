@@ -145,8 +145,8 @@ void orientedMaps(const cv::Mat& gray, std::vector<float>& maps) {
 // (65 or 129 taps) but reads it only at the cell centres, a sparse grid (~18 x 18 points for 256 x 256); so the
 // separable blur is evaluated at just those rows (vertical pass, full width) and then those columns. Same kernel
 // (cv::getGaussianKernel, as cv::GaussianBlur uses for float) and BORDER_REFLECT: equal up to float rounding.
-void sparseOrientedBlock(const std::vector<float>& maps, int rows, int cols, double scale, int offset, bool root, bool centre,
-                         FeatureGrid& g) {
+void sparseOrientedBlock(const std::vector<float>& maps, int rows, int cols, double scale, int offset, bool root,
+                         bool centre, FeatureGrid& g) {
   const float cell = static_cast<float>(scale * kPatch / kCells);
   const double sigma = 0.5 * cell;
   const int ksize = cvRound(sigma * 8 + 1) | 1, radius = ksize / 2;
@@ -159,7 +159,9 @@ void sparseOrientedBlock(const std::vector<float>& maps, int rows, int cols, dou
   // share one multiply. (Register-blocked column strips were tried: slower, the strided row reads miss the cache.)
   thread_local std::vector<float> vert;
   vert.resize(py.pixels.size() * width);
-  const auto row = [&](int y) { return maps.data() + static_cast<size_t>(cv::borderInterpolate(y, rows, cv::BORDER_REFLECT)) * width; };
+  const auto row = [&](int y) {
+    return maps.data() + static_cast<size_t>(cv::borderInterpolate(y, rows, cv::BORDER_REFLECT)) * width;
+  };
   for (size_t sy = 0; sy < py.pixels.size(); ++sy) {
     float* out = vert.data() + sy * width;
     const int y = py.pixels[sy];
@@ -180,7 +182,8 @@ void sparseOrientedBlock(const std::vector<float>& maps, int rows, int cols, dou
   std::vector<int> taps(static_cast<size_t>(ksize));
   for (size_t sx = 0; sx < nx; ++sx) {
     for (int t = 0; t < ksize; ++t)
-      taps[static_cast<size_t>(t)] = cv::borderInterpolate(px.pixels[sx] - radius + t, cols, cv::BORDER_REFLECT) * kOrientations;
+      taps[static_cast<size_t>(t)] =
+          cv::borderInterpolate(px.pixels[sx] - radius + t, cols, cv::BORDER_REFLECT) * kOrientations;
     for (size_t sy = 0; sy < py.pixels.size(); ++sy) {
       const float* in = vert.data() + sy * width;
       float acc[kOrientations] = {};
@@ -193,7 +196,9 @@ void sparseOrientedBlock(const std::vector<float>& maps, int rows, int cols, dou
   }
 
   // Bilinear gather of the 4 x 4 cells of every token, then the SIFT/RootSIFT normalisation.
-  const auto at = [&](int sy, int sx) { return blurred.data() + (static_cast<size_t>(sy) * nx + static_cast<size_t>(sx)) * kOrientations; };
+  const auto at = [&](int sy, int sx) {
+    return blurred.data() + (static_cast<size_t>(sy) * nx + static_cast<size_t>(sx)) * kOrientations;
+  };
   for (int r = 0; r < g.rows; ++r)
     for (int c = 0; c < g.cols; ++c) {
       float* v = g.token(r, c) + offset;
@@ -269,7 +274,8 @@ class BuiltinBackbone : public Backbone {
       if (params_.kind == BuiltinDescriptor::Sift)
         siftBlock(gray, params_.scales[s], offset, g);
       else if (fast)
-        sparseOrientedBlock(maps, gray.rows, gray.cols, params_.scales[s], offset, params_.root, params_.centre_cells, g);
+        sparseOrientedBlock(maps, gray.rows, gray.cols, params_.scales[s], offset, params_.root, params_.centre_cells,
+                            g);
       else
         orientedGradientBlock(gray, params_.scales[s], offset, g);
     }
@@ -277,8 +283,9 @@ class BuiltinBackbone : public Backbone {
     return g;
   }
 
-  // Reference dense DAISY-like block (params.reference): for each of 8 directions o, the half-wave rectified derivative max(0, <grad, o>),
-  // smoothed by a Gaussian of the cell size and read at the 4 x 4 cell centres of a window `scale` patches wide.
+  // Reference dense DAISY-like block (params.reference): for each of 8 directions o, the half-wave rectified derivative
+  // max(0, <grad, o>), smoothed by a Gaussian of the cell size and read at the 4 x 4 cell centres of a window `scale`
+  // patches wide.
   void orientedGradientBlock(const cv::Mat& gray, double scale, int offset, FeatureGrid& g) const {
     cv::Mat f, gx, gy;
     gray.convertTo(f, CV_32F, 1.0 / 255.0);
@@ -298,11 +305,13 @@ class BuiltinBackbone : public Backbone {
           float* v = g.token(r, c) + offset;
           for (int iy = 0; iy < kCells; ++iy)
             for (int ix = 0; ix < kCells; ++ix)
-              v[(iy * kCells + ix) * kOrientations + o] =
-                  bilinear(dir, cx + (static_cast<float>(ix) - 1.5f) * cell, cy + (static_cast<float>(iy) - 1.5f) * cell);
+              v[(iy * kCells + ix) * kOrientations + o] = bilinear(dir, cx + (static_cast<float>(ix) - 1.5f) * cell,
+                                                                   cy + (static_cast<float>(iy) - 1.5f) * cell);
         }
     }
-    for (int i = 0; i < g.count(); ++i) normaliseBlock(g.data.data() + static_cast<size_t>(i) * g.dim + offset, kBlockDim, params_.root, params_.centre_cells);
+    for (int i = 0; i < g.count(); ++i)
+      normaliseBlock(g.data.data() + static_cast<size_t>(i) * g.dim + offset, kBlockDim, params_.root,
+                     params_.centre_cells);
   }
 
   // Upright SIFT at every patch centre. OpenCV's SIFT window is about 6 keypoint sizes wide (4 x 4 cells of
@@ -312,7 +321,8 @@ class BuiltinBackbone : public Backbone {
     const float size = static_cast<float>(scale * kPatch / 6.0);
     for (int r = 0; r < g.rows; ++r)
       for (int c = 0; c < g.cols; ++c)
-        kps.emplace_back(cv::Point2f((static_cast<float>(c) + 0.5f) * kPatch, (static_cast<float>(r) + 0.5f) * kPatch), size, 0.0f);
+        kps.emplace_back(cv::Point2f((static_cast<float>(c) + 0.5f) * kPatch, (static_cast<float>(r) + 0.5f) * kPatch),
+                         size, 0.0f);
     const size_t expected = kps.size();
     cv::Mat desc;
     cv::SIFT::create()->compute(gray, kps, desc);  // one instance per call: extract may run on several threads

@@ -18,7 +18,7 @@ struct BuiltinBackboneParams {
   // Descriptor window sides in patches, one 128-D block per entry (concatenated, each block unit-norm). {4, 8}
   // matched best of the variants tried on translated photos (Klimt, Solvay; half-patch shifts included).
   std::vector<double> scales = {4.0, 8.0};
-  bool root = true;            // RootSIFT (L1 normalise, square root) after the SIFT-style clip at 0.2
+  bool root = true;  // RootSIFT (L1 normalise, square root) after the SIFT-style clip at 0.2
   // Subtract each cell's mean orientation response after the normalisation, then L2 again: noise and erased areas
   // (isotropic histograms) no longer match each other with cosines near 1. Backbone name "builtin-centred".
   bool centre_cells = false;

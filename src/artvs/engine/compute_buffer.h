@@ -21,7 +21,9 @@ class ComputeBuffer {
     return data_.get();
   }
   template <typename T>
-  T* as(size_t count) { return static_cast<T*>(reserve(count * sizeof(T))); }
+  T* as(size_t count) {
+    return static_cast<T*>(reserve(count * sizeof(T)));
+  }
   void release() {
     data_.reset();
     capacity_ = 0;

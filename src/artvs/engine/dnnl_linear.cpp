@@ -88,15 +88,17 @@ void PackedLinear::run(const void* src, void* dst, int rows) {
   std::unordered_map<int, memory> args{
       {DNNL_ARG_SRC, src_mem}, {DNNL_ARG_WEIGHTS, c.weights}, {DNNL_ARG_BIAS, bias_}, {DNNL_ARG_DST, dst_mem}};
   if (c.scratch_bytes > 0)
-    args.emplace(DNNL_ARG_SCRATCHPAD, memory(memory::desc({static_cast<memory::dim>(c.scratch_bytes)}, memory::data_type::u8, Tag::a),
-                                             dnnlEngine(), scratch.reserve(c.scratch_bytes)));
+    args.emplace(DNNL_ARG_SCRATCHPAD,
+                 memory(memory::desc({static_cast<memory::dim>(c.scratch_bytes)}, memory::data_type::u8, Tag::a),
+                        dnnlEngine(), scratch.reserve(c.scratch_bytes)));
   c.matmul.execute(stream, args);
   stream.wait();
 }
 
 const BatchMatmulCache::Entry& BatchMatmulCache::prepare(const StridedMatrix& a, const StridedMatrix& b,
                                                          const StridedMatrix& c, bool accumulate) {
-  const auto key = std::make_tuple(a.dims, a.strides, a.type, b.dims, b.strides, b.type, c.dims, c.strides, c.type, accumulate);
+  const auto key =
+      std::make_tuple(a.dims, a.strides, a.type, b.dims, b.strides, b.type, c.dims, c.strides, c.type, accumulate);
   auto it = cache_.find(key);
   if (it == cache_.end()) {
     Entry e;
@@ -121,11 +123,12 @@ const BatchMatmulCache::Entry& BatchMatmulCache::prepare(const StridedMatrix& a,
 void BatchMatmulCache::execute(const Entry& e, const void* a, const void* b, void* c, void* scratch) {
   // One stream per thread: primitives are immutable and may run concurrently, streams are not shared.
   thread_local dnnl::stream stream(dnnlEngine());
-  memory am(e.a, dnnlEngine(), const_cast<void*>(a)), bm(e.b, dnnlEngine(), const_cast<void*>(b)), cm(e.c, dnnlEngine(), c);
+  memory am(e.a, dnnlEngine(), const_cast<void*>(a)), bm(e.b, dnnlEngine(), const_cast<void*>(b)),
+      cm(e.c, dnnlEngine(), c);
   std::unordered_map<int, memory> args{{DNNL_ARG_SRC, am}, {DNNL_ARG_WEIGHTS, bm}, {DNNL_ARG_DST, cm}};
   if (e.scratch_bytes > 0)
-    args.emplace(DNNL_ARG_SCRATCHPAD, memory(memory::desc({static_cast<memory::dim>(e.scratch_bytes)}, memory::data_type::u8,
-                                                          memory::format_tag::a),
+    args.emplace(DNNL_ARG_SCRATCHPAD, memory(memory::desc({static_cast<memory::dim>(e.scratch_bytes)},
+                                                          memory::data_type::u8, memory::format_tag::a),
                                              dnnlEngine(), scratch));
   e.matmul.execute(stream, args);
   stream.wait();

@@ -22,7 +22,8 @@ class PackedLinear {
     AddToDst,  // dst += x W^T + b (the residual connection, in place)
   };
   PackedLinear() = default;
-  PackedLinear(const float* weight, const float* bias, int in, int out, DnnlType compute, DnnlType dst, Epilogue epilogue);
+  PackedLinear(const float* weight, const float* bias, int in, int out, DnnlType compute, DnnlType dst,
+               Epilogue epilogue);
 
   // src: [rows, in] of the compute type; dst: [rows, out] of the dst type, both dense row-major. Several threads
   // may run at once (each on its own stream and scratchpad) for row counts already prepared.
@@ -35,7 +36,7 @@ class PackedLinear {
  private:
   struct Compiled {
     dnnl::matmul matmul;
-    dnnl::memory weights;  // packed_ itself unless this row count wanted another layout
+    dnnl::memory weights;      // packed_ itself unless this row count wanted another layout
     size_t scratch_bytes = 0;  // scratchpad_mode::user: the caller's thread provides it
   };
   dnnl::matmul::primitive_desc describe(int rows, const dnnl::memory::desc& weights_md) const;
@@ -69,8 +70,8 @@ class BatchMatmulCache {
   static void execute(const Entry& entry, const void* a, const void* b, void* c, void* scratch);
 
  private:
-  std::map<std::tuple<dnnl::memory::dims, dnnl::memory::dims, DnnlType, dnnl::memory::dims, dnnl::memory::dims, DnnlType,
-                      dnnl::memory::dims, dnnl::memory::dims, DnnlType, bool>,
+  std::map<std::tuple<dnnl::memory::dims, dnnl::memory::dims, DnnlType, dnnl::memory::dims, dnnl::memory::dims,
+                      DnnlType, dnnl::memory::dims, dnnl::memory::dims, DnnlType, bool>,
            Entry>
       cache_;
 };

@@ -71,9 +71,12 @@ float halfToFloat(uint16_t h) {
 
 const char* dtypeName(TensorDtype dtype) {
   switch (dtype) {
-    case TensorDtype::F32: return "F32";
-    case TensorDtype::F16: return "F16";
-    case TensorDtype::BF16: return "BF16";
+    case TensorDtype::F32:
+      return "F32";
+    case TensorDtype::F16:
+      return "F16";
+    case TensorDtype::BF16:
+      return "BF16";
   }
   return "?";
 }
@@ -89,7 +92,9 @@ size_t TensorInfo::elementCount() const {
 void convertToFloat(TensorDtype dtype, const uint8_t* bytes, size_t count, float* out) {
   // The data area need not be aligned, so every element is read through memcpy (little-endian host assumed).
   switch (dtype) {
-    case TensorDtype::F32: std::memcpy(out, bytes, count * 4); break;
+    case TensorDtype::F32:
+      std::memcpy(out, bytes, count * 4);
+      break;
     case TensorDtype::F16:
       for (size_t i = 0; i < count; ++i) {
         uint16_t h;
@@ -171,14 +176,17 @@ SafetensorsIndex parseSafetensors(const uint8_t* data, size_t size, const std::s
     const uint64_t begin = parseUnsigned(label, name, "data_offsets", offsets[0]);
     const uint64_t end = parseUnsigned(label, name, "data_offsets", offsets[1]);
     if (begin > end)
-      failTensor(label, name, "data_offsets [" + std::to_string(begin) + ", " + std::to_string(end) + ") end before they begin");
+      failTensor(label, name,
+                 "data_offsets [" + std::to_string(begin) + ", " + std::to_string(end) + ") end before they begin");
     if (end > data_size)
-      failTensor(label, name, "data_offsets [" + std::to_string(begin) + ", " + std::to_string(end) +
-                                  ") are out of range of the data area (" + std::to_string(data_size) + " bytes)");
+      failTensor(label, name,
+                 "data_offsets [" + std::to_string(begin) + ", " + std::to_string(end) +
+                     ") are out of range of the data area (" + std::to_string(data_size) + " bytes)");
     const uint64_t elem = dtypeSize(info.dtype);
     if (overflow || count > std::numeric_limits<uint64_t>::max() / elem || count * elem != end - begin)
-      failTensor(label, name, "byte count " + std::to_string(end - begin) + " does not match shape x dtype size (" +
-                                  (overflow ? std::string("overflow") : std::to_string(count) + " x " + std::to_string(elem)) + ")");
+      failTensor(label, name,
+                 "byte count " + std::to_string(end - begin) + " does not match shape x dtype size (" +
+                     (overflow ? std::string("overflow") : std::to_string(count) + " x " + std::to_string(elem)) + ")");
     info.begin = begin;
     info.end = end;
     info.bytes = data_area + begin;
@@ -189,7 +197,8 @@ SafetensorsIndex parseSafetensors(const uint8_t* data, size_t size, const std::s
   std::vector<std::pair<const std::string*, const TensorInfo*>> by_start;
   for (const auto& [name, info] : index.tensors)
     if (info.end > info.begin) by_start.emplace_back(&name, &info);
-  std::sort(by_start.begin(), by_start.end(), [](const auto& a, const auto& b) { return a.second->begin < b.second->begin; });
+  std::sort(by_start.begin(), by_start.end(),
+            [](const auto& a, const auto& b) { return a.second->begin < b.second->begin; });
   for (size_t i = 1; i < by_start.size(); ++i)
     if (by_start[i].second->begin < by_start[i - 1].second->end)
       failTensor(label, *by_start[i].first, "data_offsets overlap those of tensor '" + *by_start[i - 1].first + "'");

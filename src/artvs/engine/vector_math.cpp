@@ -15,7 +15,7 @@ namespace {
 template <typename Out, typename Store>
 void layerNormImpl(const float* x, size_t x_stride, size_t rows, int d, const float* w, const float* b, float eps,
                    Out* out, size_t out_stride, Store store) {
-#pragma omp parallel for schedule(static) if (rows * static_cast<size_t>(d) >= kMinParallelElements)
+#pragma omp parallel for schedule(static) if (rows * static_cast <size_t>(d) >= kMinParallelElements)
   for (size_t r = 0; r < rows; ++r) {
     const float* xr = x + r * x_stride;
     float sum = 0;
@@ -143,8 +143,7 @@ void layerNormRowsBf16(const float* x, size_t x_stride, size_t rows, int d, cons
                   for (int start = 0; start < n; start += 1024) {
                     const int len = std::min(1024, n - start);
 #pragma omp simd
-                    for (int i = 0; i < len; ++i)
-                      tmp[i] = (xr[start + i] - mean) * inv * wv[start + i] + bv[start + i];
+                    for (int i = 0; i < len; ++i) tmp[i] = (xr[start + i] - mean) * inv * wv[start + i] + bv[start + i];
                     floatsToBf16(tmp, o + start, static_cast<size_t>(len));
                   }
                 });

@@ -9,12 +9,15 @@ namespace artvs {
 PosInterp resolvePosInterp(const ViTConfig& config, const BackboneOptions& options) {
   const PosInterp mode = options.pos_interp.value_or(PosInterp::Hf);
   if (mode == PosInterp::Official && config.variant != ViTVariant::Dinov2)
-    throw Error(std::string("pos_interp \"official\" applies to model_type dinov2 only, not ") + variantName(config.variant));
+    throw Error(std::string("pos_interp \"official\" applies to model_type dinov2 only, not ") +
+                variantName(config.variant));
   return mode;
 }
 
-ViTBackbone::ViTBackbone(const ViTConfig& config, const ViTWeights& weights, const BackboneOptions& options, std::string name)
-    : name_(std::move(name)), model_(config, weights, options.precision, resolvePosInterp(config, options), options.threads) {}
+ViTBackbone::ViTBackbone(const ViTConfig& config, const ViTWeights& weights, const BackboneOptions& options,
+                         std::string name)
+    : name_(std::move(name)),
+      model_(config, weights, options.precision, resolvePosInterp(config, options), options.threads) {}
 
 std::vector<FeatureGrid> ViTBackbone::extract(const std::vector<cv::Mat>& images, cv::Size input) {
   const int p = patchSize();

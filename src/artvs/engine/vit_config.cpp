@@ -27,14 +27,16 @@ int optionalInt(const json& j, const char* key, int fallback, const std::string&
   if (!j.contains(key) || j[key].is_null()) return fallback;
   const json& v = j[key];
   if (!v.is_number_integer() || v.get<int64_t>() < (allow_zero ? 0 : 1) || v.get<int64_t>() > 1'000'000)
-    fail(label, std::string("field \"") + key + "\" must be a " + (allow_zero ? "non-negative" : "positive") + " integer");
+    fail(label,
+         std::string("field \"") + key + "\" must be a " + (allow_zero ? "non-negative" : "positive") + " integer");
   return v.get<int>();
 }
 
 double requirePositive(const json& j, const char* key, const std::string& label) {
   if (!j.contains(key)) fail(label, std::string("missing required field \"") + key + "\"");
   const json& v = j[key];
-  if (!v.is_number() || !(v.get<double>() > 0)) fail(label, std::string("field \"") + key + "\" must be a positive number");
+  if (!v.is_number() || !(v.get<double>() > 0))
+    fail(label, std::string("field \"") + key + "\" must be a positive number");
   return v.get<double>();
 }
 
@@ -48,9 +50,12 @@ bool optionalBool(const json& j, const char* key, bool fallback, const std::stri
 
 const char* variantName(ViTVariant variant) {
   switch (variant) {
-    case ViTVariant::Dinov2: return "dinov2";
-    case ViTVariant::Dinov2WithRegisters: return "dinov2_with_registers";
-    case ViTVariant::Dinov3: return "dinov3_vit";
+    case ViTVariant::Dinov2:
+      return "dinov2";
+    case ViTVariant::Dinov2WithRegisters:
+      return "dinov2_with_registers";
+    case ViTVariant::Dinov3:
+      return "dinov3_vit";
   }
   return "?";
 }
@@ -63,10 +68,14 @@ ViTConfig parseViTConfig(const std::string& json_text, const std::string& label)
   const std::string type = j["model_type"].get<std::string>();
 
   ViTConfig c;
-  if (type == "dinov2") c.variant = ViTVariant::Dinov2;
-  else if (type == "dinov2_with_registers") c.variant = ViTVariant::Dinov2WithRegisters;
-  else if (type == "dinov3_vit") c.variant = ViTVariant::Dinov3;
-  else fail(label, "unsupported model_type \"" + type + "\" (supported: dinov2, dinov2_with_registers, dinov3_vit)");
+  if (type == "dinov2")
+    c.variant = ViTVariant::Dinov2;
+  else if (type == "dinov2_with_registers")
+    c.variant = ViTVariant::Dinov2WithRegisters;
+  else if (type == "dinov3_vit")
+    c.variant = ViTVariant::Dinov3;
+  else
+    fail(label, "unsupported model_type \"" + type + "\" (supported: dinov2, dinov2_with_registers, dinov3_vit)");
 
   c.hidden_size = requireInt(j, "hidden_size", label);
   c.num_heads = requireInt(j, "num_attention_heads", label);

@@ -10,16 +10,16 @@ const char* variantName(ViTVariant variant);  // the config's model_type
 
 struct ViTConfig {
   ViTVariant variant = ViTVariant::Dinov2;
-  int hidden_size = 0;        // D
+  int hidden_size = 0;  // D
   int num_heads = 0;
   int num_layers = 0;
-  int mlp_hidden = 0;         // hidden width of the MLP (mlp_ratio x D or intermediate_size)
+  int mlp_hidden = 0;  // hidden width of the MLP (mlp_ratio x D or intermediate_size)
   int patch_size = 0;
   int num_registers = 0;
-  int image_size = 0;         // training size of the learned position embedding (DINOv2: 518 -> 37 x 37 grid)
-  int native_size = 0;        // nativeSize(): 224 for DINOv2-S, 256 for DINOv3-S unless "artvs_native_size" says
+  int image_size = 0;   // training size of the learned position embedding (DINOv2: 518 -> 37 x 37 grid)
+  int native_size = 0;  // nativeSize(): 224 for DINOv2-S, 256 for DINOv3-S unless "artvs_native_size" says
   double layer_norm_eps = 0;
-  double rope_theta = 0;      // DINOv3 only
+  double rope_theta = 0;  // DINOv3 only
   bool query_bias = true, key_bias = true, value_bias = true, proj_bias = true, mlp_bias = true;
 
   int headDim() const { return hidden_size / num_heads; }

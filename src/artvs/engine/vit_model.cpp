@@ -46,7 +46,8 @@ ViTModel::ViTModel(const ViTConfig& config, const ViTWeights& w, Precision preci
   norm_w_ = w.norm_w;
   norm_b_ = w.norm_b;
   // The patch embedding stays in f32 in both modes: a small share of the work, and it feeds the whole network.
-  patch_embed_ = PackedLinear(w.patch_w.data(), w.patch_b.data(), 3 * p * p, D, DnnlType::f32, DnnlType::f32, Epilogue::None);
+  patch_embed_ =
+      PackedLinear(w.patch_w.data(), w.patch_b.data(), 3 * p * p, D, DnnlType::f32, DnnlType::f32, Epilogue::None);
   const DnnlType hidden_type = compute_;
   for (const ViTLayerWeights& l : w.layers) {
     Layer layer;
@@ -75,7 +76,8 @@ const std::vector<float>& ViTModel::patchPositions(int hp, int wp) {
   const auto key = std::make_pair(hp, wp);
   auto it = patch_positions_.find(key);
   if (it != patch_positions_.end()) return it->second;
-  PositionResize mode = pos_interp_ == PosInterp::Official ? PositionResize::BicubicOfficial : PositionResize::BicubicHf;
+  PositionResize mode =
+      pos_interp_ == PosInterp::Official ? PositionResize::BicubicOfficial : PositionResize::BicubicHf;
   if (config_.variant == ViTVariant::Dinov2WithRegisters) mode = PositionResize::BicubicAntialias;
   const int G = config_.positionGrid(), D = config_.hidden_size;
   // Row 0 of the table is the CLS position; the G x G patch grid follows.
@@ -160,8 +162,8 @@ void splitHeadsOf(const Elem* qkv, int64_t row_begin, int64_t row_end, int token
 
 }  // namespace
 
-void ViTModel::splitHeads(const void* qkv, int tokens, int64_t row_begin, int64_t row_end, const RopeTable* rope, void* q,
-                          void* k, void* v) const {
+void ViTModel::splitHeads(const void* qkv, int tokens, int64_t row_begin, int64_t row_end, const RopeTable* rope,
+                          void* q, void* k, void* v) const {
   const float scale = 1.0f / std::sqrt(static_cast<float>(config_.headDim()));
   const int D = config_.hidden_size, H = config_.num_heads, hd = config_.headDim(), prefix = config_.prefixTokens();
   if (compute_ == DnnlType::bf16)
@@ -172,18 +174,22 @@ void ViTModel::splitHeads(const void* qkv, int tokens, int64_t row_begin, int64_
                  static_cast<float*>(q), static_cast<float*>(k), static_cast<float*>(v));
 }
 
-void ViTModel::layerNorm(const float* x, size_t rows, const std::vector<float>& w, const std::vector<float>& b, void* out) const {
+void ViTModel::layerNorm(const float* x, size_t rows, const std::vector<float>& w, const std::vector<float>& b,
+                         void* out) const {
   const int D = config_.hidden_size;
   const auto eps = static_cast<float>(config_.layer_norm_eps);
-  if (compute_ == DnnlType::bf16) layerNormRowsBf16(x, D, rows, D, w.data(), b.data(), eps, static_cast<uint16_t*>(out), D);
-  else layerNormRows(x, D, rows, D, w.data(), b.data(), eps, static_cast<float*>(out), D);
+  if (compute_ == DnnlType::bf16)
+    layerNormRowsBf16(x, D, rows, D, w.data(), b.data(), eps, static_cast<uint16_t*>(out), D);
+  else
+    layerNormRows(x, D, rows, D, w.data(), b.data(), eps, static_cast<float*>(out), D);
 }
 
 std::vector<float> ViTModel::embed(const float* image, int height, int width) {
   setThreads();
   const int p = config_.patch_size;
   if (height <= 0 || width <= 0 || height % p || width % p)
-    throw Error("ViT: input " + std::to_string(width) + "x" + std::to_string(height) + " is not a multiple of the patch size");
+    throw Error("ViT: input " + std::to_string(width) + "x" + std::to_string(height) +
+                " is not a multiple of the patch size");
   const size_t T = static_cast<size_t>(config_.prefixTokens()) + static_cast<size_t>(height / p) * (width / p);
   std::vector<float> tokens(T * config_.hidden_size);
   embedTokens({image}, height, width, tokens.data());
@@ -195,8 +201,8 @@ std::vector<FeatureGrid> ViTModel::forward(const std::vector<const float*>& imag
   setThreads();
   const int p = config_.patch_size, D = config_.hidden_size, F = config_.mlp_hidden, H = config_.num_heads;
   if (height <= 0 || width <= 0 || height % p || width % p)
-    throw Error("ViT: input " + std::to_string(width) + "x" + std::to_string(height) + " is not a multiple of the patch size " +
-                std::to_string(p));
+    throw Error("ViT: input " + std::to_string(width) + "x" + std::to_string(height) +
+                " is not a multiple of the patch size " + std::to_string(p));
   const int hp = height / p, wp = width / p, prefix = config_.prefixTokens(), T = prefix + hp * wp;
   const int B = static_cast<int>(images.size());
   const size_t M = static_cast<size_t>(B) * T, esize = compute_ == DnnlType::bf16 ? 2 : 4;
@@ -208,7 +214,8 @@ std::vector<FeatureGrid> ViTModel::forward(const std::vector<const float*>& imag
   // 2-core VM a hand-off costs ~50 us, a fifth of a 256 x 256 pass), and each thread's rows stay in its cache.
   const int threads = std::max(1, std::min(omp_get_max_threads(), static_cast<int>(M)));
   std::vector<size_t> row_begin(static_cast<size_t>(threads) + 1);
-  for (int t = 0; t <= threads; ++t) row_begin[static_cast<size_t>(t)] = M * static_cast<size_t>(t) / static_cast<size_t>(threads);
+  for (int t = 0; t <= threads; ++t)
+    row_begin[static_cast<size_t>(t)] = M * static_cast<size_t>(t) / static_cast<size_t>(threads);
   // MLP rows per chunk: a thread's share in equal chunks of at most kMlpRows (the hidden activations stay in cache).
   const auto chunkRows = [](size_t rows) {
     const size_t chunks = std::max<size_t>(1, (rows + kMlpRows - 1) / kMlpRows);
@@ -222,10 +229,12 @@ std::vector<FeatureGrid> ViTModel::forward(const std::vector<const float*>& imag
   if (prepared_for_ != std::make_tuple(B, T, threads)) {
     for (Layer& layer : layers_)
       for (int t = 0; t < threads; ++t) {
-        const size_t rows = row_begin[static_cast<size_t>(t) + 1] - row_begin[static_cast<size_t>(t)], chunk = chunkRows(rows);
+        const size_t rows = row_begin[static_cast<size_t>(t) + 1] - row_begin[static_cast<size_t>(t)],
+                     chunk = chunkRows(rows);
         for (PackedLinear* linear : {&layer.qkv, &layer.proj}) linear->prepare(static_cast<int>(rows));
         for (size_t r0 = 0; r0 < rows; r0 += chunk)
-          for (PackedLinear* linear : {&layer.fc1, &layer.fc2}) linear->prepare(static_cast<int>(std::min(chunk, rows - r0)));
+          for (PackedLinear* linear : {&layer.fc1, &layer.fc2})
+            linear->prepare(static_cast<int>(std::min(chunk, rows - r0)));
       }
     attention_.prepareTeam(B, H, T, config_.headDim(), compute_, threads);
     prepared_for_ = std::make_tuple(B, T, threads);

@@ -52,9 +52,10 @@ class ViTModel {
   const RopeTable& rope(int hp, int wp);
   // Rows [row_begin, row_end) of qkv [B * T, 3D] -> q, k, v [B * H, T, hd], all of the compute type (RoPE on
   // patch tokens when `rope` is given, q scaled).
-  void splitHeads(const void* qkv, int tokens, int64_t row_begin, int64_t row_end, const RopeTable* rope, void* q, void* k,
-                  void* v) const;
-  void layerNorm(const float* x, size_t rows, const std::vector<float>& w, const std::vector<float>& b, void* out) const;
+  void splitHeads(const void* qkv, int tokens, int64_t row_begin, int64_t row_end, const RopeTable* rope, void* q,
+                  void* k, void* v) const;
+  void layerNorm(const float* x, size_t rows, const std::vector<float>& w, const std::vector<float>& b,
+                 void* out) const;
 
   ViTConfig config_;
   Precision precision_;

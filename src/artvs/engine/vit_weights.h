@@ -13,7 +13,7 @@ struct ViTLayerWeights {
   std::vector<float> norm1_w, norm1_b, norm2_w, norm2_b;
   std::vector<float> q_w, q_b, k_w, k_b, v_w, v_b;  // absent biases are stored as zeros
   std::vector<float> o_w, o_b;
-  std::vector<float> ls1, ls2;                      // LayerScale lambdas
+  std::vector<float> ls1, ls2;  // LayerScale lambdas
   std::vector<float> fc1_w, fc1_b, fc2_w, fc2_b;
 };
 
@@ -23,7 +23,7 @@ struct ViTWeights {
   std::vector<float> position_embeddings;  // [1 + G*G, D] (DINOv2 only)
   std::vector<float> patch_w, patch_b;     // [D, 3, p, p], [D]
   std::vector<ViTLayerWeights> layers;
-  std::vector<float> norm_w, norm_b;       // final LayerNorm
+  std::vector<float> norm_w, norm_b;  // final LayerNorm
 };
 
 // Loads and checks every tensor against `config`; `dtype` receives the checkpoint's (common) storage dtype.

@@ -20,9 +20,12 @@ ClassicalKind classicalKindFromName(const std::string& name) {
 
 std::string classicalKindName(ClassicalKind kind) {
   switch (kind) {
-    case ClassicalKind::Sift: return "sift";
-    case ClassicalKind::Orb: return "orb";
-    case ClassicalKind::Akaze: return "akaze";
+    case ClassicalKind::Sift:
+      return "sift";
+    case ClassicalKind::Orb:
+      return "orb";
+    case ClassicalKind::Akaze:
+      return "akaze";
   }
   return "?";
 }
@@ -91,7 +94,8 @@ Correspondences ClassicalMatcher::match(const cv::Mat& image, ClassicalTiming* t
       matcher_->match(desc, desired_desc_, good);
     }
   }
-  std::stable_sort(good.begin(), good.end(), [](const cv::DMatch& a, const cv::DMatch& b) { return a.distance < b.distance; });
+  std::stable_sort(good.begin(), good.end(),
+                   [](const cv::DMatch& a, const cv::DMatch& b) { return a.distance < b.distance; });
   const int candidates = static_cast<int>(good.size());
   if (static_cast<int>(good.size()) > params_.max_matches) good.resize(static_cast<size_t>(params_.max_matches));
   Correspondences out;

@@ -19,13 +19,13 @@ ClassicalKind classicalKindFromName(const std::string& name);  // "sift", "orb",
 std::string classicalKindName(ClassicalKind kind);
 
 struct ClassicalParams {
-  int max_matches = 24;     // K
-  double ratio = 0.75;      // Lowe's ratio (SIFT only)
+  int max_matches = 24;  // K
+  double ratio = 0.75;   // Lowe's ratio (SIFT only)
 };
 
 struct ClassicalTiming {
   double detect_s = 0, match_s = 0;
-  int candidates = 0;       // matches that passed the ratio test / cross-check
+  int candidates = 0;  // matches that passed the ratio test / cross-check
 };
 
 class ClassicalMatcher {

@@ -100,7 +100,7 @@ void binnedCosineSimilarity(const FeatureGrid& desired, const FeatureGrid& curre
   // clamped neighbours are a contiguous run shifted by dx except at the two ends, so each add is a vector op.
   // Output columns are independent: shared over the threads for large grids (each sum keeps its order).
   const int dr = desired.rows, dc = desired.cols;
-#pragma omp parallel for schedule(static) if (static_cast<int64_t>(nd) * current.count() >= kParallelEntries)
+#pragma omp parallel for schedule(static) if (static_cast <int64_t>(nd) * current.count() >= kParallelEntries)
   for (int yj = 0; yj < cr; ++yj)
     for (int xj = 0; xj < cc; ++xj) {
       auto dst = out.col(yj * cc + xj);
@@ -152,8 +152,10 @@ Eigen::MatrixXf cosineSimilarity(const FeatureGrid& desired, const FeatureGrid& 
 }
 
 void patchSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Binning binning, Eigen::MatrixXf& out) {
-  if (binning == Binning::LogHierarchy1) binnedCosineSimilarity(desired, current, out);
-  else cosineSimilarity(desired, current, out);
+  if (binning == Binning::LogHierarchy1)
+    binnedCosineSimilarity(desired, current, out);
+  else
+    cosineSimilarity(desired, current, out);
 }
 
 Eigen::MatrixXf patchSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Binning binning) {

@@ -92,7 +92,7 @@ TiledMatching matchTiles(const std::vector<FeatureGrid>& desired, const std::vec
   for (size_t t = 0; t < n; ++t)
     if (desired[t].cols != side || current[t].cols != side || desired[t].rows != side || current[t].rows != side)
       throw Error("tiling: a tile's feature grid is not (S / patch size) patches square");
-  // Tiles are independent (each matches only its counterpart): one per thread at a time.
+      // Tiles are independent (each matches only its counterpart): one per thread at a time.
 #pragma omp parallel for schedule(dynamic, 1)
   for (size_t t = 0; t < n; ++t) per_tile[t] = bestBuddies(patchSimilarity(desired[t], current[t], binning));
   for (const PatchMatches& m : per_tile) out.candidates += static_cast<int>(m.size());

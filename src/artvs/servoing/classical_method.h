@@ -9,7 +9,9 @@ class ClassicalMethod final : public ServoMethod {
  public:
   explicit ClassicalMethod(ClassicalKind kind, const ClassicalParams& params = {}) : matcher_(kind, params) {}
   std::string name() const override { return classicalKindName(matcher_.kind()); }
-  void setDesired(const Frame& desired, uint64_t /*seed: deterministic*/) override { matcher_.setDesired(desired.image); }
+  void setDesired(const Frame& desired, uint64_t /*seed: deterministic*/) override {
+    matcher_.setDesired(desired.image);
+  }
   MethodStep match(const Frame& current) override;
 
  private:

@@ -47,8 +47,8 @@ IbvsOutput IbvsController::update(const Correspondences& matches, const cv::Mat&
     const int v = static_cast<int>(std::lround(m.current.y()));
     double z = std::numeric_limits<double>::quiet_NaN();
     if (u >= 0 && v >= 0 && u < depth.cols && v < depth.rows) z = depth.at<float>(v, u);
-    const bool finite = std::isfinite(m.current.x()) && std::isfinite(m.current.y()) &&
-                        std::isfinite(m.desired.x()) && std::isfinite(m.desired.y());
+    const bool finite = std::isfinite(m.current.x()) && std::isfinite(m.current.y()) && std::isfinite(m.desired.x()) &&
+                        std::isfinite(m.desired.y());
     if (!finite || !(z >= params_.min_depth && z <= params_.max_depth)) {
       ++out.dropped_depth;
       continue;
@@ -59,8 +59,8 @@ IbvsOutput IbvsController::update(const Correspondences& matches, const cv::Mat&
   }
   out.used = static_cast<int>(pts.size());
   if (out.used < params_.min_points) {
-    out.reason = "only " + std::to_string(out.used) + " usable correspondences (" +
-                 std::to_string(out.dropped_depth) + " dropped for invalid depth)";
+    out.reason = "only " + std::to_string(out.used) + " usable correspondences (" + std::to_string(out.dropped_depth) +
+                 " dropped for invalid depth)";
     return out;  // skipped: zero command, smoothing state untouched
   }
   const Eigen::Index k = out.used;

@@ -11,13 +11,13 @@
 namespace artvs {
 
 struct IbvsParams {
-  double gain = 0.2;            // lambda: 0.2 in simulation, 0.1 on the robot
-  double ema_alpha = 0.8;       // weight of the NEW velocity: v_ema = a v + (1 - a) v_ema_prev
-  double clip = 1.0;            // per-component limit of the published command (m/s, rad/s)
-  double min_depth = 1e-3;      // depths outside [min_depth, max_depth] (and NaN) drop their correspondence
+  double gain = 0.2;        // lambda: 0.2 in simulation, 0.1 on the robot
+  double ema_alpha = 0.8;   // weight of the NEW velocity: v_ema = a v + (1 - a) v_ema_prev
+  double clip = 1.0;        // per-component limit of the published command (m/s, rad/s)
+  double min_depth = 1e-3;  // depths outside [min_depth, max_depth] (and NaN) drop their correspondence
   double max_depth = 50.0;
-  int min_points = 4;           // fewer valid points: skip the iteration, publish zero
-  double pinv_tolerance = 1e-6; // singular values below tolerance * largest are treated as zero
+  int min_points = 4;            // fewer valid points: skip the iteration, publish zero
+  double pinv_tolerance = 1e-6;  // singular values below tolerance * largest are treated as zero
 };
 
 // Interaction matrix (2K x 6) of K normalised points x, y at depths Z (current-point depth).
@@ -41,7 +41,10 @@ class IbvsController {
   IbvsController(const CameraIntrinsics& camera, const IbvsParams& params = {});
   // Velocity from correspondences in pixels and the current depth map (CV_32F metres, current-image size).
   IbvsOutput update(const Correspondences& matches, const cv::Mat& depth);
-  void reset() { has_ema_ = false; ema_.setZero(); }
+  void reset() {
+    has_ema_ = false;
+    ema_.setZero();
+  }
   const IbvsParams& params() const { return params_; }
 
  private:

@@ -36,7 +36,7 @@ struct RotationCandidate {
 };
 
 struct RotationAlignment {
-  int angle = 0;  // the best candidate's angle (the lowest angle among equal scores)
+  int angle = 0;                              // the best candidate's angle (the lowest angle among equal scores)
   std::vector<RotationCandidate> candidates;  // 0, 90, 180, 270
 };
 

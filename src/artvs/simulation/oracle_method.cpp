@@ -16,7 +16,8 @@ void OracleMethod::setDesired(const Frame& desired, uint64_t seed) {
   Rng rng(seed);
   points_.clear();
   for (int i = 0; i < count_; ++i)
-    points_.emplace_back(rng.uniform(-height_m_ / 2, height_m_ / 2), rng.uniform(-width_m_ / 2, width_m_ / 2), poster_z_);
+    points_.emplace_back(rng.uniform(-height_m_ / 2, height_m_ / 2), rng.uniform(-width_m_ / 2, width_m_ / 2),
+                         poster_z_);
 }
 
 std::vector<std::pair<bool, Eigen::Vector2d>> OracleMethod::project(const Pose& wMc) const {

@@ -8,17 +8,17 @@
 namespace artvs {
 
 struct PoseSamplerParams {
-  int count = 500;                                  // N, divisible by 4; the set depends on N
+  int count = 500;  // N, divisible by 4; the set depends on N
   unsigned seed = 41;
-  Eigen::Vector3d centre{0.0, 0.0, 0.61};           // d
-  Eigen::Vector3d box{1.2, 1.2, 0.3};               // sampling box side lengths
-  double circle_step = 0.08;                        // look-at circles of radius step * (c + 1), c = 0..3
-  double max_roll_deg = 120.0;                      // roll linspace(-max, +max, N / 4)
+  Eigen::Vector3d centre{0.0, 0.0, 0.61};  // d
+  Eigen::Vector3d box{1.2, 1.2, 0.3};      // sampling box side lengths
+  double circle_step = 0.08;               // look-at circles of radius step * (c + 1), c = 0..3
+  double max_roll_deg = 120.0;             // roll linspace(-max, +max, N / 4)
 };
 
 struct InitialPose {
-  Pose wMc;                  // world from OPTICAL camera frame
-  Eigen::Vector3d look_at;   // the focus point it looks at
+  Pose wMc;                 // world from OPTICAL camera frame
+  Eigen::Vector3d look_at;  // the focus point it looks at
 };
 
 // N initial poses; an Error if N is not a positive multiple of 4.

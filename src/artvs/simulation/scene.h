@@ -10,11 +10,11 @@
 namespace artvs {
 
 struct PosterScene {
-  cv::Mat texture;                  // 8-bit BGR, 4:3; columns run along world -y, rows along world -x
-  double width_m = 0.80;            // along world y (texture columns)
-  double height_m = 0.60;           // along world x (texture rows)
-  double poster_z = 0.01;           // poster plane height
-  double ground_z = 0.0;            // ground plane height
+  cv::Mat texture;         // 8-bit BGR, 4:3; columns run along world -y, rows along world -x
+  double width_m = 0.80;   // along world y (texture columns)
+  double height_m = 0.60;  // along world x (texture rows)
+  double poster_z = 0.01;  // poster plane height
+  double ground_z = 0.0;   // ground plane height
   cv::Scalar ground_bgr{128, 128, 128};
 };
 

@@ -32,8 +32,9 @@ int idealRotationDeg(const Pose& initial_wMc, const Pose& desired_wMc) {
   return best;
 }
 
-TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc, const Renderer& current_renderer,
-                     const Pose& initial_wMc, uint64_t seed, const TrialConfig& config) {
+TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc,
+                     const Renderer& current_renderer, const Pose& initial_wMc, uint64_t seed,
+                     const TrialConfig& config) {
   TrialResult res;
   res.method = method.name();
   res.et0_cm = translationErrorCm(initial_wMc, desired_wMc);
@@ -100,7 +101,8 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     }
     pose_settled = (res.et_cm < 0.1 && res.er_deg < 0.1) ? pose_settled + 1 : 0;
     pixel_settled = (out.valid && mean_px <= 0.5) ? pixel_settled + 1 : 0;
-    velocity_settled = (out.valid && out.command.cwiseAbs().maxCoeff() < config.velocity_settled) ? velocity_settled + 1 : 0;
+    velocity_settled =
+        (out.valid && out.command.cwiseAbs().maxCoeff() < config.velocity_settled) ? velocity_settled + 1 : 0;
     if (it + 1 >= config.early_stop_after) {
       if (pose_settled >= config.pose_settled_iterations) {
         res.stop_reason = "converged_pose";
@@ -121,7 +123,8 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     res.er_deg = rotationErrorDeg(wMc, desired_wMc);
   }
   // Early stops are judged like every other ending (the reference marks them converged without checking).
-  res.converged = !diverged && res.stop_reason != "no_matches" && judgeConverged(res.et_cm, res.er_deg, res.et0_cm, res.er0_deg);
+  res.converged =
+      !diverged && res.stop_reason != "no_matches" && judgeConverged(res.et_cm, res.er_deg, res.et0_cm, res.er0_deg);
   return res;
 }
 

@@ -16,7 +16,7 @@ struct TrialConfig {
   int max_iterations = 1500;
   SimClock clock;
   IbvsParams ibvs;
-  bool rotation_alignment = true;     // used when the method offers it
+  bool rotation_alignment = true;  // used when the method offers it
   bool record_trace = false;
   // Judging rules.
   double divergence_factor = 3.0;     // et > factor * et0 -> diverged
@@ -45,13 +45,13 @@ struct TrialResult {
   bool converged = false;
   std::string stop_reason;  // converged_pose, converged_pixels, velocity_settled, max_iterations, diverged, no_matches
   int iterations = 0;
-  double et0_cm = 0, er0_deg = 0;        // of the sampled pose, before rotation alignment
-  double et_cm = 0, er_deg = 0;          // final
-  int rotation_deg = 0;                  // chosen alignment angle a (the camera rolled by -a)
-  int ideal_rotation_deg = -1;           // the right a (idealRotationDeg); -1 when the method does not align
-  int switch_iteration = -1;             // first tiled iteration, -1 if never
-  int skipped_iterations = 0;            // iterations with a zero command (too few matches)
-  double compute_s = 0;                  // method + control time over all iterations (rendering excluded)
+  double et0_cm = 0, er0_deg = 0;  // of the sampled pose, before rotation alignment
+  double et_cm = 0, er_deg = 0;    // final
+  int rotation_deg = 0;            // chosen alignment angle a (the camera rolled by -a)
+  int ideal_rotation_deg = -1;     // the right a (idealRotationDeg); -1 when the method does not align
+  int switch_iteration = -1;       // first tiled iteration, -1 if never
+  int skipped_iterations = 0;      // iterations with a zero command (too few matches)
+  double compute_s = 0;            // method + control time over all iterations (rendering excluded)
   double detect_s = 0, match_s = 0, control_s = 0;
   double align_s = 0;
   std::vector<IterationTrace> trace;
@@ -59,8 +59,9 @@ struct TrialResult {
 
 // Runs one trial. `desired` is the goal frame (rendered from the clean texture at the desired pose) and
 // `current_renderer` renders the (possibly perturbed) scene. The method is set up here with `seed`.
-TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc, const Renderer& current_renderer,
-                     const Pose& initial_wMc, uint64_t seed, const TrialConfig& config);
+TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc,
+                     const Renderer& current_renderer, const Pose& initial_wMc, uint64_t seed,
+                     const TrialConfig& config);
 
 // The ground truth for rotation alignment: the a in {0, 90, 180, 270} for which the camera rolled by -a about
 // its optical axis is closest (geodesic rotation error) to the desired pose.
