@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= reports/demo
 
-.PHONY: deps configure build demo test bench asan fuzz clean
+.PHONY: deps configure build demo test bench asan fuzz lint clean
 
 deps:
 	@./scripts/install-deps.sh
@@ -35,6 +35,13 @@ asan: deps
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DARTVS_SANITIZE=ON -DARTVS_BUILD_BENCH=OFF
 	@cmake --build build-asan -j $(JOBS)
 	@cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS) -E "Slow\."
+
+# Layout (.clang-format) and static analysis (cppcheck) of the library and the CLI; CI runs it first. Findings are
+# fixed, or suppressed inline with the reason beside them.
+lint: deps
+	@git ls-files '*.cpp' '*.h' | xargs clang-format --dry-run --Werror
+	@cppcheck --quiet --error-exitcode=1 --inline-suppr --enable=warning,performance,portability --std=c++20 \
+	  --language=c++ -I src --suppress=missingIncludeSystem src apps
 
 fuzz: deps
 	@./scripts/run-fuzz.sh

@@ -66,9 +66,12 @@ Resample1d bicubicAntialias(int in, int out) {
 
 Resample1d makeResample(int in, int out, PositionResize mode) {
   switch (mode) {
-    case PositionResize::BicubicHf: return bicubicClamped(in, out, static_cast<double>(in) / out);
-    case PositionResize::BicubicOfficial: return bicubicClamped(in, out, in / (out + 0.1));
-    case PositionResize::BicubicAntialias: return bicubicAntialias(in, out);
+    case PositionResize::BicubicHf:
+      return bicubicClamped(in, out, static_cast<double>(in) / out);
+    case PositionResize::BicubicOfficial:
+      return bicubicClamped(in, out, in / (out + 0.1));
+    case PositionResize::BicubicAntialias:
+      return bicubicAntialias(in, out);
   }
   return {};
 }
@@ -136,13 +139,13 @@ RopeTable makeRopeTable(int Hp, int Wp, int head_dim, double theta) {
 }
 
 void applyRope(float* x, const float* cos, const float* sin, int head_dim) {
+  // x * cos + rotate_half(x) * sin, with rotate_half(x) = (-x2, x1) for the halves x1, x2.
   const int half = head_dim / 2;
-  float rotated[512];
   for (int d = 0; d < half; ++d) {
-    rotated[d] = -x[d + half];
-    rotated[d + half] = x[d];
+    const float x1 = x[d], x2 = x[d + half];
+    x[d] = x1 * cos[d] - x2 * sin[d];
+    x[d + half] = x2 * cos[d + half] + x1 * sin[d + half];
   }
-  for (int d = 0; d < head_dim; ++d) x[d] = x[d] * cos[d] + rotated[d] * sin[d];
 }
 
 }  // namespace artvs

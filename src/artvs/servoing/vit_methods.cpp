@@ -39,7 +39,8 @@ cv::Size singlePassInput(const VitMethodParams& p, const Backbone& b, cv::Size i
 }
 
 void checkImage(const cv::Mat& image, const char* what) {
-  if (image.empty() || image.type() != CV_8UC3) throw Error(std::string("ViT method: ") + what + " image must be 8-bit BGR");
+  if (image.empty() || image.type() != CV_8UC3)
+    throw Error(std::string("ViT method: ") + what + " image must be 8-bit BGR");
 }
 
 // One single pass: global best buddies between desired and current grids, K sampled, mapped to original pixels.
@@ -77,7 +78,7 @@ int alignWith(Backbone& backbone, const FeatureGrid& desired, const cv::Mat& cur
 
 // ---- ViT-VS ----
 
-VitVsMethod::VitVsMethod(std::shared_ptr<Backbone> backbone, VitMethodParams params)
+VitVsMethod::VitVsMethod(std::shared_ptr<Backbone> backbone, const VitMethodParams& params)
     : backbone_(requireBackbone(std::move(backbone))), params_(params) {
   checkParams(params_, *backbone_);
 }
@@ -103,12 +104,14 @@ MethodStep VitVsMethod::match(const Frame& current) {
 
 // ---- ART-VS ----
 
-ArtVsMethod::ArtVsMethod(std::shared_ptr<Backbone> backbone, VitMethodParams params, std::shared_ptr<Backbone> tiled_backbone)
+ArtVsMethod::ArtVsMethod(std::shared_ptr<Backbone> backbone, const VitMethodParams& params,
+                         std::shared_ptr<Backbone> tiled_backbone)
     : backbone_(requireBackbone(std::move(backbone))),
       tiled_backbone_(tiled_backbone ? std::move(tiled_backbone) : backbone_),
       params_(params) {
   checkParams(params_, *backbone_);
-  if (tiled_backbone_->patchSize() != backbone_->patchSize() || tiled_backbone_->nativeSize() != backbone_->nativeSize())
+  if (tiled_backbone_->patchSize() != backbone_->patchSize() ||
+      tiled_backbone_->nativeSize() != backbone_->nativeSize())
     throw Error("artvs: the tiled-phase backbone must have the same patch size and native size as the coarse one");
 }
 
@@ -119,8 +122,9 @@ void ArtVsMethod::setDesired(const Frame& desired, uint64_t seed) {
   input_ = singlePassInput(params_, *backbone_, desired_image_.size());
   desired_coarse_ = backbone_->extract(std::vector<cv::Mat>{desired_image_}, input_).front();
   const int s = backbone_->nativeSize();
-  desired_tiles_ = params_.preserve_aspect && params_.grid == 0 ? roiTileGrid(desired_image_.size(), s)
-                                                                : squareTileGrid(desired_image_.size(), s, params_.grid);
+  desired_tiles_ = params_.preserve_aspect && params_.grid == 0
+                       ? roiTileGrid(desired_image_.size(), s)
+                       : squareTileGrid(desired_image_.size(), s, params_.grid);
   desired_tile_features_.clear();
   phase_ = Phase::Coarse;
   e0_.reset();
@@ -139,8 +143,7 @@ MethodStep ArtVsMethod::match(const Frame& current) {
 }
 
 MethodStep ArtVsMethod::matchCoarse(const cv::Mat& current) {
-  MethodStep step =
-      singlePassStep(*backbone_, desired_coarse_, desired_image_.size(), current, input_, params_, rng_);
+  MethodStep step = singlePassStep(*backbone_, desired_coarse_, desired_image_.size(), current, input_, params_, rng_);
   if (step.matches.empty()) return step;  // a skipped iteration neither sets e_0 nor switches
   // Paper eq. 6 and section "Coarse Phase": e_0 at the first successful iteration, one switch when e_t/e_0 < tau.
   const double e = meanPixelError(step.matches);
@@ -159,15 +162,15 @@ MethodStep ArtVsMethod::matchTiled(const cv::Mat& current) {
   // Desired tiles are encoded once (METHOD.md section 5: the reference recomputes them every iteration).
   if (desired_tile_features_.empty())
     desired_tile_features_ = tiled_backbone_->extract(cutTiles(desired_image_, desired_tiles_),
-                                                {desired_tiles_.tile_size, desired_tiles_.tile_size});
+                                                      {desired_tiles_.tile_size, desired_tiles_.tile_size});
   TileGrid current_tiles = desired_tiles_;
   current_tiles.image = current.size();
   const std::vector<FeatureGrid> tiles =
       tiled_backbone_->extract(cutTiles(current, current_tiles), {current_tiles.tile_size, current_tiles.tile_size});
   step.detect_s = clock.seconds();
   clock.restart();
-  TiledMatching m = matchTiles(desired_tile_features_, tiles, desired_tiles_, current_tiles, tiled_backbone_->patchSize(),
-                               params_.k, params_.binning, rng_);
+  TiledMatching m = matchTiles(desired_tile_features_, tiles, desired_tiles_, current_tiles,
+                               tiled_backbone_->patchSize(), params_.k, params_.binning, rng_);
   step.candidates = m.candidates;
   if (static_cast<int>(m.matches.size()) >= params_.min_matches) step.matches = std::move(m.matches);
   step.match_s = clock.seconds();

@@ -17,10 +17,10 @@ struct VitMethodParams {
   // Single-pass input (ViT-VS; ART-VS's coarse phase), sides multiples of the patch size, e.g. 308 x 308,
   // 518 x 518 or 1440 x 1072. 0 x 0: the backbone's native S x S.
   cv::Size input{0, 0};
-  int k = 24;        // correspondences per iteration
-  int k_align = 48;  // pairs per angle in rotation alignment
-  double tau = 0.20; // ART-VS switches to tiles once e_t / e_0 < tau
-  int grid = 0;      // ART-VS tiles per side; 0: paper eq. 5
+  int k = 24;         // correspondences per iteration
+  int k_align = 48;   // pairs per angle in rotation alignment
+  double tau = 0.20;  // ART-VS switches to tiles once e_t / e_0 < tau
+  int grid = 0;       // ART-VS tiles per side; 0: paper eq. 5
   Binning binning = Binning::LogHierarchy1;
   AlignmentScore alignment_score = AlignmentScore::SelectedPairs;
   // Off (the reference): the 4:3 image is squashed to S x S and tiled n x n. On: the native input keeps the image
@@ -32,7 +32,7 @@ struct VitMethodParams {
 // ViT-VS: single pass at params.input, global best buddies, K random pairs per iteration.
 class VitVsMethod : public ServoMethod {
  public:
-  explicit VitVsMethod(std::shared_ptr<Backbone> backbone, VitMethodParams params = {});
+  explicit VitVsMethod(std::shared_ptr<Backbone> backbone, const VitMethodParams& params = {});
   std::string name() const override { return "vitvs"; }
   void setDesired(const Frame& desired, uint64_t seed) override;
   std::optional<int> alignRotation(const Frame& current) override;
@@ -50,7 +50,7 @@ class VitVsMethod : public ServoMethod {
 class ArtVsMethod : public ServoMethod {
  public:
   // tiled_backbone: the tiled phase's backbone, if it differs (same patch and native size); null: `backbone`.
-  explicit ArtVsMethod(std::shared_ptr<Backbone> backbone, VitMethodParams params = {},
+  explicit ArtVsMethod(std::shared_ptr<Backbone> backbone, const VitMethodParams& params = {},
                        std::shared_ptr<Backbone> tiled_backbone = nullptr);
   std::string name() const override { return "artvs"; }
   void setDesired(const Frame& desired, uint64_t seed) override;

@@ -79,6 +79,7 @@ struct PlaneDepths {
 
 // Depth of one row: the poster's where the ray meets it in front of the camera, else the ground's, else NaN.
 // Plain arguments by value and no branches, so that the compiler vectorises it.
+// cppcheck-suppress passedByValue
 void depthRow(const RowRays ray, const PlaneDepths planes, const int width, float* __restrict depth) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int u = 0; u < width; ++u) {
@@ -190,9 +191,8 @@ void Renderer::render(const Pose& wMc, RenderedFrame& frame) const {
     for (int k = strips.start; k < strips.end; ++k) {
       const int v0 = k * height / kStrips, v1 = (k + 1) * height / kStrips;
       cv::Mat rows = frame.image.rowRange(v0, v1);
-      const cv::Range cols = outline_valid
-                                 ? quadColumns(outline, v0 - kOutlineMargin, v1 - 1 + kOutlineMargin, width)
-                                 : cv::Range(0, width);
+      const cv::Range cols = outline_valid ? quadColumns(outline, v0 - kOutlineMargin, v1 - 1 + kOutlineMargin, width)
+                                           : cv::Range(0, width);
       rows.colRange(0, cols.start).setTo(scene_.ground_bgr);
       rows.colRange(cols.end, width).setTo(scene_.ground_bgr);
       if (cols.empty()) continue;
