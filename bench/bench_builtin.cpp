@@ -46,10 +46,8 @@ void run(benchmark::State& state, bool reference, int threads = 0) {
   }
   seconds /= static_cast<double>(state.iterations());
   state.counters["ms_per_image"] = 1e3 * seconds / batch;
-  if (reference)
-    referenceSeconds(batch) = seconds;
-  else if (referenceSeconds(batch) > 0)
-    state.counters["x_ref"] = referenceSeconds(batch) / seconds;
+  if (reference) referenceSeconds(batch) = seconds;
+  else if (referenceSeconds(batch) > 0) state.counters["x_ref"] = referenceSeconds(batch) / seconds;
 }
 
 void BM_BuiltinReference(benchmark::State& state) { run(state, true); }

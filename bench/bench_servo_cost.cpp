@@ -112,10 +112,8 @@ int main(int argc, char** argv) {
   int iterations = 3;
   Precision precision = Precision::F32;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--coarse-fraction") && i + 1 < argc)
-      coarse_fraction = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc)
-      iterations = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--coarse-fraction") && i + 1 < argc) coarse_fraction = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--precision") && i + 1 < argc)
       precision = std::strcmp(argv[++i], "bf16") ? Precision::F32 : Precision::BF16;
     else {

@@ -94,10 +94,8 @@ void BM_ViT(benchmark::State& state, std::string label, ViTConfig config, int wi
   // Fraction of the oneDNN product peak of the same precision (measured first in this run).
   state.counters["of_peak"] = g_peak_gflops.count(precision) ? gflops / g_peak_gflops[precision] : 0.0;
   state.counters["peak_MB"] = static_cast<double>(artvs::peakResidentBytes()) / (1 << 20);
-  if (precision == Precision::F32)
-    g_f32_seconds[label] = seconds;
-  else if (g_f32_seconds.count(label))
-    state.counters["bf16_speedup"] = g_f32_seconds[label] / seconds;
+  if (precision == Precision::F32) g_f32_seconds[label] = seconds;
+  else if (g_f32_seconds.count(label)) state.counters["bf16_speedup"] = g_f32_seconds[label] / seconds;
 }
 
 }  // namespace

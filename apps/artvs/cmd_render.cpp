@@ -40,12 +40,9 @@ void renderView(const RenderOptions& options) {
   }
   if (options.perturb) {
     PerturbationParams params;
-    if (options.overflow == "wrap")
-      params.overflow = Overflow::Wrap;
-    else if (options.overflow == "clip")
-      params.overflow = Overflow::Clip;
-    else
-      throw Error("--overflow must be wrap or clip, got '" + options.overflow + "'");
+    if (options.overflow == "wrap") params.overflow = Overflow::Wrap;
+    else if (options.overflow == "clip") params.overflow = Overflow::Clip;
+    else throw Error("--overflow must be wrap or clip, got '" + options.overflow + "'");
     Rng rng(options.seed);
     scene.texture = perturbTexture(scene.texture, rng, params);
   }

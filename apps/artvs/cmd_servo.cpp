@@ -35,12 +35,9 @@ cv::Mat readDepth(const std::string& path, cv::Size expected) {
   } else {
     const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH);
     if (raw.empty()) throw Error("cannot read depth image " + path);
-    if (raw.type() == CV_16U)
-      raw.convertTo(depth, CV_32F, 1e-3);
-    else if (raw.type() == CV_32F)
-      depth = raw;
-    else
-      throw Error("depth image " + path + " must be 16-bit (mm) or 32-bit float (m)");
+    if (raw.type() == CV_16U) raw.convertTo(depth, CV_32F, 1e-3);
+    else if (raw.type() == CV_32F) depth = raw;
+    else throw Error("depth image " + path + " must be 16-bit (mm) or 32-bit float (m)");
   }
   if (depth.size() != expected)
     throw Error("depth " + path + " is " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
@@ -130,8 +127,7 @@ void addServoCommand(CLI::App& app) {
       if (a)
         std::cout << "rotation alignment: rotate the image by " << *a << " deg, i.e. roll the camera by " << -*a
                   << " deg about its optical axis\n";
-      else
-        std::cout << "rotation alignment: not used by " << o->method << "\n";
+      else std::cout << "rotation alignment: not used by " << o->method << "\n";
     }
     if (o->phase == "tiled") {
       auto* art = dynamic_cast<ArtVsMethod*>(method.get());
@@ -157,8 +153,7 @@ void addServoCommand(CLI::App& app) {
     if (out.valid)
       std::printf("twist (vx vy vz [m/s] wx wy wz [rad/s]): %.6f %.6f %.6f %.6f %.6f %.6f\n", out.command[0],
                   out.command[1], out.command[2], out.command[3], out.command[4], out.command[5]);
-    else
-      std::printf("twist: 0 0 0 0 0 0 (iteration skipped: %s)\n", out.reason.c_str());
+    else std::printf("twist: 0 0 0 0 0 0 (iteration skipped: %s)\n", out.reason.c_str());
     if (!o->out.empty() && !cv::imwrite(o->out, drawOverlay(desired, current, step.matches)))
       throw Error("cannot write overlay " + o->out);
   });

@@ -107,65 +107,37 @@ SimSettings loadSimSettingsYaml(const std::string& path) {
 SimRunConfig simRunConfigFrom(const SimSettings& settings) {
   SimRunConfig c;
   for (const auto& [key, v] : settings) {
-    if (key == "method")
-      c.method.name = v;
-    else if (key == "label")
-      c.label = v;
-    else if (key == "backbone")
-      c.method.backbone = v;
-    else if (key == "tiled_backbone")
-      c.method.tiled_backbone = v;
+    if (key == "method") c.method.name = v;
+    else if (key == "label") c.label = v;
+    else if (key == "backbone") c.method.backbone = v;
+    else if (key == "tiled_backbone") c.method.tiled_backbone = v;
     else if (key == "precision") {
-      if (v == "f32")
-        c.method.backbone_options.precision = Precision::F32;
-      else if (v == "bf16")
-        c.method.backbone_options.precision = Precision::BF16;
-      else
-        throw Error("setting 'precision': expected f32 or bf16, got '" + v + "'");
+      if (v == "f32") c.method.backbone_options.precision = Precision::F32;
+      else if (v == "bf16") c.method.backbone_options.precision = Precision::BF16;
+      else throw Error("setting 'precision': expected f32 or bf16, got '" + v + "'");
     } else if (key == "pos_interp") {
-      if (v == "hf")
-        c.method.backbone_options.pos_interp = PosInterp::Hf;
-      else if (v == "official")
-        c.method.backbone_options.pos_interp = PosInterp::Official;
-      else
-        throw Error("setting 'pos_interp': expected hf or official, got '" + v + "'");
-    } else if (key == "threads")
-      c.method.backbone_options.threads = static_cast<int>(toInt(key, v));
-    else if (key == "trials")
-      c.trials = static_cast<int>(toInt(key, v));
-    else if (key == "first")
-      c.first = static_cast<int>(toInt(key, v));
-    else if (key == "stride")
-      c.stride = static_cast<int>(toInt(key, v));
-    else if (key == "index")
-      c.indices.push_back(static_cast<int>(toInt(key, v)));
-    else if (key == "perturb")
-      c.perturb = toBool(key, v);
-    else if (key == "resume")
-      c.resume = toBool(key, v);
+      if (v == "hf") c.method.backbone_options.pos_interp = PosInterp::Hf;
+      else if (v == "official") c.method.backbone_options.pos_interp = PosInterp::Official;
+      else throw Error("setting 'pos_interp': expected hf or official, got '" + v + "'");
+    } else if (key == "threads") c.method.backbone_options.threads = static_cast<int>(toInt(key, v));
+    else if (key == "trials") c.trials = static_cast<int>(toInt(key, v));
+    else if (key == "first") c.first = static_cast<int>(toInt(key, v));
+    else if (key == "stride") c.stride = static_cast<int>(toInt(key, v));
+    else if (key == "index") c.indices.push_back(static_cast<int>(toInt(key, v)));
+    else if (key == "perturb") c.perturb = toBool(key, v);
+    else if (key == "resume") c.resume = toBool(key, v);
     else if (key == "overflow") {
-      if (v == "wrap")
-        c.perturbation.overflow = Overflow::Wrap;
-      else if (v == "clip")
-        c.perturbation.overflow = Overflow::Clip;
-      else
-        throw Error("setting 'overflow': expected wrap or clip, got '" + v + "'");
-    } else if (key == "seed")
-      c.seed = static_cast<uint64_t>(toInt(key, v));
-    else if (key == "poster")
-      c.poster = v;
-    else if (key == "clock")
-      c.trial.clock = SimClock::parse(v);
-    else if (key == "max_iterations")
-      c.trial.max_iterations = static_cast<int>(toInt(key, v));
-    else if (key == "gain")
-      c.trial.ibvs.gain = toDouble(key, v);
-    else if (key == "matches")
-      c.method.max_matches = static_cast<int>(toInt(key, v));
-    else if (key == "tau")
-      c.method.tau = toDouble(key, v);
-    else if (key == "grid")
-      c.method.grid = static_cast<int>(toInt(key, v));
+      if (v == "wrap") c.perturbation.overflow = Overflow::Wrap;
+      else if (v == "clip") c.perturbation.overflow = Overflow::Clip;
+      else throw Error("setting 'overflow': expected wrap or clip, got '" + v + "'");
+    } else if (key == "seed") c.seed = static_cast<uint64_t>(toInt(key, v));
+    else if (key == "poster") c.poster = v;
+    else if (key == "clock") c.trial.clock = SimClock::parse(v);
+    else if (key == "max_iterations") c.trial.max_iterations = static_cast<int>(toInt(key, v));
+    else if (key == "gain") c.trial.ibvs.gain = toDouble(key, v);
+    else if (key == "matches") c.method.max_matches = static_cast<int>(toInt(key, v));
+    else if (key == "tau") c.method.tau = toDouble(key, v);
+    else if (key == "grid") c.method.grid = static_cast<int>(toInt(key, v));
     else if (key == "size") {
       const auto x = v.find('x');
       const int w = static_cast<int>(toInt(key, x == std::string::npos ? v : v.substr(0, x)));
@@ -173,27 +145,21 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
       if (w <= 0 || h <= 0) throw Error("setting 'size': expected WxH or S with positive sides, got '" + v + "'");
       c.method.input_width = w;
       c.method.input_height = h;
-    } else if (key == "binning")
-      c.method.binning = toBool(key, v);
+    } else if (key == "binning") c.method.binning = toBool(key, v);
     else if (key == "align_score") {
-      if (v == "selected")
-        c.method.align_all_buddies = false;
-      else if (v == "all")
-        c.method.align_all_buddies = true;
-      else
-        throw Error("setting 'align_score': expected selected or all, got '" + v + "'");
+      if (v == "selected") c.method.align_all_buddies = false;
+      else if (v == "all") c.method.align_all_buddies = true;
+      else throw Error("setting 'align_score': expected selected or all, got '" + v + "'");
     } else if (key == "shard") {
       const auto slash = v.find('/');
       if (slash == std::string::npos) throw Error("setting 'shard': expected I/N, got '" + v + "'");
       c.shard_index = static_cast<int>(toInt(key, v.substr(0, slash)));
       c.shard_count = static_cast<int>(toInt(key, v.substr(slash + 1)));
-    } else if (key == "out")
-      c.out_path = v;
+    } else if (key == "out") c.out_path = v;
     else if (key == "trace") {
       c.trace_dir = v;
       c.trial.record_trace = true;
-    } else
-      throw Error("unknown setting '" + key + "'");
+    } else throw Error("unknown setting '" + key + "'");
   }
   validate(c);
   return c;

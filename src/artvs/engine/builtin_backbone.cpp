@@ -254,10 +254,8 @@ class BuiltinBackbone : public Backbone {
         out[static_cast<size_t>(i)] = describe(resizeTo(images[static_cast<size_t>(i)], input));
     };
     const cv::Range all(0, static_cast<int>(images.size()));
-    if (serial_ || images.size() == 1)
-      work(all);
-    else
-      cv::parallel_for_(all, work);
+    if (serial_ || images.size() == 1) work(all);
+    else cv::parallel_for_(all, work);
     return out;
   }
 
@@ -271,13 +269,11 @@ class BuiltinBackbone : public Backbone {
     if (fast) orientedMaps(gray, maps);    // shared by all scales
     for (size_t s = 0; s < params_.scales.size(); ++s) {
       const int offset = static_cast<int>(s) * kBlockDim;
-      if (params_.kind == BuiltinDescriptor::Sift)
-        siftBlock(gray, params_.scales[s], offset, g);
+      if (params_.kind == BuiltinDescriptor::Sift) siftBlock(gray, params_.scales[s], offset, g);
       else if (fast)
         sparseOrientedBlock(maps, gray.rows, gray.cols, params_.scales[s], offset, params_.root, params_.centre_cells,
                             g);
-      else
-        orientedGradientBlock(gray, params_.scales[s], offset, g);
+      else orientedGradientBlock(gray, params_.scales[s], offset, g);
     }
     if (params_.colour_weight > 0) colourTerm(bgr, g);
     return g;

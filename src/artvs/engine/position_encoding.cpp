@@ -66,12 +66,9 @@ Resample1d bicubicAntialias(int in, int out) {
 
 Resample1d makeResample(int in, int out, PositionResize mode) {
   switch (mode) {
-    case PositionResize::BicubicHf:
-      return bicubicClamped(in, out, static_cast<double>(in) / out);
-    case PositionResize::BicubicOfficial:
-      return bicubicClamped(in, out, in / (out + 0.1));
-    case PositionResize::BicubicAntialias:
-      return bicubicAntialias(in, out);
+    case PositionResize::BicubicHf: return bicubicClamped(in, out, static_cast<double>(in) / out);
+    case PositionResize::BicubicOfficial: return bicubicClamped(in, out, in / (out + 0.1));
+    case PositionResize::BicubicAntialias: return bicubicAntialias(in, out);
   }
   return {};
 }

@@ -71,12 +71,9 @@ float halfToFloat(uint16_t h) {
 
 const char* dtypeName(TensorDtype dtype) {
   switch (dtype) {
-    case TensorDtype::F32:
-      return "F32";
-    case TensorDtype::F16:
-      return "F16";
-    case TensorDtype::BF16:
-      return "BF16";
+    case TensorDtype::F32: return "F32";
+    case TensorDtype::F16: return "F16";
+    case TensorDtype::BF16: return "BF16";
   }
   return "?";
 }
@@ -92,9 +89,7 @@ size_t TensorInfo::elementCount() const {
 void convertToFloat(TensorDtype dtype, const uint8_t* bytes, size_t count, float* out) {
   // The data area need not be aligned, so every element is read through memcpy (little-endian host assumed).
   switch (dtype) {
-    case TensorDtype::F32:
-      std::memcpy(out, bytes, count * 4);
-      break;
+    case TensorDtype::F32: std::memcpy(out, bytes, count * 4); break;
     case TensorDtype::F16:
       for (size_t i = 0; i < count; ++i) {
         uint16_t h;

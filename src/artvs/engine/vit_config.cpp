@@ -50,12 +50,9 @@ bool optionalBool(const json& j, const char* key, bool fallback, const std::stri
 
 const char* variantName(ViTVariant variant) {
   switch (variant) {
-    case ViTVariant::Dinov2:
-      return "dinov2";
-    case ViTVariant::Dinov2WithRegisters:
-      return "dinov2_with_registers";
-    case ViTVariant::Dinov3:
-      return "dinov3_vit";
+    case ViTVariant::Dinov2: return "dinov2";
+    case ViTVariant::Dinov2WithRegisters: return "dinov2_with_registers";
+    case ViTVariant::Dinov3: return "dinov3_vit";
   }
   return "?";
 }
@@ -68,14 +65,10 @@ ViTConfig parseViTConfig(const std::string& json_text, const std::string& label)
   const std::string type = j["model_type"].get<std::string>();
 
   ViTConfig c;
-  if (type == "dinov2")
-    c.variant = ViTVariant::Dinov2;
-  else if (type == "dinov2_with_registers")
-    c.variant = ViTVariant::Dinov2WithRegisters;
-  else if (type == "dinov3_vit")
-    c.variant = ViTVariant::Dinov3;
-  else
-    fail(label, "unsupported model_type \"" + type + "\" (supported: dinov2, dinov2_with_registers, dinov3_vit)");
+  if (type == "dinov2") c.variant = ViTVariant::Dinov2;
+  else if (type == "dinov2_with_registers") c.variant = ViTVariant::Dinov2WithRegisters;
+  else if (type == "dinov3_vit") c.variant = ViTVariant::Dinov3;
+  else fail(label, "unsupported model_type \"" + type + "\" (supported: dinov2, dinov2_with_registers, dinov3_vit)");
 
   c.hidden_size = requireInt(j, "hidden_size", label);
   c.num_heads = requireInt(j, "num_attention_heads", label);

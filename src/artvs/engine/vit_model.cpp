@@ -180,8 +180,7 @@ void ViTModel::layerNorm(const float* x, size_t rows, const std::vector<float>& 
   const auto eps = static_cast<float>(config_.layer_norm_eps);
   if (compute_ == DnnlType::bf16)
     layerNormRowsBf16(x, D, rows, D, w.data(), b.data(), eps, static_cast<uint16_t*>(out), D);
-  else
-    layerNormRows(x, D, rows, D, w.data(), b.data(), eps, static_cast<float*>(out), D);
+  else layerNormRows(x, D, rows, D, w.data(), b.data(), eps, static_cast<float*>(out), D);
 }
 
 std::vector<float> ViTModel::embed(const float* image, int height, int width) {

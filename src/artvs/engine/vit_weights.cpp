@@ -132,16 +132,11 @@ ViTWeights randomViTWeights(const ViTConfig& config, uint64_t seed) {
     const double fan_in = slot.shape.size() >= 2 ? static_cast<double>(n / static_cast<size_t>(slot.shape[0])) : 1.0;
     for (float& x : *slot.target) {
       const double z = rng.normal();
-      if (is_norm_weight)
-        x = static_cast<float>(1.0 + 0.1 * z);
-      else if (is_scale)
-        x = static_cast<float>(0.1 + 0.02 * z);
-      else if (is_bias)
-        x = static_cast<float>(0.02 * z);
-      else if (slot.shape.size() >= 2 && slot.shape[0] > 1)
-        x = static_cast<float>(z / std::sqrt(fan_in));
-      else
-        x = static_cast<float>(0.5 * z);  // tokens and position embeddings
+      if (is_norm_weight) x = static_cast<float>(1.0 + 0.1 * z);
+      else if (is_scale) x = static_cast<float>(0.1 + 0.02 * z);
+      else if (is_bias) x = static_cast<float>(0.02 * z);
+      else if (slot.shape.size() >= 2 && slot.shape[0] > 1) x = static_cast<float>(z / std::sqrt(fan_in));
+      else x = static_cast<float>(0.5 * z);  // tokens and position embeddings
     }
   }
   fillAbsentBiases(config, w);

@@ -20,12 +20,9 @@ ClassicalKind classicalKindFromName(const std::string& name) {
 
 std::string classicalKindName(ClassicalKind kind) {
   switch (kind) {
-    case ClassicalKind::Sift:
-      return "sift";
-    case ClassicalKind::Orb:
-      return "orb";
-    case ClassicalKind::Akaze:
-      return "akaze";
+    case ClassicalKind::Sift: return "sift";
+    case ClassicalKind::Orb: return "orb";
+    case ClassicalKind::Akaze: return "akaze";
   }
   return "?";
 }
@@ -52,10 +49,8 @@ ClassicalMatcher::ClassicalMatcher(ClassicalKind kind, const ClassicalParams& pa
 void ClassicalMatcher::detect(const cv::Mat& image, std::vector<cv::KeyPoint>& kps, cv::Mat& desc) const {
   if (image.empty()) throw Error("classical matcher: empty image");
   cv::Mat grey;
-  if (image.channels() == 3)
-    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-  else
-    grey = image;
+  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  else grey = image;
   detector_->detectAndCompute(grey, cv::noArray(), kps, desc);
 }
 

@@ -152,10 +152,8 @@ Eigen::MatrixXf cosineSimilarity(const FeatureGrid& desired, const FeatureGrid& 
 }
 
 void patchSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Binning binning, Eigen::MatrixXf& out) {
-  if (binning == Binning::LogHierarchy1)
-    binnedCosineSimilarity(desired, current, out);
-  else
-    cosineSimilarity(desired, current, out);
+  if (binning == Binning::LogHierarchy1) binnedCosineSimilarity(desired, current, out);
+  else cosineSimilarity(desired, current, out);
 }
 
 Eigen::MatrixXf patchSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Binning binning) {
