@@ -65,5 +65,7 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 | ViT-VS DINOv3-1440 | no / yes | 100.0 / 81.0 | 0.52 +- 0.19 / 1.65 +- 1.00 | 0.44 +- 0.17 / 1.43 +- 0.88 | 1.1 / 0.9 |
 | ART-VS DINOv3-6x6 | no / yes | 100.0 / 95.4 | 0.75 +- 0.36 / 1.01 +- 0.61 | 0.61 +- 0.32 / 0.88 +- 0.56 | 16.4 / 11.9 |
 PAPER
-} > results/summary.md
+} > "$tmp/summary.md"
+# Replaced only when every table and figure was made: a failed step leaves the last good summary.
+mv "$tmp/summary.md" results/summary.md
 cat results/summary.md

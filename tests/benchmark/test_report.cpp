@@ -22,6 +22,15 @@ TEST(Report, WilsonIntervalKnownValues) {
   std::tie(lo, hi) = wilsonInterval(10, 10);
   EXPECT_NEAR(lo, 0.72247, 1e-4);
   EXPECT_NEAR(hi, 1.0, 1e-12);
+  // All or none converged: the interval ends exactly at the observed rate (no rounding just past it).
+  for (int n = 1; n <= 600; ++n) {
+    ASSERT_EQ(wilsonInterval(n, n).second, 1.0) << n;
+    ASSERT_EQ(wilsonInterval(0, n).first, 0.0) << n;
+    const int k = n / 3;
+    std::tie(lo, hi) = wilsonInterval(k, n);
+    ASSERT_LE(lo, static_cast<double>(k) / n) << k << "/" << n;
+    ASSERT_GE(hi, static_cast<double>(k) / n) << k << "/" << n;
+  }
   std::tie(lo, hi) = wilsonInterval(0, 0);
   EXPECT_EQ(lo, 0.0);
   EXPECT_EQ(hi, 0.0);

@@ -1,5 +1,6 @@
 #include "artvs/benchmark/report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -22,7 +23,9 @@ std::pair<double, double> wilsonInterval(int k, int n, double z) {
   const double p = static_cast<double>(k) / n, z2 = z * z;
   const double centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
   const double half = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / (1.0 + z2 / n);
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+  // The interval always contains p; clamping to p keeps rounding from putting 1.0 just outside it at k = n
+  // (centre + half = 0.99999999999999989 at 35 of 35), which plotted as a negative error bar.
+  return {std::clamp(centre - half, 0.0, p), std::clamp(centre + half, p, 1.0)};
 }
 
 std::vector<nlohmann::json> readTrialRecords(const std::vector<std::string>& paths) {
