@@ -81,6 +81,20 @@ TEST(Report, SummariseGroupsAndAveragesConvergedOnly) {
   EXPECT_NE(reportCsv(rows).find("orb,1,1,1,100"), std::string::npos);
 }
 
+// Errors keep the paper's two decimals, with more only where the mean would otherwise lose its first two significant
+// digits (millimetre-level rows read "0.00 +- 0.00" with a fixed format).
+TEST(Report, MarkdownErrorsShowTwoSignificantDigitsOfTheMean) {
+  const auto rows = summarise(
+      {record(0, "sift", false, true, 0.002, 0.002, 300, 1.0), record(1, "sift", false, true, 0.005, 0.005, 300, 1.0),
+       record(0, "orb", false, true, 0.10, 0.10, 300, 1.0), record(1, "orb", false, true, 0.24, 0.24, 300, 1.0),
+       record(0, "akaze", false, true, 0.059, 0.059, 300, 1.0), record(0, "vitvs", false, true, 12.5, 12.5, 300, 1.0)});
+  const std::string md = reportMarkdown(rows);
+  EXPECT_NE(md.find("| 0.0035 +- 0.0015 | 0.0035 +- 0.0015 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 0.17 +- 0.07 | 0.17 +- 0.07 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 0.059 +- 0.000 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 12.50 +- 0.00 |"), std::string::npos) << md;
+}
+
 // The same trial index on another poster or at another clock is another experiment: its own row, not a repeat.
 TEST(Report, PostersAndClocksAreSeparateRows) {
   auto on = [](int index, const std::string& poster, const std::string& clock, bool converged) {

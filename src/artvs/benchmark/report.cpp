@@ -167,6 +167,17 @@ std::string methodCell(const ReportRow& row, const std::vector<ReportRow>& rows)
   return cell;
 }
 
+// "mean +- std" with the paper's two decimals, or as many more (up to four) as show the mean's first two significant
+// digits: millimetre-level classical rows would otherwise all read "0.00 +- 0.00".
+std::string meanStdCell(double mean, double std_dev) {
+  int decimals = 2;
+  if (std::isfinite(mean) && std::abs(mean) > 0.0)
+    decimals = std::clamp(1 - static_cast<int>(std::floor(std::log10(std::abs(mean)))), 2, 4);
+  char b[96];
+  std::snprintf(b, sizeof b, "%.*f +- %.*f", decimals, mean, decimals, std_dev);
+  return b;
+}
+
 }  // namespace
 
 std::string reportMarkdown(const std::vector<ReportRow>& rows) {
@@ -184,11 +195,10 @@ std::string reportMarkdown(const std::vector<ReportRow>& rows) {
     }
     const std::string aligned =
         r.alignment_judged ? std::to_string(r.aligned) + "/" + std::to_string(r.alignment_judged) : "-";
-    std::snprintf(buf, sizeof buf,
-                  "| %s | %s | %d | %.1f (%.1f-%.1f) | %.2f +- %.2f | %.2f +- %.2f | %.0f | %s | %.1f | %.0f | %s |\n",
+    std::snprintf(buf, sizeof buf, "| %s | %s | %d | %.1f (%.1f-%.1f) | %s | %s | %.0f | %s | %.1f | %.0f | %s |\n",
                   methodCell(r, rows).c_str(), r.perturbed ? "yes" : "no", r.trials, r.rate, r.rate_lo, r.rate_hi,
-                  r.et_mean, r.et_std, r.er_mean, r.er_std, r.iterations_mean, sw.c_str(), r.effective_fps,
-                  r.peak_rss_mb, aligned.c_str());
+                  meanStdCell(r.et_mean, r.et_std).c_str(), meanStdCell(r.er_mean, r.er_std).c_str(), r.iterations_mean,
+                  sw.c_str(), r.effective_fps, r.peak_rss_mb, aligned.c_str());
     s << buf;
   }
   return s.str();
