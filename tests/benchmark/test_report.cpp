@@ -87,12 +87,14 @@ TEST(Report, MarkdownErrorsShowTwoSignificantDigitsOfTheMean) {
   const auto rows = summarise(
       {record(0, "sift", false, true, 0.002, 0.002, 300, 1.0), record(1, "sift", false, true, 0.005, 0.005, 300, 1.0),
        record(0, "orb", false, true, 0.10, 0.10, 300, 1.0), record(1, "orb", false, true, 0.24, 0.24, 300, 1.0),
-       record(0, "akaze", false, true, 0.059, 0.059, 300, 1.0), record(0, "vitvs", false, true, 12.5, 12.5, 300, 1.0)});
+       record(0, "akaze", false, true, 0.059, 0.059, 300, 1.0), record(0, "vitvs", false, true, 12.5, 12.5, 300, 1.0),
+       record(0, "dino", false, true, 0.0996, 0.0996, 300, 1.0)});
   const std::string md = reportMarkdown(rows);
   EXPECT_NE(md.find("| 0.0035 +- 0.0015 | 0.0035 +- 0.0015 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| 0.17 +- 0.07 | 0.17 +- 0.07 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| 0.059 +- 0.000 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| 12.50 +- 0.00 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 0.10 +- 0.00 |"), std::string::npos) << md;  // 0.0996 rounds into the next decade
 }
 
 // The same trial index on another poster or at another clock is another experiment: its own row, not a repeat.

@@ -173,6 +173,8 @@ std::string meanStdCell(double mean, double std_dev) {
   int decimals = 2;
   if (std::isfinite(mean) && std::abs(mean) > 0.0)
     decimals = std::clamp(1 - static_cast<int>(std::floor(std::log10(std::abs(mean)))), 2, 4);
+  // 0.0996 rounds up into the next decade: 0.10, not 0.100.
+  if (decimals > 2 && std::round(std::abs(mean) * std::pow(10.0, decimals)) >= 100.0) --decimals;
   char b[96];
   std::snprintf(b, sizeof b, "%.*f +- %.*f", decimals, mean, decimals, std_dev);
   return b;
