@@ -3,6 +3,7 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "artvs/benchmark/sim_runner.h"
 #include "artvs/core/error.h"
 #include "artvs/core/npy.h"
 #include "artvs/core/random.h"
@@ -43,7 +44,9 @@ void renderView(const RenderOptions& options) {
     if (options.overflow == "wrap") params.overflow = Overflow::Wrap;
     else if (options.overflow == "clip") params.overflow = Overflow::Clip;
     else throw Error("--overflow must be wrap or clip, got '" + options.overflow + "'");
-    Rng rng(options.seed);
+    // The texture trial I of `artvs sim --perturb --seed S` servoes on, so that a failing trial's view can be looked
+    // at.
+    Rng rng(perturbationSeed(options.seed, options.desired ? 0 : options.pose_index));
     scene.texture = perturbTexture(scene.texture, rng, params);
   }
   const Renderer renderer(scene, simulationCamera());
@@ -66,7 +69,9 @@ void addRenderCommand(CLI::App& app) {
   auto* desired = cmd->add_flag("--desired", options->desired, "the desired (goal) view");
   desired->excludes(index);
   auto* perturb = cmd->add_flag("--perturb", options->perturb, "perturb the texture (SIMULATION.md)");
-  cmd->add_option("--seed", options->seed, "perturbation seed")->needs(perturb);
+  cmd->add_option("--seed", options->seed,
+                  "run seed of `artvs sim`: the texture is perturbed as in trial I (trial 0 with --desired)")
+      ->needs(perturb);
   cmd->add_option("--overflow", options->overflow, "8-bit conversion: wrap (reference) or clip")->needs(perturb);
   cmd->add_option("--out", options->out, "output PNG")->required();
   cmd->add_option("--depth-out", options->depth_out, "depth in metres as float32 .npy (NaN: no ground)");

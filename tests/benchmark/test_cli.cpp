@@ -9,6 +9,14 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "artvs/benchmark/sim_runner.h"
+#include "artvs/core/random.h"
+#include "artvs/simulation/poses.h"
+#include "artvs/simulation/renderer.h"
+#include "artvs/simulation/scene.h"
 
 namespace {
 
@@ -17,7 +25,7 @@ struct CliRun {
   std::string output;
 };
 
-CliRun artvs(const std::string& args) {
+CliRun runArtvs(const std::string& args) {
   const std::string cmd = "timeout 120 " + std::string(ARTVS_BINARY_DIR) + "/bin/artvs " + args + " 2>&1";
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
@@ -47,32 +55,33 @@ void expectError(const CliRun& r, const std::string& needle) {
 }  // namespace
 
 TEST(Cli, UnreadablePosterIsAClearError) {
-  expectError(artvs("sim --method oracle --first 4 --quiet --poster /nonexistent/poster.png"),
+  expectError(runArtvs("sim --method oracle --first 4 --quiet --poster /nonexistent/poster.png"),
               "/nonexistent/poster.png");
-  expectError(artvs("sim --method oracle --first 4 --quiet --poster " + tempFile("empty.png", "")), "empty.png");
-  expectError(artvs("sim --method oracle --first 4 --quiet --poster " + tempFile("junk.png", "not an image")),
+  expectError(runArtvs("sim --method oracle --first 4 --quiet --poster " + tempFile("empty.png", "")), "empty.png");
+  expectError(runArtvs("sim --method oracle --first 4 --quiet --poster " + tempFile("junk.png", "not an image")),
               "junk.png");
 }
 
 TEST(Cli, ImpossibleOptionsAreRejected) {
-  expectError(artvs("sim --method warp-drive"), "unknown method");
-  expectError(artvs("sim --method orb --trials 10"), "multiple of 4");
-  expectError(artvs("sim --method orb --clock fps:0"), "invalid clock");
-  expectError(artvs("sim --method orb --shard 2/2"), "--shard");
-  expectError(artvs("sim --method orb --stride 0"), "--stride");
-  expectError(artvs("sim --method orb --index 500"), "outside");
-  expectError(artvs("sim --method artvs --backbone /nonexistent/weights"), "/nonexistent/weights");
-  expectError(artvs("sim --config " + tempFile("bad.yaml", "method: orb\ngian: 0.3\n")), "gian");
+  expectError(runArtvs("sim --method warp-drive"), "unknown method");
+  expectError(runArtvs("sim --method orb --trials 10"), "multiple of 4");
+  expectError(runArtvs("sim --method orb --clock fps:0"), "invalid clock");
+  expectError(runArtvs("sim --method orb --shard 2/2"), "--shard");
+  expectError(runArtvs("sim --method orb --stride 0"), "--stride");
+  expectError(runArtvs("sim --method orb --index 500"), "outside");
+  expectError(runArtvs("sim --method artvs --backbone /nonexistent/weights"), "/nonexistent/weights");
+  expectError(runArtvs("sim --config " + tempFile("bad.yaml", "method: orb\ngian: 0.3\n")), "gian");
 }
 
 TEST(Cli, BadServoInputsAreClearErrors) {
-  expectError(artvs("servo --desired /nonexistent.png --current /nonexistent.png --depth x.npy --intrinsics 1,1,1,1"),
-              "cannot read image");
-  expectError(artvs("report " + tempFile("bad.jsonl", "{broken\n")), "bad.jsonl:1");
+  expectError(
+      runArtvs("servo --desired /nonexistent.png --current /nonexistent.png --depth x.npy --intrinsics 1,1,1,1"),
+      "cannot read image");
+  expectError(runArtvs("report " + tempFile("bad.jsonl", "{broken\n")), "bad.jsonl:1");
 }
 
 TEST(Cli, PosesCsvHasTheDocumentedHeader) {
-  const CliRun r = artvs("poses --trials 8");
+  const CliRun r = runArtvs("poses --trials 8");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(r.output.rfind("index,x,y,z,r00,r01,r02,r10,r11,r12,r20,r21,r22,et0_cm,er0_deg\n", 0), 0u) << r.output;
 }
@@ -81,7 +90,7 @@ TEST(Cli, SimWritesOneJsonLinePerTrialAndReportSummarisesThem) {
   const auto out = (std::filesystem::temp_directory_path() / "artvs_cli_test" / "oracle.jsonl").string();
   std::filesystem::remove(out);
   const CliRun r =
-      artvs("sim --method oracle --trials 500 --index 3 --index 7 --max-iterations 30 --quiet --out " + out);
+      runArtvs("sim --method oracle --trials 500 --index 3 --index 7 --max-iterations 30 --quiet --out " + out);
   ASSERT_EQ(r.code, 0) << r.output;
   std::ifstream in(out);
   std::string line;
@@ -94,7 +103,7 @@ TEST(Cli, SimWritesOneJsonLinePerTrialAndReportSummarisesThem) {
       EXPECT_NE(line.find(key), std::string::npos) << key;
   }
   EXPECT_EQ(lines, 2);
-  const CliRun rep = artvs("report " + out);
+  const CliRun rep = runArtvs("report " + out);
   ASSERT_EQ(rep.code, 0) << rep.output;
   EXPECT_NE(rep.output.find("| oracle | no | 2 |"), std::string::npos) << rep.output;
 }
@@ -103,22 +112,39 @@ TEST(Cli, ResumeRunsOnlyTheTrialsTheOutputFileLacks) {
   const auto out = (std::filesystem::temp_directory_path() / "artvs_cli_test" / "resume.jsonl").string();
   std::filesystem::remove(out);
   const std::string common = "sim --method oracle --trials 500 --max-iterations 5 --out " + out;
-  ASSERT_EQ(artvs(common + " --index 3 --quiet").code, 0);
+  ASSERT_EQ(runArtvs(common + " --index 3 --quiet").code, 0);
   // Trial 3 is on record: only 7 runs. Under another label or on another poster nothing is on record: both run.
-  const CliRun again = artvs(common + " --index 3 --index 7 --resume");
+  const CliRun again = runArtvs(common + " --index 3 --index 7 --resume");
   ASSERT_EQ(again.code, 0) << again.output;
   EXPECT_NE(again.output.find("resume: 1 of 2 trials already in"), std::string::npos) << again.output;
-  ASSERT_EQ(artvs(common + " --index 3 --index 7 --resume --label other --quiet").code, 0);
+  ASSERT_EQ(runArtvs(common + " --index 3 --index 7 --resume --label other --quiet").code, 0);
   const std::string small_solvay =
       "/usr/share/visp-images-data/ViSP-images/Solvay/Solvay_conference_1927_Version2_1280x881.png";
-  ASSERT_EQ(artvs(common + " --index 3 --index 7 --resume --poster " + small_solvay + " --quiet").code, 0);
+  ASSERT_EQ(runArtvs(common + " --index 3 --index 7 --resume --poster " + small_solvay + " --quiet").code, 0);
   std::ifstream in(out);
   std::vector<std::string> lines;
   for (std::string line; std::getline(in, line);) lines.push_back(line);
   ASSERT_EQ(lines.size(), 6u);
   EXPECT_NE(lines[1].find("\"index\":7"), std::string::npos) << lines[1];
   EXPECT_NE(lines[4].find("1280x881.png"), std::string::npos) << lines[4];
-  expectError(artvs("sim --method oracle --index 3 --resume --quiet"), "--resume needs --out");
+  expectError(runArtvs("sim --method oracle --index 3 --resume --quiet"), "--resume needs --out");
+}
+
+// `render --pose-index I --perturb --seed S` shows the very view trial I of `sim --perturb --seed S` starts from.
+TEST(Cli, RenderShowsTheStartViewOfAPerturbedTrial) {
+  const auto png = (std::filesystem::temp_directory_path() / "artvs_cli_test" / "trial3.png").string();
+  std::filesystem::create_directories(std::filesystem::path(png).parent_path());
+  const CliRun r = runArtvs("render --pose-index 3 --perturb --seed 7 --out " + png);
+  ASSERT_EQ(r.code, 0) << r.output;
+  artvs::PosterScene scene = artvs::loadPosterScene("");
+  artvs::Rng rng(artvs::perturbationSeed(7, 3));
+  scene.texture = artvs::perturbTexture(scene.texture, rng, artvs::PerturbationParams{});
+  const auto poses = artvs::sampleInitialPoses(artvs::PoseSamplerParams{});
+  const cv::Mat expected = artvs::Renderer(scene, artvs::simulationCamera()).render(poses[3].wMc).image;
+  const cv::Mat written = cv::imread(png, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(written.size(), expected.size());
+  ASSERT_EQ(written.type(), expected.type());
+  EXPECT_EQ(cv::norm(written, expected, cv::NORM_INF), 0.0);
 }
 
 // The offline step on a rendered pair at the desired pose: every correspondence is exact, the overlay is written,
@@ -128,9 +154,9 @@ TEST(Cli, ServoOnARenderedPairPrintsMatchesTwistAndOverlay) {
   const std::string d = (dir / "servo_desired.png").string(), depth = (dir / "servo_depth.npy").string(),
                     overlay = (dir / "servo_overlay.png").string();
   std::filesystem::remove(overlay);
-  ASSERT_EQ(artvs("render --desired --out " + d + " --depth-out " + depth).code, 0);
-  const CliRun r = artvs("servo --desired " + d + " --current " + d + " --depth " + depth +
-                         " --intrinsics 1130.1787,1130.1787,720,540 --phase tiled --out " + overlay);
+  ASSERT_EQ(runArtvs("render --desired --out " + d + " --depth-out " + depth).code, 0);
+  const CliRun r = runArtvs("servo --desired " + d + " --current " + d + " --depth " + depth +
+                            " --intrinsics 1130.1787,1130.1787,720,540 --phase tiled --out " + overlay);
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("backbones: builtin (coarse), builtin-centred (tiles)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("phase: tiled"), std::string::npos) << r.output;
