@@ -8,7 +8,8 @@
       trial, log scale, with the row mean.
   plot-results.py trace --out FIG.png TRACE.csv...
       Per-iteration traces (`artvs sim --trace DIR`): position and orientation error (log scale), the number
-      of matches, and the phase switch (coarse -> tiled) where a trace has one.
+      of matches (dashed: how many agree with the simulator's ground truth), and the phase switch
+      (coarse -> tiled) where a trace has one.
 
 Each command also prints the plotted rows as text, one per line.
 """
@@ -146,8 +147,9 @@ def read_trace(path):
     needed = {"iteration", "et_cm", "er_deg", "matches", "phase"}
     if not rows or not needed <= set(rows[0]):
         fail(f"{path}: not an artvs trace (needs the columns {', '.join(sorted(needed))})")
+    columns = needed | ({"correct"} & set(rows[0]))  # traces before the ground-truth count lack it
     try:
-        return {c: [float(r[c]) for r in rows] for c in needed}
+        return {c: [float(r[c]) for r in rows] for c in columns}
     except ValueError as e:
         fail(f"{path}: {e}")
 
@@ -162,16 +164,20 @@ def plot_trace(args):
         ax_e.plot(it, [max(v, 1e-4) for v in t["er_deg"]], "--", color=line.get_color(),
                   label=f"{name}: orientation [deg]")
         ax_m.plot(it, t["matches"], color=line.get_color(), label=name)
+        if "correct" in t:
+            ax_m.plot(it, t["correct"], "--", color=line.get_color(), label=f"{name}: correct")
         switch = next((i for i, p in zip(it, t["phase"]) if p > 0), None)
         for ax in (ax_e, ax_m):
             if switch is not None:
                 ax.axvline(switch, color=line.get_color(), alpha=0.4, linestyle=":")
         print(f"{name}: {len(it)} iterations, final {t['et_cm'][-1]:.3f} cm / {t['er_deg'][-1]:.3f} deg, "
-              + (f"switch at {int(switch)}" if switch is not None else "no switch"))
+              + (f"switch at {int(switch)}" if switch is not None else "no switch")
+              + (f", first iteration {int(t['correct'][0])} of {int(t['matches'][0])} matches correct"
+                 if "correct" in t else ""))
     ax_e.set_yscale("log")
     ax_e.set_ylabel("error to the desired pose")
     ax_e.legend(fontsize="small")
-    ax_m.set_ylabel("matches")
+    ax_m.set_ylabel("matches (dashed: correct)")
     ax_m.set_xlabel("iteration (dotted: switch to tiled matching)")
     for ax in (ax_e, ax_m):
         ax.grid(alpha=0.3)

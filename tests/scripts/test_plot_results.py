@@ -99,6 +99,15 @@ class PlotResults(unittest.TestCase):
         self.assert_png(out)
         self.assertIn("trial_7: 12 iterations", done.stdout)
         self.assertIn("switch at 5", done.stdout)
+        self.assertNotIn("correct", done.stdout)  # a trace without the ground-truth column still plots
+
+    def test_trace_shows_how_many_matches_are_correct(self):
+        rows = ["iteration,et_cm,er_deg,vx,vy,vz,wx,wy,wz,matches,candidates,phase,mean_px,compute_s,correct"]
+        rows += [f"{i},{40 + i},{30 + i},0,0,0,0,0,0,24,30,0,9,0.01,{3 + i}" for i in range(4)]
+        trace = self.write("trial_9.csv", "\n".join(rows) + "\n")
+        done = self.run_script("trace", "--out", self.path("bad.png"), trace)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertIn("first iteration 3 of 24 matches correct", done.stdout)
 
     def test_bad_input_is_a_clear_error(self):
         cases = {

@@ -1,3 +1,5 @@
+#include <limits>
+
 #include <gtest/gtest.h>
 
 #include "artvs/core/error.h"
@@ -164,4 +166,39 @@ TEST(Trial, SameSeedSameTrial) {
   const auto rb = runTrial(b, w.desired(), w.desired_wMc, w.renderer, poses[7].wMc, 11, cfg);
   EXPECT_EQ(ra.et_cm, rb.et_cm);
   EXPECT_EQ(ra.er_deg, rb.er_deg);
+}
+
+// The trace's ground-truth count: every oracle match is correct, the swapped ones are not, and a match is judged
+// by its desired point and its current depth.
+TEST(Trial, TraceCountsTheMatchesThatAgreeWithTheGroundTruth) {
+  const auto& w = world();
+  const auto poses = sampleInitialPoses();
+  TrialConfig cfg;
+  cfg.max_iterations = 5;
+  cfg.record_trace = true;
+  cfg.rotation_alignment = false;
+  OracleMethod oracle(w.scene, w.camera);
+  const TrialResult good = runTrial(oracle, w.desired(), w.desired_wMc, w.renderer, poses[2].wMc, 1, cfg);
+  ASSERT_EQ(good.trace.size(), 5u);
+  for (const auto& t : good.trace) {
+    EXPECT_GT(t.matches, 0);
+    EXPECT_EQ(t.correct, t.matches) << "iteration " << t.iteration;
+  }
+  BackwardsOracle backwards(w);
+  const TrialResult bad = runTrial(backwards, w.desired(), w.desired_wMc, w.renderer, poses[2].wMc, 1, cfg);
+  ASSERT_FALSE(bad.trace.empty());
+  EXPECT_GT(bad.trace[0].matches, 0);
+  EXPECT_EQ(bad.trace[0].correct, 0);
+
+  // At the desired pose a match is correct iff its two points coincide (within 3 px) and it has a depth.
+  const Frame d = w.desired();
+  Correspondences m(3);
+  m[0].current = m[0].desired = Eigen::Vector2d(700.3, 500.8);
+  m[1].current = Eigen::Vector2d(700, 500), m[1].desired = Eigen::Vector2d(704, 500);
+  m[2].current = m[2].desired = Eigen::Vector2d(300, 200);
+  EXPECT_EQ(countCorrectMatches(m, d.depth, w.desired_wMc, w.desired_wMc, w.camera), 2);
+  cv::Mat no_depth = d.depth.clone();
+  no_depth.at<float>(200, 300) = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(countCorrectMatches(m, no_depth, w.desired_wMc, w.desired_wMc, w.camera), 1);
+  EXPECT_EQ(countCorrectMatches(m, cv::Mat(), w.desired_wMc, w.desired_wMc, w.camera), 0);
 }

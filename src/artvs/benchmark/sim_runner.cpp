@@ -98,11 +98,12 @@ void writeTrace(const std::string& dir, const TrialResult& r) {
   const std::string path = dir + "/trial_" + std::to_string(r.index) + ".csv";
   std::ofstream out(path);
   if (!out) throw Error("cannot write trace " + path);
-  out << "iteration,et_cm,er_deg,vx,vy,vz,wx,wy,wz,matches,candidates,phase,mean_px,compute_s\n";
+  out << "iteration,et_cm,er_deg,vx,vy,vz,wx,wy,wz,matches,candidates,phase,mean_px,compute_s,correct\n";
   for (const auto& t : r.trace) {
     out << t.iteration << ',' << t.et_cm << ',' << t.er_deg;
     for (int i = 0; i < 6; ++i) out << ',' << t.command[i];
-    out << ',' << t.matches << ',' << t.candidates << ',' << t.phase << ',' << t.mean_px << ',' << t.compute_s << '\n';
+    out << ',' << t.matches << ',' << t.candidates << ',' << t.phase << ',' << t.mean_px << ',' << t.compute_s << ','
+        << t.correct << '\n';
   }
 }
 

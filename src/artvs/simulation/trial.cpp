@@ -22,6 +22,23 @@ Frame renderFrame(const Renderer& renderer, const Pose& wMc) {
 
 }  // namespace
 
+int countCorrectMatches(const Correspondences& matches, const cv::Mat& depth, const Pose& current_wMc,
+                        const Pose& desired_wMc, const CameraIntrinsics& camera) {
+  if (depth.empty() || depth.type() != CV_32F) return 0;
+  const Pose dMc = desired_wMc.inverse() * current_wMc;
+  int correct = 0;
+  for (const auto& m : matches) {
+    const long u = std::lround(m.current.x()), v = std::lround(m.current.y());
+    if (!(u >= 0 && v >= 0 && u < depth.cols && v < depth.rows)) continue;
+    const double z = depth.at<float>(static_cast<int>(v), static_cast<int>(u));
+    if (!std::isfinite(z) || z <= 0) continue;
+    const Eigen::Vector3d in_desired = dMc * (z * camera.normalise(m.current).homogeneous());
+    if (in_desired.z() <= 0) continue;
+    if ((camera.project(in_desired) - m.desired).norm() <= kCorrectMatchPx) ++correct;
+  }
+  return correct;
+}
+
 int idealRotationDeg(const Pose& initial_wMc, const Pose& desired_wMc) {
   int best = 0;
   double best_error = INFINITY;
@@ -92,7 +109,9 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     const double mean_px = meanPixelError(step.matches);
     if (config.record_trace) {
       res.trace.push_back({it, res.et_cm, res.er_deg, out.command, static_cast<int>(step.matches.size()),
-                           step.candidates, static_cast<int>(step.phase), mean_px, compute_s});
+                           step.candidates, static_cast<int>(step.phase), mean_px, compute_s,
+                           countCorrectMatches(step.matches, frame.depth, *frame.ground_truth_wMc, desired_wMc,
+                                               current_renderer.camera())});
     }
     if (res.et_cm > config.divergence_factor * res.et0_cm) {
       diverged = true;

@@ -36,6 +36,7 @@ struct IterationTrace {
   int phase = 0;
   double mean_px = 0;
   double compute_s = 0;
+  int correct = 0;  // matches within kCorrectMatchPx of their ground-truth counterpart (countCorrectMatches)
 };
 
 struct TrialResult {
@@ -66,6 +67,15 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
 // The ground truth for rotation alignment: the a in {0, 90, 180, 270} for which the camera rolled by -a about
 // its optical axis is closest (geodesic rotation error) to the desired pose.
 int idealRotationDeg(const Pose& initial_wMc, const Pose& desired_wMc);
+
+// How far (px) a match's desired point may lie from the ground truth and still count as correct.
+inline constexpr double kCorrectMatchPx = 3.0;
+
+// Ground truth the simulator knows and a method does not: the number of matches whose current point, lifted with
+// the rendered depth and projected into the desired camera, lands within kCorrectMatchPx of the match's desired
+// point. Matches without a finite depth are not correct. Shows how many outliers a failing trial servoed on.
+int countCorrectMatches(const Correspondences& matches, const cv::Mat& depth, const Pose& current_wMc,
+                        const Pose& desired_wMc, const CameraIntrinsics& camera);
 
 // The success rule: not diverged and ((et/et0 < 0.1 and er/er0 < 0.1) or (et < 1 cm and er < 1 deg)).
 bool judgeConverged(double et_cm, double er_deg, double et0_cm, double er0_deg);
