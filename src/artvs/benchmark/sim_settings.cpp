@@ -39,7 +39,7 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"shard", "I/N: run the I-th of N interleaved parts"},
       {"out", "JSONL output file (appends)"},
       {"resume", "skip trials already in the output file under the same label and seed (true/false)"},
-      {"trace", "folder for per-iteration CSV traces"},
+      {"trace", "folder for per-iteration CSV traces (errors, command, matches and how many are correct, phase)"},
   };
   return keys;
 }
