@@ -44,8 +44,7 @@ void renderView(const RenderOptions& options) {
     if (options.overflow == "wrap") params.overflow = Overflow::Wrap;
     else if (options.overflow == "clip") params.overflow = Overflow::Clip;
     else throw Error("--overflow must be wrap or clip, got '" + options.overflow + "'");
-    // The texture trial I of `artvs sim --perturb --seed S` servoes on, so that a failing trial's view can be looked
-    // at.
+    // Trial I's texture under `artvs sim --perturb --seed S`: a failing trial's start view can be looked at.
     Rng rng(perturbationSeed(options.seed, options.desired ? 0 : options.pose_index));
     scene.texture = perturbTexture(scene.texture, rng, params);
   }
