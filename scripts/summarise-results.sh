@@ -12,6 +12,17 @@ report() { # title, files...
   printf '## %s\n\n' "$title"
   "$artvs" report "${files[@]}"
   echo
+  partial "${files[@]}"
+}
+partial() { # files...: names the files holding fewer trials than their stride gives (name *.sN.jsonl: 500/N)
+  local f n want
+  for f in "$@"; do
+    [[ $f =~ \.s([0-9]+)\.jsonl$ ]] || continue
+    want=$((500 / BASH_REMATCH[1])); n=$(grep -c . "$f")
+    if [ "$n" -lt "$want" ]; then
+      printf -- '- Partial row: `%s` holds %d of the %d poses its stride names.\n' "$f" "$n" "$want"
+    fi
+  done | { out=$(cat); [ -z "$out" ] || printf '%s\n\n' "$out"; }
 }
 figure() { # file, title, trial files...: a summary figure in results/plots/ and its Markdown link
   local name=$1 title=$2; shift 2
