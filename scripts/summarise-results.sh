@@ -15,14 +15,15 @@ report() { # title, files...
   partial "${files[@]}"
 }
 partial() { # files...: names the files holding fewer trials than their stride gives (name *.sN.jsonl: 500/N)
-  local f n want
+  local f n want found=0
   for f in "$@"; do
     [[ $f =~ \.s([0-9]+)\.jsonl$ ]] || continue
     want=$((500 / BASH_REMATCH[1])); n=$(grep -c . "$f")
     if [ "$n" -lt "$want" ]; then
-      printf -- '- Partial row: `%s` holds %d of the %d poses its stride names.\n' "$f" "$n" "$want"
+      printf -- '- Partial row: `%s` holds %d of the %d poses its stride names.\n' "$f" "$n" "$want"; found=1
     fi
-  done | { out=$(cat); [ -z "$out" ] || printf '%s\n\n' "$out"; }
+  done
+  [ "$found" -eq 0 ] || echo
 }
 figure() { # file, title, trial files...: a summary figure in results/plots/ and its Markdown link
   local name=$1 title=$2; shift 2
