@@ -24,6 +24,7 @@ import tempfile
 import matplotlib
 
 matplotlib.use("Agg")  # files only, no display
+matplotlib.rcParams["svg.fonttype"] = "none"  # SVG text stays text: searchable and editable
 import matplotlib.pyplot as plt  # noqa: E402
 
 # The paper's Table I (Gazebo, Hollywood poster, 500 trials): converged % (unperturbed, perturbed).
@@ -119,7 +120,9 @@ def plot_summary(args):
         print(f"{name}: {row['converged']}/{row['trials']} "
               f"converged, {row['rate']:.1f}% ({row['rate_lo']:.1f}-{row['rate_hi']:.1f})"
               + (f", paper {paper:.1f}%" if paper is not None else ""))
-    ax_rate.set_yticks(ys, names)
+    # Each axis label carries its trial count, so a row run on fewer poses than the others (partial) shows.
+    ax_rate.set_yticks(ys, [f"{name} ({r['trials']} trial{'' if r['trials'] == 1 else 's'})"
+                            for name, r in zip(names, rows)])
     ax_rate.set_xlim(0, 102)
     ax_rate.set_xlabel("converged [%], 95% Wilson interval")
     ax_rate.plot([], [], "o", color="tab:blue", label="these trials")

@@ -86,7 +86,11 @@ class PlotResults(unittest.TestCase):
         self.assertIn("paper 38.8%", lines["sift perturbed @ hollywood"])
         self.assertNotIn("paper", lines["sift @ Solvay"])
         with open(self.path("s.svg"), encoding="utf-8") as f:
-            self.assertIn("<svg", f.read(2000))
+            svg = f.read()
+        self.assertIn("<svg", svg[:2000])
+        # Each row's label gives its trial count, which is how a partial row shows in the figure.
+        self.assertIn("sift @ Solvay (1 trial)", svg)
+        self.assertIn("sift @ hollywood (1 trial)", svg)
 
     def test_trace_marks_the_phase_switch(self):
         rows = ["iteration,et_cm,er_deg,vx,vy,vz,wx,wy,wz,matches,candidates,phase,mean_px,compute_s"]
