@@ -77,7 +77,7 @@ class PlotResults(unittest.TestCase):
 
     def test_summary_names_posters_and_gives_no_paper_rate_off_the_hollywood_poster(self):
         rows = [record(0, "sift", True, 0.01), record(0, "sift", True, 0.02, poster="/x/Solvay/s.png"),
-                record(1, "sift", False, 9.0, perturbed=True)]
+                record(1, "sift", True, 0.03, poster="/x/Solvay/s.png"), record(1, "sift", False, 9.0, perturbed=True)]
         trials = self.write("t.jsonl", "".join(json.dumps(r) + "\n" for r in rows))
         done = self.run_script("summary", "--artvs", ARTVS, "--out", self.path("s.svg"), trials)
         self.assertEqual(done.returncode, 0, done.stderr)
@@ -89,7 +89,7 @@ class PlotResults(unittest.TestCase):
             svg = f.read()
         self.assertIn("<svg", svg[:2000])
         # Each row's label gives its trial count, which is how a partial row shows in the figure.
-        self.assertIn("sift @ Solvay (1 trial)", svg)
+        self.assertIn("sift @ Solvay (2 trials)", svg)
         self.assertIn("sift @ hollywood (1 trial)", svg)
 
     def test_trace_marks_the_phase_switch(self):
