@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Rebuilds results/summary.md from the JSONL records in results/ (artvs report over each group of rows).
+# Usage: summarise-results.sh [BUILD_DIR] [ROOT]: ROOT (default: this repository) holds the results/ folder.
 set -euo pipefail
 build=${1:-build}
 artvs="$(realpath "$build")/bin/artvs"
-cd "$(dirname "$0")/.."
+scripts=$(realpath "$(dirname "$0")")
+cd "${2:-$scripts/..}"
 report() { # title, files...
   local title=$1; shift
   local files=()
@@ -31,7 +33,7 @@ figure() { # file, title, trial files...: a summary figure in results/plots/ and
   for f in "$@"; do [ -s "$f" ] && files+=("$f"); done
   [ ${#files[@]} -gt 0 ] || return 0
   mkdir -p results/plots
-  /usr/bin/python3 scripts/plot-results.py summary --artvs "$artvs" --out "results/plots/$name" --title "$title" \
+  /usr/bin/python3 "$scripts/plot-results.py" summary --artvs "$artvs" --out "results/plots/$name" --title "$title" \
     "${files[@]}" >/dev/null
   printf '![%s](plots/%s)\n\n' "$title" "$name"
 }

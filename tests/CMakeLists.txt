@@ -47,13 +47,18 @@ if(TARGET test_benchmark)
   add_dependencies(test_benchmark artvs_cli)
 endif()
 
-# The figure script (scripts/plot-results.py) under Debian's Python, which has python3-matplotlib; a pyenv or
-# virtualenv python3 on PATH would not.
+# The figure and summary scripts (scripts/plot-results.py, summarise-results.sh) under Debian's Python, which
+# has python3-matplotlib; a pyenv or virtualenv python3 on PATH would not.
 find_program(ARTVS_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(ARTVS_DEBIAN_PYTHON)
   add_test(NAME PlotResults.FiguresShowTheReportRowsAndRejectBadInput
            COMMAND ${ARTVS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_plot_results.py
                    $<TARGET_FILE:artvs_cli> ${PROJECT_SOURCE_DIR}/scripts/plot-results.py)
   set_tests_properties(PlotResults.FiguresShowTheReportRowsAndRejectBadInput PROPERTIES TIMEOUT 300
+                       SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+  add_test(NAME SummariseResults.SummaryFollowsTheResultFilesAndSurvivesABadOne
+           COMMAND ${ARTVS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_summarise_results.py
+                   $<TARGET_FILE:artvs_cli> ${PROJECT_SOURCE_DIR}/scripts/summarise-results.sh)
+  set_tests_properties(SummariseResults.SummaryFollowsTheResultFilesAndSurvivesABadOne PROPERTIES TIMEOUT 300
                        SKIP_REGULAR_EXPRESSION "SKIPPED: ")
 endif()

@@ -3,15 +3,15 @@ independent Wilson interval) and the paper's rate only where it applies, and bad
 
 Run by ctest: test_plot_results.py ARTVS_PROGRAM PLOT_SCRIPT. Skips (visibly) without matplotlib unless CI=true."""
 import json
-import math
 import os
 import subprocess
 import sys
 import tempfile
 import unittest
 
+from trial_records import record, wilson
+
 ARTVS, SCRIPT = sys.argv[1], sys.argv[2]
-HOLLYWOOD = "../shared/benchmark/hollywood/poster.png"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 try:
@@ -20,20 +20,6 @@ try:
     HAVE_MATPLOTLIB = True
 except ImportError:
     HAVE_MATPLOTLIB = False
-
-
-def wilson(k, n, z=1.959963984540054):
-    p = k / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return 100 * (centre - half), 100 * (centre + half)
-
-
-def record(index, label, converged, et_cm, perturbed=False, poster=HOLLYWOOD):
-    return {"index": index, "label": label, "method": label.split("-")[0], "perturbed": perturbed,
-            "converged": converged, "stop_reason": "converged_pose" if converged else "diverged",
-            "iterations": 300, "et0_cm": 40.0, "er0_deg": 60.0, "et_cm": et_cm, "er_deg": et_cm,
-            "compute_s": 1.0, "seed": 0, "poster": poster, "clock": "fps:22.4", "peak_rss_mb": 100.0}
 
 
 @unittest.skipUnless(HAVE_MATPLOTLIB or os.environ.get("CI") == "true",
