@@ -9,21 +9,12 @@ import sys
 import tempfile
 import unittest
 
-from trial_records import record, wilson
+from trial_records import needs_matplotlib, record, wilson
 
 ARTVS, SCRIPT = sys.argv[1], sys.argv[2]
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
-try:
-    import matplotlib  # noqa: F401
-
-    HAVE_MATPLOTLIB = True
-except ImportError:
-    HAVE_MATPLOTLIB = False
-
-
-@unittest.skipUnless(HAVE_MATPLOTLIB or os.environ.get("CI") == "true",
-                     "SKIPPED: /usr/bin/python3 has no matplotlib (scripts/install-deps.sh installs it)")
+@needs_matplotlib
 class PlotResults(unittest.TestCase):
     def setUp(self):
         self.dir = tempfile.TemporaryDirectory()

@@ -9,21 +9,12 @@ import sys
 import tempfile
 import unittest
 
-from trial_records import jsonl, record, wilson
+from trial_records import jsonl, needs_matplotlib, record, wilson
 
 ARTVS, SCRIPT = sys.argv[1], sys.argv[2]
 BUILD_DIR = os.path.dirname(os.path.dirname(ARTVS))  # the script takes a build folder holding bin/artvs
 
-try:
-    import matplotlib  # noqa: F401
-
-    HAVE_MATPLOTLIB = True
-except ImportError:
-    HAVE_MATPLOTLIB = False
-
-
-@unittest.skipUnless(HAVE_MATPLOTLIB or os.environ.get("CI") == "true",
-                     "SKIPPED: /usr/bin/python3 has no matplotlib (scripts/install-deps.sh installs it)")
+@needs_matplotlib
 class SummariseResults(unittest.TestCase):
     def setUp(self):
         self.dir = tempfile.TemporaryDirectory()

@@ -1,6 +1,15 @@
 """Helpers shared by the script tests: trial records as `artvs sim` writes them, and an independent Wilson interval."""
 import json
 import math
+import os
+import unittest
+
+try:
+    import matplotlib  # noqa: F401
+
+    HAVE_MATPLOTLIB = True
+except ImportError:
+    HAVE_MATPLOTLIB = False
 
 HOLLYWOOD = "../shared/benchmark/hollywood/poster.png"
 
@@ -21,3 +30,9 @@ def record(index, label, converged, et_cm, perturbed=False, poster=HOLLYWOOD):
 
 def jsonl(records):
     return "".join(json.dumps(r) + "\n" for r in records)
+
+
+# The figures need matplotlib: without it a test skips visibly, except in CI, where it must run.
+needs_matplotlib = unittest.skipUnless(
+    HAVE_MATPLOTLIB or os.environ.get("CI") == "true",
+    "SKIPPED: /usr/bin/python3 has no matplotlib (scripts/install-deps.sh installs it)")
