@@ -14,6 +14,7 @@ from trial_records import needs_matplotlib, record, wilson
 ARTVS, SCRIPT = sys.argv[1], sys.argv[2]
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
+
 @needs_matplotlib
 class PlotResults(unittest.TestCase):
     def setUp(self):

@@ -14,6 +14,7 @@ from trial_records import jsonl, needs_matplotlib, record, wilson
 ARTVS, SCRIPT = sys.argv[1], sys.argv[2]
 BUILD_DIR = os.path.dirname(os.path.dirname(ARTVS))  # the script takes a build folder holding bin/artvs
 
+
 @needs_matplotlib
 class SummariseResults(unittest.TestCase):
     def setUp(self):

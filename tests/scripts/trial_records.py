@@ -1,4 +1,5 @@
-"""Helpers shared by the script tests: trial records as `artvs sim` writes them, and an independent Wilson interval."""
+"""Helpers shared by the script tests: trial records as `artvs sim` writes them, an independent Wilson interval,
+and the rule that skips a figure test (visibly) without matplotlib except in CI."""
 import json
 import math
 import os
