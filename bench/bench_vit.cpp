@@ -8,6 +8,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <string>
@@ -108,9 +109,13 @@ int main(int argc, char** argv) {
   benchmark::RegisterBenchmark("matmul_peak/f32", BM_MatmulPeak, Precision::F32)
       ->Arg(2048)
       ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("matmul_peak/bf16", BM_MatmulPeak, Precision::BF16)
-      ->Arg(2048)
-      ->Unit(benchmark::kMillisecond);
+  // Without a bf16 matmul (AVX2-only CPUs under oneDNN 2.7) the bf16 rows are left out, and said so.
+  const bool bf16 = artvs::dnnlHasBf16Matmul();
+  if (!bf16) std::printf("bench_vit: oneDNN has no bf16 matmul on this CPU (needs AVX-512): f32 rows only\n");
+  if (bf16)
+    benchmark::RegisterBenchmark("matmul_peak/bf16", BM_MatmulPeak, Precision::BF16)
+        ->Arg(2048)
+        ->Unit(benchmark::kMillisecond);
   const ViTConfig v2 = artvs::dinov2SmallConfig(), v3 = artvs::dinov3SmallConfig();
   struct Case {
     std::string name;
@@ -122,12 +127,14 @@ int main(int argc, char** argv) {
                                    {"dinov3_s16_256_x36", v3, 256, 256, 36},
                                    {"dinov3_s16_1440x1072", v3, 1440, 1072, 1}};
   for (const Case& c : cases)
-    for (const Precision p : {Precision::F32, Precision::BF16})
+    for (const Precision p : {Precision::F32, Precision::BF16}) {
+      if (p == Precision::BF16 && !bf16) continue;
       benchmark::RegisterBenchmark(("vit/" + c.name + "/" + precisionName(p)).c_str(), BM_ViT, c.name, c.config,
                                    c.width, c.height, c.batch, p)
           ->Unit(benchmark::kMillisecond)
           ->MinTime(1.0)
           ->UseRealTime();
+    }
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

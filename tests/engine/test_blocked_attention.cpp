@@ -24,6 +24,7 @@ class BlockedAttentionTest : public ::testing::TestWithParam<AttentionCase> {};
 
 TEST_P(BlockedAttentionTest, EqualsPlainSoftmaxAttention) {
   const AttentionCase c = GetParam();
+  if (c.bf16 && !dnnlHasBf16Matmul()) GTEST_SKIP() << "oneDNN has no bf16 matmul on this CPU (needs AVX-512)";
   const int pairs = c.batch * c.heads, T = c.tokens, hd = c.head_dim;
   const size_t n = static_cast<size_t>(pairs) * T * hd;
   std::mt19937 gen(11);

@@ -4,6 +4,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "artvs/core/error.h"
+#include "artvs/engine/dnnl_linear.h"
 #include "artvs/engine/preprocess.h"
 #include "artvs/engine/vit_backbone.h"
 #include "common/test_support.h"
@@ -58,6 +60,10 @@ TEST_P(VitFixture, Bf16IsCloseToF32) {
   const test::FixtureFolder folder = test::readFixtureFolder(dir);
   BackboneOptions bf16 = folder.options;
   bf16.precision = Precision::BF16;
+  if (!dnnlHasBf16Matmul()) {
+    EXPECT_THROW(openViTBackbone(dir.string(), bf16), Error) << "bf16 without a bf16 matmul must be refused";
+    GTEST_SKIP() << "oneDNN has no bf16 matmul on this CPU (needs AVX-512): bf16 refused with a clear error";
+  }
   auto f32_backbone = openViTBackbone(dir.string(), folder.options);
   auto bf16_backbone = openViTBackbone(dir.string(), bf16);
   for (const test::FixtureCase& c : folder.cases) {
@@ -103,6 +109,10 @@ TEST_P(VitFixture, ThreadCountDoesNotChangeTheResult) {
   const cv::Mat bgr = readCaseImage(dir, c);
   const NpyArray expected = readNpy((dir / (c.name + ".npy")).string());
   for (const Precision precision : {Precision::F32, Precision::BF16}) {
+    if (precision == Precision::BF16 && !dnnlHasBf16Matmul()) {
+      std::cout << "[ skipped  ] bf16 pass: oneDNN has no bf16 matmul on this CPU (needs AVX-512)\n";
+      continue;
+    }
     std::vector<FeatureGrid> grids;
     for (const int threads : {1, 2, 3}) {
       BackboneOptions options = folder.options;

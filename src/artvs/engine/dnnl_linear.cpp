@@ -41,6 +41,20 @@ PackedLinear::PackedLinear(const float* weight, const float* bias, int in, int o
   dnnlStream().wait();
 }
 
+bool dnnlHasBf16Matmul() {
+  static const bool has = [] {
+    const memory::desc a({16, 16}, DnnlType::bf16, memory::format_tag::ab);
+    const memory::desc c({16, 16}, DnnlType::f32, memory::format_tag::ab);
+    try {
+      dnnl::matmul::primitive_desc(dnnl::matmul::desc(a, a, c), dnnlEngine());
+      return true;
+    } catch (const dnnl::error&) {
+      return false;
+    }
+  }();
+  return has;
+}
+
 dnnl::matmul::primitive_desc PackedLinear::describe(int rows, const memory::desc& weights_md) const {
   const memory::desc src({rows, in_}, compute_, Tag::ab);
   const memory::desc dst({rows, out_}, dst_, Tag::ab);

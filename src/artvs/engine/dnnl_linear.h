@@ -12,6 +12,8 @@ using DnnlType = dnnl::memory::data_type;
 
 dnnl::engine& dnnlEngine();
 dnnl::stream& dnnlStream();
+// Whether oneDNN has a bf16 matmul on this CPU (Debian 12's oneDNN 2.7 needs AVX-512; AVX2-only CPUs have none).
+bool dnnlHasBf16Matmul();
 
 // y = x W^T + b over `rows` rows, W given as PyTorch [out, in] float32, multiplied in `compute` (f32 or bf16).
 class PackedLinear {

@@ -38,6 +38,8 @@ ViTModel::ViTModel(const ViTConfig& config, const ViTWeights& w, Precision preci
       threads_(threads),
       compute_(precision == Precision::BF16 ? DnnlType::bf16 : DnnlType::f32) {
   if (threads < 0) throw Error("ViT: threads must be >= 0 (0: all cores)");
+  if (precision == Precision::BF16 && !dnnlHasBf16Matmul())
+    throw Error("ViT: bf16 precision needs a CPU where oneDNN has a bf16 matmul (AVX-512); use f32 on this one");
   setThreads();
   const int D = config.hidden_size, F = config.mlp_hidden, p = config.patch_size;
   cls_token_ = w.cls_token;
