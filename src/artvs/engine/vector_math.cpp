@@ -59,8 +59,10 @@ inline __m512 exp512(__m512 x) {
 
 // Writes p = exp(s - m) through `store(i, value)` and returns the sum; vectorised in blocks of 16. With a non-null
 // `seen_max`, also raises *seen_max to the largest score on the way (the lazy-maximum softmax below).
+// Only the AVX-512 path stores whole vectors through `store_vec`.
 template <int kDegree, typename StoreVec, typename StoreOne>
-float expAndSum(const float* s, int n, float m, StoreVec store_vec, StoreOne store_one, float* seen_max = nullptr) {
+float expAndSum(const float* s, int n, float m, [[maybe_unused]] StoreVec store_vec, StoreOne store_one,
+                float* seen_max = nullptr) {
   int i = 0;
   float total = 0;
   float top = -std::numeric_limits<float>::infinity();
