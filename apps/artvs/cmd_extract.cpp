@@ -29,8 +29,7 @@ void runExtract(const ExtractArgs& args) {
   BackboneOptions options;
   options.threads = args.threads;
   options.precision = args.precision == "bf16" ? Precision::BF16 : Precision::F32;
-  if (!args.pos_interp.empty())
-    options.pos_interp = args.pos_interp == "official" ? PosInterp::Official : PosInterp::Hf;
+  if (!args.pos_interp.empty()) options.pos_interp = parsePosInterp(args.pos_interp);
   const cv::Mat image = cv::imread(args.image, cv::IMREAD_COLOR);
   if (image.empty()) throw Error("cannot read image: " + args.image);
   auto backbone = openBackbone(args.model, options);
@@ -64,8 +63,10 @@ void addExtractCommand(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "output .npy file")->required();
   cmd->add_option("--size", args->size, "model input size WxH (multiples of the patch size); default: the image size");
-  cmd->add_option("--pos-interp", args->pos_interp, "DINOv2 position-embedding resize: hf (default) or official")
-      ->check(CLI::IsMember({"hf", "official"}));
+  cmd->add_option("--pos-interp", args->pos_interp,
+                  "position-table resize: hf (default), official (DINOv2 torch.hub) or align-corners (C-RADIOv3 "
+                  "before June 2025)")
+      ->check(CLI::IsMember({"hf", "official", "align-corners"}));
   cmd->add_option("--precision", args->precision, "f32 (default) or bf16")->check(CLI::IsMember({"f32", "bf16"}));
   cmd->add_option("--threads", args->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
   cmd->callback([args] { runExtract(*args); });

@@ -85,11 +85,28 @@ TEST(Safetensors, OffsetsEndBeforeTheyBegin) {
 
 TEST(Safetensors, UnknownDtype) {
   RawTensor t = test::f32Tensor("counts", {2});
-  t.dtype = "I64";
-  t.bytes.resize(16);
+  t.dtype = "U8";
+  t.bytes.resize(2);
   const std::string msg = parseError(test::safetensorsBytes({t}));
   EXPECT_NE(msg.find("tensor 'counts'"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("unknown or unsupported dtype \"I64\""), std::string::npos) << msg;
+  EXPECT_NE(msg.find("unknown or unsupported dtype \"U8\""), std::string::npos) << msg;
+}
+
+// C-RADIOv3 checkpoints hold one I64 tensor (summary_idxs): 8 bytes an element, read as float.
+TEST(Safetensors, ReadsI64) {
+  RawTensor idx{"summary_idxs", "I64", {3}, std::vector<uint8_t>(24, 0)};
+  idx.bytes[0] = 0;
+  idx.bytes[8] = 1;
+  idx.bytes[16] = 0xfe;  // -2 in two's complement
+  for (int i = 17; i < 24; ++i) idx.bytes[static_cast<size_t>(i)] = 0xff;
+  const auto dir = test::freshTempDir("i64");
+  test::writeFile(dir / "m.safetensors", test::safetensorsBytes({idx}));
+  const SafetensorsFile file((dir / "m.safetensors").string());
+  EXPECT_EQ(file.tensors().at("summary_idxs").dtype, TensorDtype::I64);
+  EXPECT_EQ(file.readFloat("summary_idxs"), (std::vector<float>{0.0f, 1.0f, -2.0f}));
+  // An I64 tensor with 4 bytes an element is refused like any byte-count mismatch.
+  idx.bytes.resize(12);
+  EXPECT_NE(parseError(test::safetensorsBytes({idx})).find("does not match shape x dtype size"), std::string::npos);
 }
 
 TEST(Safetensors, ByteCountDoesNotMatchShape) {

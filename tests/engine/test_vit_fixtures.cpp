@@ -45,7 +45,9 @@ TEST_P(VitFixture, EmbeddingMatchesGoldenTokens) {
   const test::FixtureFolder folder = test::readFixtureFolder(dir);
   auto backbone = openViTBackbone(dir.string(), folder.options);
   for (const test::FixtureCase& c : folder.cases) {
-    const ImageTensor input = preprocessImage(readCaseImage(dir, c), {c.width, c.height});
+    const ViTModel& model = backbone->model();
+    const ImageTensor input =
+        preprocessImage(readCaseImage(dir, c), {c.width, c.height}, model.inputMean(), model.inputStd());
     const NpyArray expected = readNpy((dir / (c.name + ".embed.npy")).string());
     const std::vector<float> tokens = backbone->model().embed(input.chw.data(), c.height, c.width);
     ASSERT_EQ(tokens.size(), expected.data.size()) << c.name;
@@ -130,7 +132,7 @@ TEST_P(VitFixture, ThreadCountDoesNotChangeTheResult) {
 
 INSTANTIATE_TEST_SUITE_P(Folders, VitFixture,
                          ::testing::Values("dinov2_vits14_hf", "dinov2_vits14_official", "dinov2_vits14_reg",
-                                           "dinov3_vits16"));
+                                           "dinov3_vits16", "cradiov3_b16"));
 
 }  // namespace
 }  // namespace artvs

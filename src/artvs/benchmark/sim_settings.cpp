@@ -17,7 +17,8 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
        "ART-VS tiled phase only: another backbone, same patch and native size (default: backbone; builtin-centred for "
        "builtin)"},
       {"precision", "backbone precision: f32 | bf16"},
-      {"pos_interp", "DINOv2 position-embedding resize: hf | official"},
+      {"pos_interp", "position-table resize: hf (default) | official (DINOv2 torch.hub) | align-corners (C-RADIOv3 "
+                     "before June 2025)"},
       {"threads", "backbone threads (0: all cores)"},
       {"trials", "size N of the pose set (multiple of 4; the set depends on N)"},
       {"first", "only the first M poses of the N"},
@@ -116,9 +117,11 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
       else if (v == "bf16") c.method.backbone_options.precision = Precision::BF16;
       else throw Error("setting 'precision': expected f32 or bf16, got '" + v + "'");
     } else if (key == "pos_interp") {
-      if (v == "hf") c.method.backbone_options.pos_interp = PosInterp::Hf;
-      else if (v == "official") c.method.backbone_options.pos_interp = PosInterp::Official;
-      else throw Error("setting 'pos_interp': expected hf or official, got '" + v + "'");
+      try {
+        c.method.backbone_options.pos_interp = parsePosInterp(v);
+      } catch (const Error&) {
+        throw Error("setting 'pos_interp': expected hf, official or align-corners, got '" + v + "'");
+      }
     } else if (key == "threads") c.method.backbone_options.threads = static_cast<int>(toInt(key, v));
     else if (key == "trials") c.trials = static_cast<int>(toInt(key, v));
     else if (key == "first") c.first = static_cast<int>(toInt(key, v));

@@ -9,6 +9,13 @@
 
 namespace artvs {
 
+PosInterp parsePosInterp(const std::string& text) {
+  if (text == "hf") return PosInterp::Hf;
+  if (text == "official") return PosInterp::Official;
+  if (text == "align-corners" || text == "align_corners") return PosInterp::AlignCorners;
+  throw Error("pos_interp: expected hf, official or align-corners, got '" + text + "'");
+}
+
 std::unique_ptr<Backbone> openBackbone(const std::string& spec, const BackboneOptions& options) {
   if (spec == "builtin") return makeBuiltinBackbone(options);
   if (spec == "builtin-centred") {

@@ -64,8 +64,24 @@ Resample1d bicubicAntialias(int in, int out) {
   return r;
 }
 
+// PyTorch upsample_bilinear2d without antialias: two taps, the upper one clamped to the border.
+Resample1d bilinear(int in, int out, bool align_corners) {
+  Resample1d r;
+  for (int i = 0; i < out; ++i) {
+    const double src = align_corners ? (out > 1 ? static_cast<double>(i) * (in - 1) / (out - 1) : 0.0)
+                                     : std::max((i + 0.5) * in / out - 0.5, 0.0);
+    const int i0 = std::min(static_cast<int>(src), in - 1), i1 = std::min(i0 + 1, in - 1);
+    const double t = src - i0;
+    r.first.push_back(i0);
+    r.weight.push_back(i1 == i0 ? std::vector<double>{1.0} : std::vector<double>{1.0 - t, t});
+  }
+  return r;
+}
+
 Resample1d makeResample(int in, int out, PositionResize mode) {
   switch (mode) {
+    case PositionResize::CpeBilinear: return bilinear(in, out, false);
+    case PositionResize::CpeBilinearAlignCorners: return bilinear(in, out, true);
     case PositionResize::BicubicHf: return bicubicClamped(in, out, static_cast<double>(in) / out);
     case PositionResize::BicubicOfficial: return bicubicClamped(in, out, in / (out + 0.1));
     case PositionResize::BicubicAntialias: return bicubicAntialias(in, out);
@@ -78,7 +94,15 @@ Resample1d makeResample(int in, int out, PositionResize mode) {
 std::vector<float> resizePositionGrid(const float* grid, int G, int D, int Hp, int Wp, PositionResize mode) {
   const size_t d = static_cast<size_t>(D);
   if (Hp == G && Wp == G) return std::vector<float>(grid, grid + static_cast<size_t>(G) * G * d);
-  const Resample1d rows = makeResample(G, Hp, mode), cols = makeResample(G, Wp, mode);
+  const bool cpe = mode == PositionResize::CpeBilinear || mode == PositionResize::CpeBilinearAlignCorners;
+  // The CPE resizes both axes to S and crops: the first Hp (Wp) outputs of a G -> S resampling.
+  const int S = std::max(Hp, Wp);
+  Resample1d rows = makeResample(G, cpe ? S : Hp, mode), cols = makeResample(G, cpe ? S : Wp, mode);
+  for (Resample1d* r : {&rows, &cols}) {
+    const size_t keep = r == &rows ? static_cast<size_t>(Hp) : static_cast<size_t>(Wp);
+    r->first.resize(keep);
+    r->weight.resize(keep);
+  }
   // Separable: first along x (G x G -> G x Wp), then along y (-> Hp x Wp), in double.
   std::vector<double> tmp(static_cast<size_t>(G) * Wp * d, 0.0);
   for (int y = 0; y < G; ++y)

@@ -1,6 +1,6 @@
 #pragma once
-// Position information for a patch grid of Hp x Wp (BACKBONES.md): the resized DINOv2 learned position embedding
-// and the DINOv3 rotary (RoPE) tables.
+// Position information for a patch grid of Hp x Wp (BACKBONES.md): the resized DINOv2 learned position embedding,
+// the C-RADIOv3 CPE crop and the DINOv3 rotary (RoPE) tables.
 #include <vector>
 
 namespace artvs {
@@ -9,7 +9,10 @@ namespace artvs {
 enum class PositionResize {
   BicubicHf,        // Keys a = -0.75, source = (dst + 0.5) * G / Hp - 0.5, taps clamped
   BicubicOfficial,  // as above with scale factor (Hp + 0.1) / G (torch.hub DINOv2)
-  BicubicAntialias  // PyTorch's antialiased separable cubic, a = -0.5 (dinov2_with_registers)
+  BicubicAntialias,  // PyTorch's antialiased separable cubic, a = -0.5 (dinov2_with_registers)
+  // C-RADIOv3's CPE: bilinear (no antialias) to S x S with S = max(Hp, Wp), then the top-left Hp x Wp.
+  CpeBilinear,             // align_corners False: source = max((dst + 0.5) * G / S - 0.5, 0) (RADIO at HEAD)
+  CpeBilinearAlignCorners  // align_corners True: source = dst * (G - 1) / (S - 1) (RADIO before 2025-06-28)
 };
 
 // grid: [G, G, D] row-major; returns [Hp, Wp, D]. Returns the grid unchanged when Hp = Wp = G.

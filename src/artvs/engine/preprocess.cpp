@@ -6,7 +6,7 @@
 
 namespace artvs {
 
-ImageTensor preprocessImage(const cv::Mat& bgr, cv::Size input) {
+ImageTensor preprocessImage(const cv::Mat& bgr, cv::Size input, const ChannelStats& mean, const ChannelStats& std) {
   if (bgr.empty()) throw Error("preprocessImage: empty image");
   if (bgr.type() != CV_8UC3) throw Error("preprocessImage: expected an 8-bit 3-channel BGR image (CV_8UC3)");
   if (input.width <= 0 || input.height <= 0) throw Error("preprocessImage: input size must be positive");
@@ -17,8 +17,6 @@ ImageTensor preprocessImage(const cv::Mat& bgr, cv::Size input) {
     const bool enlarging = input.width >= bgr.cols && input.height >= bgr.rows;
     cv::resize(bgr, resized, input, 0, 0, enlarging ? cv::INTER_CUBIC : cv::INTER_AREA);
   }
-  static constexpr float kMean[3] = {0.485f, 0.456f, 0.406f};
-  static constexpr float kStd[3] = {0.229f, 0.224f, 0.225f};
   ImageTensor t;
   t.height = input.height;
   t.width = input.width;
@@ -30,7 +28,7 @@ ImageTensor preprocessImage(const cv::Mat& bgr, cv::Size input) {
       for (int c = 0; c < 3; ++c) {
         const int bgr_channel = 2 - c;  // OpenCV stores B, G, R
         const float value = static_cast<float>(row[3 * x + bgr_channel]) / 255.0f;
-        t.chw[static_cast<size_t>(c) * plane + static_cast<size_t>(y) * t.width + x] = (value - kMean[c]) / kStd[c];
+        t.chw[static_cast<size_t>(c) * plane + static_cast<size_t>(y) * t.width + x] = (value - mean[c]) / std[c];
       }
   }
   return t;

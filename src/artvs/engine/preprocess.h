@@ -1,6 +1,7 @@
 #pragma once
-// Image preprocessing shared by every ViT backbone: 8-bit BGR -> antialiased resize -> RGB in [0, 1] -> ImageNet
-// mean/std, as planar float32 (channel, row, column).
+// Image preprocessing shared by every ViT backbone: 8-bit BGR -> antialiased resize -> RGB in [0, 1] -> the model's
+// mean/std (ImageNet for DINO, CLIP for C-RADIOv3), as planar float32 (channel, row, column).
+#include <array>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -14,6 +15,10 @@ struct ImageTensor {
 
 // `bgr` is CV_8UC3 in OpenCV channel order, any size. Resized to `input` (width x height) with cv::INTER_AREA when
 // shrinking and cv::INTER_CUBIC when enlarging; not resized when it already has that size. A pure function.
-ImageTensor preprocessImage(const cv::Mat& bgr, cv::Size input);
+// mean, std: per RGB channel, applied to values in [0, 1]; ImageNet's unless given.
+using ChannelStats = std::array<float, 3>;
+inline constexpr ChannelStats kImagenetMean = {0.485f, 0.456f, 0.406f}, kImagenetStd = {0.229f, 0.224f, 0.225f};
+ImageTensor preprocessImage(const cv::Mat& bgr, cv::Size input, const ChannelStats& mean = kImagenetMean,
+                            const ChannelStats& std = kImagenetStd);
 
 }  // namespace artvs

@@ -32,7 +32,8 @@ TensorDtype parseDtype(const std::string& label, const std::string& name, const 
   if (s == "F32") return TensorDtype::F32;
   if (s == "F16") return TensorDtype::F16;
   if (s == "BF16") return TensorDtype::BF16;
-  failTensor(label, name, "unknown or unsupported dtype \"" + s + "\" (supported: F32, F16, BF16)");
+  if (s == "I64") return TensorDtype::I64;
+  failTensor(label, name, "unknown or unsupported dtype \"" + s + "\" (supported: F32, F16, BF16, I64)");
 }
 
 uint64_t parseUnsigned(const std::string& label, const std::string& name, const char* field, const json& v) {
@@ -74,11 +75,20 @@ const char* dtypeName(TensorDtype dtype) {
     case TensorDtype::F32: return "F32";
     case TensorDtype::F16: return "F16";
     case TensorDtype::BF16: return "BF16";
+    case TensorDtype::I64: return "I64";
   }
   return "?";
 }
 
-size_t dtypeSize(TensorDtype dtype) { return dtype == TensorDtype::F32 ? 4 : 2; }
+size_t dtypeSize(TensorDtype dtype) {
+  switch (dtype) {
+    case TensorDtype::F32: return 4;
+    case TensorDtype::I64: return 8;
+    case TensorDtype::F16:
+    case TensorDtype::BF16: return 2;
+  }
+  return 0;
+}
 
 size_t TensorInfo::elementCount() const {
   size_t n = 1;
@@ -102,6 +112,13 @@ void convertToFloat(TensorDtype dtype, const uint8_t* bytes, size_t count, float
         uint16_t b;
         std::memcpy(&b, bytes + 2 * i, 2);
         out[i] = std::bit_cast<float>(static_cast<uint32_t>(b) << 16);
+      }
+      break;
+    case TensorDtype::I64:
+      for (size_t i = 0; i < count; ++i) {
+        int64_t v;
+        std::memcpy(&v, bytes + 8 * i, 8);
+        out[i] = static_cast<float>(v);
       }
       break;
   }

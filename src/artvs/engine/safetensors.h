@@ -10,7 +10,8 @@
 
 namespace artvs {
 
-enum class TensorDtype { F32, F16, BF16 };
+// I64 holds index tensors (C-RADIOv3's summary_idxs); it reads as float like the others.
+enum class TensorDtype { F32, F16, BF16, I64 };
 
 const char* dtypeName(TensorDtype dtype);
 size_t dtypeSize(TensorDtype dtype);

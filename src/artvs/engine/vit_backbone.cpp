@@ -11,6 +11,9 @@ PosInterp resolvePosInterp(const ViTConfig& config, const BackboneOptions& optio
   if (mode == PosInterp::Official && config.variant != ViTVariant::Dinov2)
     throw Error(std::string("pos_interp \"official\" applies to model_type dinov2 only, not ") +
                 variantName(config.variant));
+  if (mode == PosInterp::AlignCorners && config.variant != ViTVariant::CRadioV3)
+    throw Error(std::string("pos_interp \"align-corners\" applies to C-RADIOv3 only, not ") +
+                variantName(config.variant));
   return mode;
 }
 
@@ -26,7 +29,8 @@ std::vector<FeatureGrid> ViTBackbone::extract(const std::vector<cv::Mat>& images
                 " is not a multiple of the patch size " + std::to_string(p));
   std::vector<ImageTensor> tensors;
   tensors.reserve(images.size());
-  for (const cv::Mat& image : images) tensors.push_back(preprocessImage(image, input));
+  for (const cv::Mat& image : images)
+    tensors.push_back(preprocessImage(image, input, model_.inputMean(), model_.inputStd()));
   std::vector<const float*> planes;
   for (const ImageTensor& t : tensors) planes.push_back(t.chw.data());
   return model_.forward(planes, input.height, input.width);

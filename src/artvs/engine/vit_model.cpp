@@ -47,6 +47,12 @@ ViTModel::ViTModel(const ViTConfig& config, const ViTWeights& w, Precision preci
   position_embeddings_ = w.position_embeddings;
   norm_w_ = w.norm_w;
   norm_b_ = w.norm_b;
+  if (w.input_mean.size() != 3 || w.input_std.size() != 3) throw Error("ViT: input mean and std need 3 channels");
+  for (int c = 0; c < 3; ++c) {
+    input_mean_[static_cast<size_t>(c)] = w.input_mean[static_cast<size_t>(c)];
+    input_std_[static_cast<size_t>(c)] = w.input_std[static_cast<size_t>(c)];
+    if (!(input_std_[static_cast<size_t>(c)] > 0)) throw Error("ViT: input std must be positive");
+  }
   // The patch embedding stays in f32 in both modes: a small share of the work, and it feeds the whole network.
   patch_embed_ =
       PackedLinear(w.patch_w.data(), w.patch_b.data(), 3 * p * p, D, DnnlType::f32, DnnlType::f32, Epilogue::None);
@@ -81,9 +87,12 @@ const std::vector<float>& ViTModel::patchPositions(int hp, int wp) {
   PositionResize mode =
       pos_interp_ == PosInterp::Official ? PositionResize::BicubicOfficial : PositionResize::BicubicHf;
   if (config_.variant == ViTVariant::Dinov2WithRegisters) mode = PositionResize::BicubicAntialias;
+  const bool cpe = config_.variant == ViTVariant::CRadioV3;
+  if (cpe)
+    mode = pos_interp_ == PosInterp::AlignCorners ? PositionResize::CpeBilinearAlignCorners : PositionResize::CpeBilinear;
   const int G = config_.positionGrid(), D = config_.hidden_size;
-  // Row 0 of the table is the CLS position; the G x G patch grid follows.
-  auto grid = resizePositionGrid(position_embeddings_.data() + D, G, D, hp, wp, mode);
+  // DINOv2: row 0 of the table is the CLS position, the G x G patch grid follows; the CPE table has no CLS row.
+  auto grid = resizePositionGrid(position_embeddings_.data() + (cpe ? 0 : D), G, D, hp, wp, mode);
   return patch_positions_.emplace(key, std::move(grid)).first->second;
 }
 
@@ -115,9 +124,12 @@ void ViTModel::embedTokens(const std::vector<const float*>& images, int height, 
       }
     float* out = tokens + b * static_cast<size_t>(T) * D;
     patch_embed_.run(patches, out + static_cast<size_t>(prefix) * D, static_cast<int>(n_patches));
-    // Prefix: CLS (+ its position embedding), then registers, which get no position embedding (BACKBONES.md).
-    for (int d = 0; d < D; ++d) out[d] = cls_token_[d] + (positions ? position_embeddings_[d] : 0.0f);
-    std::copy(register_tokens_.begin(), register_tokens_.end(), out + D);
+    // Prefix: CLS (+ DINOv2's CLS position embedding), then registers, which get no position embedding; C-RADIOv3's
+    // CLS tokens get none either (BACKBONES.md).
+    std::copy(cls_token_.begin(), cls_token_.end(), out);
+    if (positions && config_.variant != ViTVariant::CRadioV3)
+      for (int d = 0; d < D; ++d) out[d] += position_embeddings_[d];
+    std::copy(register_tokens_.begin(), register_tokens_.end(), out + cls_token_.size());
     if (positions) {
       float* patch_tokens = out + static_cast<size_t>(prefix) * D;
       for (size_t i = 0; i < n_patches * D; ++i) patch_tokens[i] += (*positions)[i];
@@ -284,14 +296,17 @@ std::vector<FeatureGrid> ViTModel::forward(const std::vector<const float*>& imag
       // The next layer's LayerNorm reads only rows this thread wrote: no barrier needed here.
     }
   }
-  // Final norm on the patch tokens only; prefix tokens are discarded.
+  // Final norm on the patch tokens only (C-RADIOv3 has none); prefix tokens are discarded.
   std::vector<FeatureGrid> grids;
   grids.reserve(images.size());
   const auto eps = static_cast<float>(config_.layer_norm_eps);
+  const size_t n_patches = static_cast<size_t>(hp) * wp;
   for (int b = 0; b < B; ++b) {
     FeatureGrid g(hp, wp, D);
-    layerNormRows(h + (static_cast<size_t>(b) * T + prefix) * D, D, static_cast<size_t>(hp) * wp, D, norm_w_.data(),
-                  norm_b_.data(), eps, g.data.data(), D);
+    const float* patch_tokens = h + (static_cast<size_t>(b) * T + prefix) * D;
+    if (config_.final_norm)
+      layerNormRows(patch_tokens, D, n_patches, D, norm_w_.data(), norm_b_.data(), eps, g.data.data(), D);
+    else std::copy(patch_tokens, patch_tokens + n_patches * D, g.data.begin());
     grids.push_back(std::move(g));
   }
   return grids;

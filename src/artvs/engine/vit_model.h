@@ -1,6 +1,7 @@
 #pragma once
-// The pre-norm ViT with LayerScale (BACKBONES.md "Common structure") for DINOv2, DINOv2 with registers and DINOv3:
-// weights packed for oneDNN once at construction, a forward pass over a batch of equally sized images.
+// The pre-norm ViT with LayerScale (BACKBONES.md "Common structure") for DINOv2, DINOv2 with registers, DINOv3 and
+// C-RADIOv3: weights packed for oneDNN once at construction, a forward pass over a batch of equally sized images.
+#include <array>
 #include <cstddef>  // before feature_grid.h, which uses size_t without including it
 #include <map>
 #include <tuple>
@@ -28,9 +29,12 @@ class ViTModel {
 
   const ViTConfig& config() const { return config_; }
   Precision precision() const { return precision_; }
+  // Per-channel normalisation of RGB in [0, 1] the model expects (preprocess.h).
+  const std::array<float, 3>& inputMean() const { return input_mean_; }
+  const std::array<float, 3>& inputStd() const { return input_std_; }
 
   // images: normalised RGB planes [3, height, width], all the same size (multiples of the patch size).
-  // Returns the final-normed patch tokens of each image, [height / p, width / p, D].
+  // Returns the patch tokens of each image after the final norm (where the model has one), [height / p, width / p, D].
   std::vector<FeatureGrid> forward(const std::vector<const float*>& images, int height, int width);
 
   // Debugging: the tokens entering layer 0 for one image, [prefix + patches, D], prefix first.
@@ -67,6 +71,7 @@ class ViTModel {
   PackedLinear patch_embed_;
   std::vector<Layer> layers_;
   std::vector<float> norm_w_, norm_b_;
+  std::array<float, 3> input_mean_{}, input_std_{};
 
   std::map<std::pair<int, int>, std::vector<float>> patch_positions_;  // resized embedding per grid
   std::map<std::pair<int, int>, RopeTable> ropes_;                     // RoPE tables per grid
