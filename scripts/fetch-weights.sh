@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Downloads the Hugging Face checkpoints the ViT engine reads (config.json + model.safetensors) into weights/<name>/.
 # Needs a networked machine; uses huggingface-cli when installed, curl otherwise. DINOv3 is gated behind Meta's licence:
-# accept it on its Hugging Face page, then export HF_TOKEN=<your token>.
-#   scripts/fetch-weights.sh            # all three
+# accept it on its Hugging Face page, then export HF_TOKEN=<your token>. C-RADIOv3-B is under the NVIDIA Open Model
+# License: by downloading it you accept that licence (read it on the model page).
+#   scripts/fetch-weights.sh            # all four
 #   scripts/fetch-weights.sh dinov2-small dinov3-vits16
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
@@ -12,9 +13,10 @@ declare -A REPOS=(
   [dinov2-small]=facebook/dinov2-small
   [dinov2-with-registers-small]=facebook/dinov2-with-registers-small
   [dinov3-vits16]=facebook/dinov3-vits16-pretrain-lvd1689m
+  [cradiov3-b]=nvidia/C-RADIOv3-B
 )
 NAMES=("$@")
-[ ${#NAMES[@]} -eq 0 ] && NAMES=(dinov2-small dinov2-with-registers-small dinov3-vits16)
+[ ${#NAMES[@]} -eq 0 ] && NAMES=(dinov2-small dinov2-with-registers-small dinov3-vits16 cradiov3-b)
 
 fetch() {  # fetch <repo> <file> <dest>
   local repo="$1" file="$2" out="$3"
@@ -45,6 +47,7 @@ for name in "${NAMES[@]}"; do
     if ! fetch "$repo" "$file" "$dir/$file"; then
       case "$name" in
         dinov3-*) echo "fetch-weights: $repo is gated: accept the licence on huggingface.co and export HF_TOKEN" >&2 ;;
+        cradiov3-*) echo "fetch-weights: $repo: if its page asks you to accept the NVIDIA Open Model License, do so and export HF_TOKEN" >&2 ;;
       esac
       exit 1
     fi

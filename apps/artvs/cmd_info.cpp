@@ -9,6 +9,16 @@ namespace artvs::cli {
 
 namespace {
 
+std::string positionText(const ViTConfig& k) {
+  if (!k.learnedPositions()) return "RoPE (theta " + (std::ostringstream() << k.rope_theta).str() + ")";
+  const std::string grid = std::to_string(k.positionGrid()) + " x " + std::to_string(k.positionGrid());
+  switch (k.variant) {
+    case ViTVariant::CRadioV3: return "CPE " + grid + " (bilinear to the longer side, top-left crop)";
+    case ViTVariant::Dinov2WithRegisters: return "learned " + grid + " (antialiased bicubic resize)";
+    default: return "learned " + grid + " (bicubic resize)";
+  }
+}
+
 void printInfo(const std::string& model) {
   const ViTCheckpoint c = loadViTCheckpoint(model);
   const ViTConfig& k = c.config;
@@ -18,14 +28,9 @@ void printInfo(const std::string& model) {
             << "width:           " << k.hidden_size << " (MLP " << k.mlp_hidden << ")\n"
             << "heads:           " << k.num_heads << " (head dim " << k.headDim() << ")\n"
             << "patch:           " << k.patch_size << "\n"
-            << "registers:       " << k.num_registers << "\n"
-            << "position:        "
-            << (k.learnedPositions()
-                    ? "learned " + std::to_string(k.positionGrid()) + " x " + std::to_string(k.positionGrid()) +
-                          (k.variant == ViTVariant::Dinov2WithRegisters ? " (antialiased bicubic resize)"
-                                                                        : " (bicubic resize)")
-                    : "RoPE (theta " + (std::ostringstream() << k.rope_theta).str() + ")")
-            << "\n"
+            << "prefix tokens:   " << k.num_cls_tokens << " CLS + " << k.num_registers << " registers\n"
+            << "position:        " << positionText(k) << "\n"
+            << "final norm:      " << (k.final_norm ? "yes" : "no") << "\n"
             << "native size:     " << k.native_size << " x " << k.native_size << "\n"
             << "layer norm eps:  " << k.layer_norm_eps << "\n"
             << "dtype:           " << dtypeName(c.dtype) << "\n"

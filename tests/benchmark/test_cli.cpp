@@ -17,6 +17,7 @@
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/renderer.h"
 #include "artvs/simulation/scene.h"
+#include "common/test_support.h"
 
 namespace {
 
@@ -163,4 +164,30 @@ TEST(Cli, ServoOnARenderedPairPrintsMatchesTwistAndOverlay) {
   EXPECT_NE(r.output.find("mean pixel error: 0.00 px"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("twist (vx vy vz"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::exists(overlay));
+}
+
+// A C-RADIOv3 checkpoint folder goes wherever a backbone does (the fixture: random weights, so only the wiring is
+// shown: an image matched against itself gives zero pixel error in both phases).
+TEST(Cli, CRadioCheckpointFolderServesAsBackbone) {
+  ARTVS_REQUIRE_SHARED(radio, "fixtures/vit/cradiov3_b16");
+  const CliRun info = runArtvs("info --model " + radio.string());
+  ASSERT_EQ(info.code, 0) << info.output;
+  EXPECT_NE(info.output.find("type:            radio"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("4 CLS + 4 registers"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("final norm:      no"), std::string::npos) << info.output;
+  const auto dir = std::filesystem::temp_directory_path() / "artvs_cli_test";
+  std::filesystem::create_directories(dir);
+  const std::string d = (dir / "radio_desired.png").string(), depth = (dir / "radio_depth.npy").string();
+  ASSERT_EQ(runArtvs("render --desired --out " + d + " --depth-out " + depth).code, 0);
+  for (const char* phase : {"coarse", "tiled"}) {
+    const CliRun r = runArtvs("servo --backbone " + radio.string() + " --desired " + d + " --current " + d +
+                              " --depth " + depth + " --intrinsics 1130.1787,1130.1787,720,540 --threads 2 --phase " +
+                              phase);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("backbones: cradiov3_b16"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("mean pixel error: 0.00 px"), std::string::npos) << phase << ": " << r.output;
+  }
+  const CliRun bad = runArtvs("servo --backbone " + radio.string() + " --desired " + d + " --current " + d +
+                              " --depth " + depth + " --intrinsics 1130.1787,1130.1787,720,540 --pos-interp official");
+  EXPECT_NE(bad.code, 0);
 }

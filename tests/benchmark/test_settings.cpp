@@ -135,7 +135,7 @@ TEST(SimSettings, EveryShippedPresetLoads) {
     EXPECT_EQ(c.trial.clock.mode, SimClock::Mode::Fps) << e.path();
     EXPECT_EQ(c.perturb, e.path().stem().string().find("perturbed") != std::string::npos) << e.path();
   }
-  EXPECT_GE(n, 16);
+  EXPECT_GE(n, 18);
 }
 
 TEST(MethodFactory, TiledBackboneIsForArtVsOnly) {

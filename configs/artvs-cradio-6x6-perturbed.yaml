@@ -1,0 +1,13 @@
+# Table I row: ART-VS AM-Radio-6x6 (C-RADIOv3-B/16, perturbed). Reproduce with
+#   artvs sim --config configs/artvs-cradio-6x6-perturbed.yaml [--backbone <checkpoint folder>] --stride 5 --out results/artvs-cradio-6x6-perturbed.jsonl
+# Weights: scripts/fetch-weights.sh cradiov3-b (nvidia/C-RADIOv3-B, NVIDIA Open Model License); docs/weights.md.
+# The clock runs at the paper's FPS for this row, which reproduces the step size of the wall-clock reference.
+label: ART-VS AM-Radio 6x6
+method: artvs
+clock: fps:6.8
+perturb: true
+overflow: wrap
+poster: ../shared/benchmark/hollywood/poster.png
+backbone: cradiov3-b
+grid: 6
+tau: 0.2
