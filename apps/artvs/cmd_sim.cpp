@@ -1,11 +1,42 @@
 // artvs sim: simulated servoing trials on the poster scene, one JSON line per trial.
 #include <array>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "artvs/benchmark/sim_settings.h"
+#include "artvs/core/error.h"
+#include "artvs/simulation/scene.h"
 #include "commands.h"
 
 namespace artvs::cli {
+
+namespace {
+
+// --dry-run: opens what the run would open (poster, backbone) and prints, as one JSON object, where its trials go and
+// which it would run, so that a campaign can check a line and count its trials before anything is queued.
+nlohmann::json simPlan(const SimRunConfig& c) {
+  validate(c);
+  if (c.resume && c.out_path.empty()) throw Error("--resume needs --out");
+  loadPosterScene(c.poster);
+  const MethodFactory factory(c.method);
+  const std::string label = c.label.empty() ? c.method.name : c.label;
+  const std::vector<int> selected = selectTrialIndices(c);
+  nlohmann::json j;
+  j["label"] = label;
+  j["method"] = c.method.name;
+  j["seed"] = c.seed;
+  j["poster"] = recordedPoster(c);
+  j["perturbed"] = c.perturb;
+  j["clock"] = c.trial.clock.toString();
+  j["out"] = c.out_path;
+  j["shard"] = {c.shard_index, c.shard_count};
+  j["selected"] = selected;
+  if (c.resume) j["remaining"] = trialsNotYetRecorded(selected, c.out_path, label, c.seed, recordedPoster(c));
+  return j;
+}
+
+}  // namespace
 
 void addSimCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("sim", "Run simulated servoing trials (the paper's benchmark protocol)");
@@ -25,11 +56,13 @@ void addSimCommand(CLI::App& app) {
     }
     flags->emplace_back(key, cmd->add_option(flag, (*values)[key], help));
   }
-  auto switches = std::make_shared<std::array<bool, 4>>();  // perturb, no-binning, quiet, resume
+  auto switches = std::make_shared<std::array<bool, 5>>();  // perturb, no-binning, quiet, resume, dry-run
   cmd->add_flag("--perturb", (*switches)[0], "perturb the current images' texture");
   cmd->add_flag("--no-binning", (*switches)[1], "disable the 3x3 descriptor binning");
   cmd->add_flag("--quiet", (*switches)[2], "no progress output");
   cmd->add_flag("--resume", (*switches)[3], "skip trials the --out file already holds (same label and seed)");
+  cmd->add_flag("--dry-run", (*switches)[4],
+                "check the options, poster and backbone, print the trials the run selects (JSON) and exit");
   // The callback owns every shared_ptr that CLI11 writes into (flags included), so they outlive parsing.
   cmd->callback([preset, flags, values, indices, switches] {
     SimSettings s;
@@ -45,6 +78,10 @@ void addSimCommand(CLI::App& app) {
       validate(config);
     }
     config.progress = !(*switches)[2];
+    if ((*switches)[4]) {
+      std::cout << simPlan(config).dump() << '\n';
+      return;
+    }
     const SimRunSummary sum = runSimulation(config);
     std::cerr << "sim: " << sum.converged << "/" << sum.trials << " converged, " << sum.iterations << " iterations, "
               << (sum.compute_s > 0 ? static_cast<double>(sum.iterations) / sum.compute_s : 0.0) << " effective FPS\n";

@@ -131,6 +131,28 @@ TEST(Cli, ResumeRunsOnlyTheTrialsTheOutputFileLacks) {
   expectError(runArtvs("sim --method oracle --index 3 --resume --quiet"), "--resume needs --out");
 }
 
+// --dry-run (what scripts/campaign.py checks each campaign line with) runs nothing and names the selected trials, and
+// with --resume those the output file still lacks; bad lines fail as a real run would.
+TEST(Cli, DryRunPrintsTheSelectedTrialsAndRunsNothing) {
+  const auto out = (std::filesystem::temp_directory_path() / "artvs_cli_test" / "dry.jsonl").string();
+  std::filesystem::remove(out);
+  ASSERT_EQ(runArtvs("sim --method oracle --trials 500 --index 3 --max-iterations 5 --quiet --out " + out).code, 0);
+  const CliRun r = runArtvs("sim --method oracle --stride 100 --shard 0/2 --out " + out + " --resume --dry-run");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"selected\":[0,200,400]"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"remaining\":[0,200,400]"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"shard\":[0,2]"), std::string::npos) << r.output;
+  const CliRun again = runArtvs("sim --method oracle --index 3 --index 7 --out " + out + " --resume --dry-run");
+  EXPECT_NE(again.output.find("\"remaining\":[7]"), std::string::npos) << again.output;
+  std::ifstream in(out);
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  EXPECT_EQ(lines, 1);  // nothing ran
+  expectError(runArtvs("sim --method oracle --dry-run --poster /nonexistent/poster.png"), "/nonexistent/poster.png");
+  expectError(runArtvs("sim --method artvs --backbone /nonexistent/weights --dry-run"), "/nonexistent/weights");
+  expectError(runArtvs("sim --method orb --bogus 1 --dry-run"), "--bogus");
+}
+
 // `render --pose-index I --perturb --seed S` shows the very view trial I of `sim --perturb --seed S` starts from.
 TEST(Cli, RenderShowsTheStartViewOfAPerturbedTrial) {
   const auto png = (std::filesystem::temp_directory_path() / "artvs_cli_test" / "trial3.png").string();
