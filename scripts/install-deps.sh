@@ -10,6 +10,7 @@ PACKAGES=(
   libvisp-dev visp-images-data  # ocl-icd: the Debian oneDNN CMake package requires OpenCL
   python3-matplotlib  # figures (scripts/plot-results.py)
   clang-format cppcheck  # make lint
+  slurm-wlm munge  # cluster campaigns (scripts/campaign.py); the test starts a private single-node Slurm
 )
 # Optional: Debian's PyTorch for the speed comparison script (scripts/compare-torch.py).
 if [ "${ARTVS_WITH_TORCH:-0}" = "1" ]; then PACKAGES+=(python3-torch python3-numpy); fi
