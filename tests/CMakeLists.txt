@@ -61,4 +61,15 @@ if(ARTVS_DEBIAN_PYTHON)
                    $<TARGET_FILE:artvs_cli> ${PROJECT_SOURCE_DIR}/scripts/summarise-results.sh)
   set_tests_properties(SummariseResults.SummaryFollowsTheResultFilesAndSurvivesABadOne PROPERTIES TIMEOUT 300
                        SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+  # Campaigns (scripts/campaign.py): on this machine and bad input always; as a Slurm job array on a private
+  # single-node Slurm that the test starts and stops, skipped (visibly) where Slurm cannot start unless CI=true.
+  set(ARTVS_CAMPAIGN_TEST ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_campaign.py $<TARGET_FILE:artvs_cli>
+                          ${PROJECT_SOURCE_DIR}/scripts/campaign.py)
+  add_test(NAME Campaign.LocalRunMatchesAPlainRunAndBadInputIsRefused
+           COMMAND ${ARTVS_DEBIAN_PYTHON} ${ARTVS_CAMPAIGN_TEST} CampaignBadInput CampaignLocal)
+  set_tests_properties(Campaign.LocalRunMatchesAPlainRunAndBadInputIsRefused PROPERTIES TIMEOUT 600)
+  add_test(NAME Campaign.SlurmArrayMatchesAPlainRunAndResumesACancelledTask
+           COMMAND ${ARTVS_DEBIAN_PYTHON} ${ARTVS_CAMPAIGN_TEST} CampaignSlurm)
+  set_tests_properties(Campaign.SlurmArrayMatchesAPlainRunAndResumesACancelledTask PROPERTIES TIMEOUT 600
+                       SKIP_REGULAR_EXPRESSION "SKIPPED: ")
 endif()
