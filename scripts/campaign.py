@@ -112,9 +112,12 @@ def dry_run(artvs, args, where):
         said = [m.strip() for m in (done.stderr + done.stdout).splitlines()
                 if m.strip() and not m.startswith("Run with --help")]
         message = " ".join([m for m in said if "error" in m] or said)
+        if "--dry-run" in message:
+            raise CampaignError(f"{where}: {artvs} has no `sim --dry-run`: it is older than the campaign tool, "
+                                f"rebuild it (make build)")
         raise CampaignError(f"{where}: artvs sim rejects this line: {message}")
     try:
-        return json.loads(done.stdout)
+        return json.loads(([line for line in done.stdout.splitlines() if line.strip()] or [""])[-1])
     except json.JSONDecodeError:
         raise CampaignError(f"{where}: `artvs sim --dry-run` printed no plan (is {artvs} older than the campaign "
                             f"tool? rebuild it)")
@@ -153,6 +156,10 @@ def plan_tasks(campaign_path, artvs, state_dir):
         if key not in by_key:
             by_key[key] = len(tasks)
             shard_file = os.path.join(state_dir, "shards", f"{mangle(out)}.{shard_i}of{shard_n}.jsonl")
+            clash = next((t for t in tasks if t["shard_file"] == shard_file), None)
+            if clash:
+                raise CampaignError(f"{where}: --out {out} and --out {clash['out']} (line "
+                                    f"{clash['lines'][0]['where']}) would share a shard file name: rename one")
             tasks.append({"id": len(tasks), "out": out, "shard": [shard_i, shard_n], "shard_file": shard_file,
                           "lines": [], "trials": []})
         task = tasks[by_key[key]]
@@ -397,7 +404,8 @@ def check_slurm():
     if conf and not os.path.isfile(conf):
         raise CampaignError(f"SLURM_CONF={conf} does not exist; nothing was submitted")
     ping = slurm(["scontrol", "ping"], "the Slurm controller")
-    if ping.returncode != 0 or "DOWN" in ping.stdout:
+    # "Slurmctld(primary) at HOST is UP" (a backup controller may be down: one that is up is enough).
+    if not re.search(r"\bis UP\b", ping.stdout):
         said = " ".join((ping.stdout + ping.stderr).split())
         raise CampaignError(f"the Slurm controller does not answer (`scontrol ping`: {said}); nothing was submitted")
 
@@ -528,8 +536,10 @@ def cmd_submit(a):
         if os.path.exists(paths["manifest"]):
             with open(paths["manifest"], encoding="utf-8") as f:
                 old = json.load(f)
-        if old is not None and old.get("tasks") != tasks:
-            raise CampaignError(f"the campaign changed while {len(queue)} of its tasks are still queued or running "
+        same = ("tasks", "artvs", "threads", "cwd")
+        if old is not None and any(old.get(k) != manifest[k] for k in same):
+            raise CampaignError(f"the campaign (its lines, build, threads or folder) changed while {len(queue)} of "
+                                f"its tasks are still queued or running "
                                 f"(job name {manifest['job_name']}): wait for them or cancel them "
                                 f"(scancel --name={manifest['job_name']}); nothing was submitted")
         busy = sorted(t["id"] for t in todo if t["id"] in queue)
@@ -654,7 +664,8 @@ def cmd_status(a):
     for r in rows:
         extra = ""
         if r["state"] == "failed":
-            extra = f"  (exit {r['exit']}; {r['log']})" if r["exit"] is not None else f"  (no exit status: cancelled or lost; {r['log']})"
+            why = f"exit {r['exit']}" if r["exit"] is not None else "no exit status: cancelled or lost"
+            extra = f"  ({why}; {r['log']})"
         print(f"{r['task']:>4}  {r['state']:<13} {r['done']:>4}/{r['trials']:<4}  {r['out']} "
               f"shard {r['shard'][0]}/{r['shard'][1]}{extra}")
     print(f"tasks: {counts['done']} done, {counts['running']} running, {counts['pending']} pending, "
@@ -722,7 +733,7 @@ def cmd_collect(a):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="campaign.py", description=__doc__.split("\n\n")[0],
+    p = argparse.ArgumentParser(prog="campaign.py", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
 
