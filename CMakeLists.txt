@@ -23,6 +23,8 @@ find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
+# oneDNN in Debian runs on OpenMP (libgomp); our own loops use the same runtime so that one thread count governs both.
+find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # Warnings for our own targets only (not for third-party headers, which are SYSTEM includes).
 set(ARTVS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
@@ -54,9 +56,11 @@ function(artvs_module name)
   set_target_properties(artvs_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 
-# Dependencies point one way: core <- engine, features <- matching <- servoing <- simulation <- benchmark <- apps.
+# Dependencies point one way: core <- engine <- backbone; core <- features <- matching; backbone, matching <- servoing
+# <- simulation <- benchmark <- apps. engine is the OpenCV-free ViT numerics; backbone puts images in front of it.
 add_subdirectory(src/artvs/core)
 add_subdirectory(src/artvs/engine)
+add_subdirectory(src/artvs/backbone)
 add_subdirectory(src/artvs/features)
 add_subdirectory(src/artvs/matching)
 add_subdirectory(src/artvs/servoing)

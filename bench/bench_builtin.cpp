@@ -6,7 +6,7 @@
 #include <chrono>
 #include <opencv2/imgproc.hpp>
 
-#include "artvs/engine/builtin_backbone.h"
+#include "artvs/backbone/builtin_backbone.h"
 
 using namespace artvs;
 

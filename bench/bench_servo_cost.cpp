@@ -1,10 +1,11 @@
 // Per-iteration cost and memory of the three ViT servoing configurations with random weights of the real
-// DINOv3-S/16 size (speed does not depend on weight values; these runs never report servoing results):
+// DINOv3-S/16 or C-RADIOv3-B/16 size (speed does not depend on weight values; these runs never report servoing
+// results):
 //   coarse   ART-VS coarse phase: one 256 x 256 pass, global best buddies
 //   tiled    ART-VS tiled phase: 36 tiles of 256 x 256 in one batch, tile-local best buddies
 //   full     ViT-VS single pass at the full 1440 x 1072 (90 x 67 patches)
 // Each case runs in its own child process so that its peak resident memory is its own; all in one run.
-// Usage: bench_servo_cost [--coarse-fraction F] [--iterations N] [--precision f32|bf16]
+// Usage: bench_servo_cost [--coarse-fraction F] [--iterations N] [--precision f32|bf16] [--model dinov3|cradio]
 //   F: share of ART-VS iterations spent in the coarse phase (from `artvs report`'s switch iteration / iterations).
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,9 +15,9 @@
 #include <cstring>
 #include <string>
 
+#include "artvs/backbone/vit_backbone.h"
 #include "artvs/core/memory.h"
 #include "artvs/core/timer.h"
-#include "artvs/engine/vit_backbone.h"
 #include "artvs/engine/vit_config.h"
 #include "artvs/engine/vit_weights.h"
 #include "artvs/servoing/ibvs.h"
@@ -34,6 +35,8 @@ struct CaseResult {
   int iterations = 0;
 };
 
+bool g_radio = false;  // --model cradio
+
 CaseResult runCase(const std::string& name, int iterations, Precision precision) {
   const PosterScene scene = loadPosterScene();
   const CameraIntrinsics camera = simulationCamera();
@@ -44,21 +47,21 @@ CaseResult runCase(const std::string& name, int iterations, Precision precision)
   near.translation() += Eigen::Vector3d(0.02, -0.015, 0.03);
   const RenderedFrame c = renderer.render(near);
 
-  const ViTConfig config = dinov3SmallConfig();
+  const ViTConfig config = g_radio ? cradioV3BaseConfig() : dinov3SmallConfig();
   BackboneOptions options;
   options.precision = precision;
-  auto backbone = std::make_shared<ViTBackbone>(config, randomViTWeights(config, 1), options, "dinov3-s16-random");
+  auto backbone = std::make_shared<ViTBackbone>(config, randomViTWeights(config, 1), options,
+                                                g_radio ? "cradiov3-b16-random" : "dinov3-s16-random");
   VitMethodParams p;
   std::unique_ptr<ServoMethod> method;
   if (name == "full") {
-    p.input = {1440, 1072};
+    p.size = {1440, 1072};
     method = std::make_unique<VitVsMethod>(backbone, p);
   } else {
-    auto art = std::make_unique<ArtVsMethod>(backbone, p);
-    method = std::move(art);
+    if (name == "tiled") p.phase = Phase::Tiled;
+    method = std::make_unique<ArtVsMethod>(backbone, p);
   }
   method->setDesired(Frame{d.image, d.depth, std::nullopt}, 1);
-  if (name == "tiled") dynamic_cast<ArtVsMethod&>(*method).forcePhase(Phase::Tiled);
   IbvsController control(camera);
   const Frame current{c.image, c.depth, std::nullopt};
   method->match(current);  // warm-up; in the tiled case this also encodes and caches the desired tiles
@@ -116,13 +119,18 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--precision") && i + 1 < argc)
       precision = std::strcmp(argv[++i], "bf16") ? Precision::F32 : Precision::BF16;
+    else if (!std::strcmp(argv[i], "--model") && i + 1 < argc &&
+             (!std::strcmp(argv[i + 1], "cradio") || !std::strcmp(argv[i + 1], "dinov3")))
+      g_radio = !std::strcmp(argv[++i], "cradio");
     else {
-      std::fprintf(stderr, "usage: %s [--coarse-fraction F] [--iterations N] [--precision f32|bf16]\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--coarse-fraction F] [--iterations N] [--precision f32|bf16] [--model dinov3|cradio]\n",
+                   argv[0]);
       return 2;
     }
   }
-  std::printf("DINOv3-S/16 random weights, %s, %d timed iterations per case (after one warm-up)\n",
-              precision == Precision::F32 ? "f32" : "bf16", iterations);
+  std::printf("%s random weights, %s, %d timed iterations per case (after one warm-up)\n",
+              g_radio ? "C-RADIOv3-B/16" : "DINOv3-S/16", precision == Precision::F32 ? "f32" : "bf16", iterations);
   const char* names[] = {"coarse", "tiled", "full"};
   CaseResult r[3];
   for (int k = 0; k < 3; ++k) r[k] = isolated(names[k], k == 0 ? 5 * iterations : iterations, precision);
@@ -141,5 +149,8 @@ int main(int argc, char** argv) {
               total[2] / art);
   std::printf("peak memory ratio ART-VS (tiled) / full-resolution: %.2f (paper, VRAM: 0.73)\n",
               std::max(r[0].peak_mb, r[1].peak_mb) / r[2].peak_mb);
+  if (g_radio)  // Table I: ART-VS AM-Radio-6x6 used 2778 MB of GPU memory (unperturbed row)
+    std::printf("ART-VS peak memory against the paper's 2778 MB (AM-Radio-6x6, GPU): %.2f\n",
+                std::max(r[0].peak_mb, r[1].peak_mb) / 2778.0);
   return 0;
 }

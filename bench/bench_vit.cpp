@@ -1,7 +1,8 @@
-// ViT engine throughput on random weights of the real ViT-S sizes (12 layers, D 384, 6 heads), against a plain
-// oneDNN matrix-product peak measured in the same run. Counters: GFLOP/s (forward pass FLOPs counted analytically),
-// fraction of the product peak of the same precision, images/s, peak resident memory.
-//   bench_vit --benchmark_counters_tabular=true [--threads=N]
+// ViT engine throughput on random weights of the real sizes (ViT-S: 12 layers, D 384, 6 heads; C-RADIOv3-B: 12
+// layers, D 768, 12 heads, 8 prefix tokens), against a plain oneDNN matrix-product peak measured in the same run.
+// Counters: GFLOP/s (forward pass FLOPs counted analytically), fraction of the product peak of the same precision,
+// images/s, peak resident memory.
+//   bench_vit --benchmark_counters_tabular=true [--threads=N] [--benchmark_filter='matmul|cradio']
 // On a machine shared with other busy processes run it with OMP_WAIT_POLICY=passive (see vit_model.h).
 // The full-resolution case is 1440 x 1072 (90 x 67 patches of 16): 1080 is not a multiple of 16.
 #include <benchmark/benchmark.h>
@@ -83,7 +84,8 @@ void BM_ViT(benchmark::State& state, std::string label, ViTConfig config, int wi
     for (float& x : img) x = static_cast<float>(rng.normal());
   std::vector<const float*> planes;
   for (const auto& img : images) planes.push_back(img.data());
-  m.forward(planes, height, width);  // warm-up: primitives for these shapes, position tables
+  const size_t resident_before = artvs::currentResidentBytes();  // models built, inputs made, no pass of this shape
+  m.forward(planes, height, width);  // warm-up: primitives for these shapes, position tables, scratch buffers
   artvs::resetPeakResident();
   const artvs::Stopwatch clock;
   for (auto _ : state) benchmark::DoNotOptimize(m.forward(planes, height, width));
@@ -94,7 +96,10 @@ void BM_ViT(benchmark::State& state, std::string label, ViTConfig config, int wi
   state.counters["img/s"] = batch / seconds;
   // Fraction of the oneDNN product peak of the same precision (measured first in this run).
   state.counters["of_peak"] = g_peak_gflops.count(precision) ? gflops / g_peak_gflops[precision] : 0.0;
+  // peak_MB: the whole process (every model built so far); pass_MB: what this shape's passes added to it (scratch
+  // buffers, primitives, position tables; buffers grown by an earlier, larger case of the same model do not count).
   state.counters["peak_MB"] = static_cast<double>(artvs::peakResidentBytes()) / (1 << 20);
+  state.counters["pass_MB"] = static_cast<double>(artvs::peakResidentBytes() - resident_before) / (1 << 20);
   if (precision == Precision::F32) g_f32_seconds[label] = seconds;
   else if (g_f32_seconds.count(label)) state.counters["bf16_speedup"] = g_f32_seconds[label] / seconds;
 }
@@ -116,7 +121,7 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark("matmul_peak/bf16", BM_MatmulPeak, Precision::BF16)
         ->Arg(2048)
         ->Unit(benchmark::kMillisecond);
-  const ViTConfig v2 = artvs::dinov2SmallConfig(), v3 = artvs::dinov3SmallConfig();
+  const ViTConfig v2 = artvs::dinov2SmallConfig(), v3 = artvs::dinov3SmallConfig(), radio = artvs::cradioV3BaseConfig();
   struct Case {
     std::string name;
     ViTConfig config;
@@ -125,7 +130,10 @@ int main(int argc, char** argv) {
   const std::vector<Case> cases = {{"dinov2_s14_224", v2, 224, 224, 1},
                                    {"dinov3_s16_256", v3, 256, 256, 1},
                                    {"dinov3_s16_256_x36", v3, 256, 256, 36},
-                                   {"dinov3_s16_1440x1072", v3, 1440, 1072, 1}};
+                                   {"dinov3_s16_1440x1072", v3, 1440, 1072, 1},
+                                   {"cradiov3_b16_256", radio, 256, 256, 1},
+                                   {"cradiov3_b16_256_x36", radio, 256, 256, 36},
+                                   {"cradiov3_b16_1440x1072", radio, 1440, 1072, 1}};
   for (const Case& c : cases)
     for (const Precision p : {Precision::F32, Precision::BF16}) {
       if (p == Precision::BF16 && !bf16) continue;

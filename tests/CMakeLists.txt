@@ -22,6 +22,7 @@ endfunction()
 
 artvs_test_module(core)
 artvs_test_module(engine)
+artvs_test_module(backbone)
 artvs_test_module(features)
 artvs_test_module(matching)
 if(VISP_FOUND)

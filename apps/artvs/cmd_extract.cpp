@@ -2,10 +2,10 @@
 #include <spdlog/spdlog.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "artvs/backbone/backbone.h"
 #include "artvs/core/error.h"
 #include "artvs/core/npy.h"
 #include "artvs/core/timer.h"
-#include "artvs/engine/backbone.h"
 #include "commands.h"
 
 namespace artvs::cli {

@@ -6,11 +6,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "artvs/benchmark/method_factory.h"
 #include "artvs/core/error.h"
 #include "artvs/core/npy.h"
 #include "artvs/servoing/ibvs.h"
-#include "artvs/servoing/vit_methods.h"
+#include "artvs/servoing/method_factory.h"
 #include "commands.h"
 
 namespace artvs::cli {
@@ -120,15 +119,18 @@ void addServoCommand(CLI::App& app) {
     const cv::Mat depth = readDepth(o->depth, current.size());
     const CameraIntrinsics camera = parseIntrinsics(o->intrinsics, current.size());
     MethodConfig mc;
-    mc.name = o->method;
+    mc.method = o->method;
     mc.backbone = o->backbone;
     mc.tiled_backbone = o->tiled_backbone;
-    mc.max_matches = o->matches;
+    mc.vit.matches = mc.classical.matches = o->matches;
+    if (o->phase == "tiled") {
+      if (o->method != "artvs") throw Error("--phase tiled needs --method artvs");
+      mc.vit.phase = Phase::Tiled;
+    }
     mc.backbone_options.threads = o->threads;
     mc.backbone_options.precision = o->precision == "bf16" ? Precision::BF16 : Precision::F32;
     if (!o->pos_interp.empty()) mc.backbone_options.pos_interp = parsePosInterp(o->pos_interp);
-    const MethodFactory factory(mc);
-    auto method = factory.make(PosterScene{}, camera);
+    auto method = makeMethod(mc);
     method->setDesired(Frame{desired, cv::Mat(), std::nullopt}, o->seed);
     const Frame frame{current, depth, std::nullopt};
     if (o->align) {
@@ -138,19 +140,15 @@ void addServoCommand(CLI::App& app) {
                   << " deg about its optical axis\n";
       else std::cout << "rotation alignment: not used by " << o->method << "\n";
     }
-    if (o->phase == "tiled") {
-      auto* art = dynamic_cast<ArtVsMethod*>(method.get());
-      if (!art) throw Error("--phase tiled needs --method artvs");
-      art->forcePhase(Phase::Tiled);
-    }
     const MethodStep step = method->match(frame);
     IbvsParams ip;
     ip.gain = o->gain;
     IbvsController control(camera, ip);
     const IbvsOutput out = control.update(step.matches, depth);
-    if (const auto* art = dynamic_cast<const ArtVsMethod*>(method.get()))
-      std::printf("backbones: %s (coarse), %s (tiles)\n", art->coarseBackbone().name().c_str(),
-                  art->tiledBackbone().name().c_str());
+    const MethodDescription about = method->describe();
+    if (about.backbones.size() == 2)
+      std::printf("backbones: %s (coarse), %s (tiles)\n", about.backbones[0].c_str(), about.backbones[1].c_str());
+    else if (about.backbones.size() == 1) std::printf("backbone: %s\n", about.backbones[0].c_str());
     std::printf("phase: %s, candidates: %d, correspondences: %zu, used: %d, dropped for depth: %d\n",
                 step.phase == Phase::Tiled ? "tiled" : "coarse", step.candidates, step.matches.size(), out.used,
                 out.dropped_depth);

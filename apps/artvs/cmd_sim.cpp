@@ -6,6 +6,7 @@
 
 #include "artvs/benchmark/sim_settings.h"
 #include "artvs/core/error.h"
+#include "artvs/simulation/oracle_method.h"
 #include "artvs/simulation/scene.h"
 #include "commands.h"
 
@@ -18,13 +19,13 @@ namespace {
 nlohmann::json simPlan(const SimRunConfig& c) {
   validate(c);
   if (c.resume && c.out_path.empty()) throw Error("--resume needs --out");
-  loadPosterScene(c.poster);
-  const MethodFactory factory(c.method);
-  const std::string label = c.label.empty() ? c.method.name : c.label;
+  const PosterScene scene = loadPosterScene(c.poster);
+  const MethodFactory factory(c.method, simulationMethods(scene, simulationCamera()));
+  const std::string label = c.label.empty() ? c.method.method : c.label;
   const std::vector<int> selected = selectTrialIndices(c);
   nlohmann::json j;
   j["label"] = label;
-  j["method"] = c.method.name;
+  j["method"] = c.method.method;
   j["seed"] = c.seed;
   j["poster"] = recordedPoster(c);
   j["perturbed"] = c.perturb;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -26,8 +27,10 @@ struct CliRun {
   std::string output;
 };
 
-CliRun runArtvs(const std::string& args) {
-  const std::string cmd = "timeout 120 " + std::string(ARTVS_BINARY_DIR) + "/bin/artvs " + args + " 2>&1";
+// `cwd`: the folder to run in (empty: this one); `timeout_s` bounds the run.
+CliRun runArtvs(const std::string& args, const std::string& cwd = "", int timeout_s = 120) {
+  const std::string cmd = (cwd.empty() ? "" : "cd '" + cwd + "' && ") + "timeout " + std::to_string(timeout_s) + " " +
+                          std::string(ARTVS_BINARY_DIR) + "/bin/artvs " + args + " 2>&1";
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -202,9 +205,9 @@ TEST(Cli, CRadioCheckpointFolderServesAsBackbone) {
   const std::string d = (dir / "radio_desired.png").string(), depth = (dir / "radio_depth.npy").string();
   ASSERT_EQ(runArtvs("render --desired --out " + d + " --depth-out " + depth).code, 0);
   for (const char* phase : {"coarse", "tiled"}) {
-    const CliRun r = runArtvs("servo --backbone " + radio.string() + " --desired " + d + " --current " + d +
-                              " --depth " + depth + " --intrinsics 1130.1787,1130.1787,720,540 --threads 2 --phase " +
-                              phase);
+    const CliRun r =
+        runArtvs("servo --backbone " + radio.string() + " --desired " + d + " --current " + d + " --depth " + depth +
+                 " --intrinsics 1130.1787,1130.1787,720,540 --threads 2 --phase " + phase);
     ASSERT_EQ(r.code, 0) << r.output;
     EXPECT_NE(r.output.find("backbones: cradiov3_b16"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("mean pixel error: 0.00 px"), std::string::npos) << phase << ": " << r.output;
@@ -212,4 +215,56 @@ TEST(Cli, CRadioCheckpointFolderServesAsBackbone) {
   const CliRun bad = runArtvs("servo --backbone " + radio.string() + " --desired " + d + " --current " + d +
                               " --depth " + depth + " --intrinsics 1130.1787,1130.1787,720,540 --pos-interp official");
   EXPECT_NE(bad.code, 0);
+}
+
+// The committed records replay: three trials of results/ (ORB unperturbed and perturbed on the default poster,
+// ART-VS with the built-in backbone on the Hollywood poster, through both phases) run again alone give the same
+// record. Timings and peak memory are the machine's; floating-point fields agree to 1e-9 relative (the records were
+// made on an AVX-512 machine, whose fused operations differ in the last bits), everything else exactly.
+TEST(Replay, CommittedTrialsGiveTheirRecords) {
+  const std::filesystem::path src(ARTVS_SOURCE_DIR);
+  const std::string solvay = artvs::defaultPosterPath();
+  struct Case {
+    std::string record_file, args;
+    int index;
+    bool needs_shared;
+  };
+  const std::vector<Case> cases = {
+      {"results/classical/orb.solvay.s5.jsonl", "--config configs/orb.yaml --poster " + solvay, 235, false},
+      {"results/classical/orb-perturbed.solvay.s5.jsonl", "--config configs/orb-perturbed.yaml --poster " + solvay, 300,
+       false},
+      {"results/vit/artvs.builtin-tiledcentred.clean.fixed.s5.jsonl",
+       "--method artvs --backbone builtin --tiled-backbone builtin-centred --label artvs-builtin-tiledcentred-fixed "
+       "--poster ../shared/benchmark/hollywood/poster.png --clock fixed",
+       440, true}};
+  for (const Case& c : cases) {
+    if (c.needs_shared) {
+      ARTVS_REQUIRE_SHARED(poster, "benchmark/hollywood/poster.png");
+    }
+    nlohmann::json committed;
+    std::ifstream in(src / c.record_file);
+    for (std::string line; std::getline(in, line);)
+      if (const auto j = nlohmann::json::parse(line); j["index"] == c.index) committed = j;
+    ASSERT_FALSE(committed.is_null()) << c.record_file << " has no trial " << c.index;
+    const auto out = std::filesystem::temp_directory_path() / "artvs_cli_test" / ("replay_" + std::to_string(c.index));
+    std::filesystem::create_directories(out.parent_path());
+    std::filesystem::remove(out);
+    // From the repository root, as the campaign ran (the Hollywood record names its poster relative to it).
+    const CliRun r =
+        runArtvs("sim " + c.args + " --index " + std::to_string(c.index) + " --threads 1 --quiet --out " + out.string(),
+                 src.string(), 300);
+    ASSERT_EQ(r.code, 0) << r.output;
+    std::ifstream replay_in(out);
+    std::string line;
+    ASSERT_TRUE(std::getline(replay_in, line));
+    const nlohmann::json replay = nlohmann::json::parse(line);
+    for (const auto& [key, value] : committed.items()) {
+      if (key.ends_with("_s") || key == "peak_rss_mb") continue;
+      ASSERT_TRUE(replay.contains(key)) << key;
+      if (value.is_number_float())
+        EXPECT_NEAR(replay[key].get<double>(), value.get<double>(), 1e-9 * std::max(1.0, std::abs(value.get<double>())))
+            << c.record_file << " trial " << c.index << " " << key;
+      else EXPECT_EQ(replay[key], value) << c.record_file << " trial " << c.index << " " << key;
+    }
+  }
 }

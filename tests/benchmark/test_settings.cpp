@@ -3,10 +3,10 @@
 
 #include <gtest/gtest.h>
 
-#include "artvs/benchmark/method_factory.h"
 #include "artvs/benchmark/sim_settings.h"
 #include "artvs/core/error.h"
-#include "artvs/servoing/vit_methods.h"
+#include "artvs/servoing/method_factory.h"
+#include "artvs/simulation/oracle_method.h"
 #include "artvs/simulation/scene.h"
 
 using namespace artvs;
@@ -47,7 +47,7 @@ TEST(SimSettings, EveryKeyIsApplied) {
                    {"tiled_backbone", "builtin-centred"}};
   const SimRunConfig c = simRunConfigFrom(s);
   EXPECT_EQ(c.method.tiled_backbone, "builtin-centred");
-  EXPECT_EQ(c.method.name, "artvs");
+  EXPECT_EQ(c.method.method, "artvs");
   EXPECT_EQ(c.label, "row");
   EXPECT_EQ(c.trials, 100);
   EXPECT_EQ(c.first, 8);
@@ -59,17 +59,17 @@ TEST(SimSettings, EveryKeyIsApplied) {
   EXPECT_DOUBLE_EQ(c.trial.clock.fps, 16.4);
   EXPECT_EQ(c.trial.max_iterations, 99);
   EXPECT_DOUBLE_EQ(c.trial.ibvs.gain, 0.1);
-  EXPECT_EQ(c.method.max_matches, 30);
-  EXPECT_DOUBLE_EQ(c.method.tau, 0.3);
-  EXPECT_EQ(c.method.grid, 5);
-  EXPECT_EQ(c.method.input_width, 308);
-  EXPECT_EQ(c.method.input_height, 308);
-  EXPECT_FALSE(c.method.binning);
+  EXPECT_EQ(c.method.vit.matches, 30);
+  EXPECT_EQ(c.method.classical.matches, 30);
+  EXPECT_DOUBLE_EQ(c.method.vit.tau, 0.3);
+  EXPECT_EQ(c.method.vit.grid, 5);
+  EXPECT_EQ(c.method.vit.size, cv::Size(308, 308));
+  EXPECT_EQ(c.method.vit.binning, Binning::None);
   EXPECT_EQ(c.shard_index, 1);
   EXPECT_EQ(c.shard_count, 3);
   EXPECT_EQ(c.method.backbone_options.precision, Precision::BF16);
   EXPECT_EQ(c.method.backbone_options.pos_interp, PosInterp::Official);
-  EXPECT_TRUE(c.method.align_all_buddies);
+  EXPECT_EQ(c.method.vit.align_score, AlignmentScore::AllBestBuddies);
   EXPECT_EQ(c.method.backbone_options.threads, 1);
 }
 
@@ -85,12 +85,30 @@ TEST(SimSettings, BadValuesAreErrors) {
   EXPECT_THROW(simRunConfigFrom({{"size", "0x10"}}), Error);
   EXPECT_THROW(simRunConfigFrom({{"perturb", "maybe"}}), Error);
   EXPECT_THROW(simRunConfigFrom({{"gain", "nan"}}), Error);
+  EXPECT_THROW(simRunConfigFrom({{"phase", "fine"}}), Error);
+  EXPECT_THROW(simRunConfigFrom({{"method", "orb"}, {"phase", "tiled"}}), Error);  // artvs only
+  EXPECT_THROW(simRunConfigFrom({{"matches", "3"}}), Error);
+  EXPECT_THROW(simRunConfigFrom({{"tau", "1.5"}}), Error);
+}
+
+TEST(SimSettings, NewMethodKeysReachTheParameterStructs) {
+  const SimRunConfig c = simRunConfigFrom({{"method", "artvs"},
+                                           {"phase", "tiled"},
+                                           {"preserve_aspect", "true"},
+                                           {"min_matches", "6"},
+                                           {"align_matches", "40"},
+                                           {"ratio", "0.7"}});
+  EXPECT_EQ(c.method.vit.phase, Phase::Tiled);
+  EXPECT_TRUE(c.method.vit.preserve_aspect);
+  EXPECT_EQ(c.method.vit.min_matches, 6);
+  EXPECT_EQ(c.method.vit.align_matches, 40);
+  EXPECT_DOUBLE_EQ(c.method.classical.ratio, 0.7);
 }
 
 TEST(SimSettings, YamlPresetRejectsUnknownKeys) {
   const auto good = writeFile("good.yaml", "method: orb\nclock: fps:22.4\nperturb: true\n");
   const SimRunConfig c = simRunConfigFrom(loadSimSettingsYaml(good));
-  EXPECT_EQ(c.method.name, "orb");
+  EXPECT_EQ(c.method.method, "orb");
   EXPECT_TRUE(c.perturb);
   EXPECT_DOUBLE_EQ(c.trial.clock.fps, 22.4);
   EXPECT_THROW(loadSimSettingsYaml(writeFile("bad.yaml", "method: orb\nlamda: 0.3\n")), Error);
@@ -140,10 +158,10 @@ TEST(SimSettings, EveryShippedPresetLoads) {
 
 TEST(MethodFactory, TiledBackboneIsForArtVsOnly) {
   MethodConfig c;
-  c.name = "vitvs";
+  c.method = "vitvs";
   c.tiled_backbone = "builtin-centred";
   EXPECT_THROW(MethodFactory{c}, Error);
-  c.name = "artvs";
+  c.method = "artvs";
   EXPECT_NO_THROW(MethodFactory{c});
   c.tiled_backbone = "no-such-backbone-folder/";
   EXPECT_THROW(MethodFactory{c}, Error);
@@ -151,7 +169,7 @@ TEST(MethodFactory, TiledBackboneIsForArtVsOnly) {
 
 TEST(MethodFactory, BuiltinArtVsTilesDefaultToCentredHistograms) {
   MethodConfig c;
-  c.name = "artvs";
+  c.method = "artvs";
   EXPECT_EQ(tiledBackboneFor(c), "builtin-centred");
   c.backbone = "some/checkpoint";
   EXPECT_EQ(tiledBackboneFor(c), "some/checkpoint");
@@ -159,19 +177,52 @@ TEST(MethodFactory, BuiltinArtVsTilesDefaultToCentredHistograms) {
   c.tiled_backbone = "builtin";  // the plain tiles stay reachable
   EXPECT_EQ(tiledBackboneFor(c), "builtin");
 
-  PosterScene scene;  // only the oracle reads the scene
-  scene.texture = cv::Mat(60, 80, CV_8UC3, cv::Scalar(90, 120, 150));
-  const auto methodOf = [&](const MethodConfig& config) {
-    const MethodFactory factory(config);
-    return factory.make(scene, simulationCamera());
-  };
   c.tiled_backbone.clear();
-  auto m = methodOf(c);
-  const auto* art = dynamic_cast<const ArtVsMethod*>(m.get());
-  ASSERT_NE(art, nullptr);
-  EXPECT_EQ(art->coarseBackbone().name(), "builtin");
-  EXPECT_EQ(art->tiledBackbone().name(), "builtin-centred");
+  auto m = makeMethod(c);
+  EXPECT_EQ(m->describe().backbones, (std::vector<std::string>{"builtin", "builtin-centred"}));
   c.tiled_backbone = "builtin";
-  m = methodOf(c);
-  EXPECT_EQ(dynamic_cast<const ArtVsMethod&>(*m).tiledBackbone().name(), "builtin");
+  EXPECT_EQ(makeMethod(c)->describe().backbones, (std::vector<std::string>{"builtin", "builtin"}));
+}
+
+// Every shipped preset builds its method without a scene (the oracle needs the simulator's makers); the ones whose
+// backbone is a checkpoint that is not here fail at the backbone, with its name, not earlier.
+TEST(MethodFactory, BuildsEveryPresetsMethodWithoutAScene) {
+  int built = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(ARTVS_SOURCE_DIR) / "configs")) {
+    if (e.path().extension() != ".yaml") continue;
+    MethodConfig mc = simRunConfigFrom(loadSimSettingsYaml(e.path().string())).method;
+    if (mc.backbone != "builtin" && mc.backbone != "builtin-centred") {
+      try {
+        makeMethod(mc);
+      } catch (const Error& err) {
+        EXPECT_NE(std::string(err.what()).find(mc.backbone), std::string::npos) << err.what();
+      }
+      mc.backbone = "builtin";  // the same method on the built-in backbone, at its own native size
+      mc.vit.size = {0, 0};
+      mc.backbone_options.pos_interp.reset();
+    }
+    const std::unique_ptr<ServoMethod> m = makeMethod(mc);
+    const MethodDescription about = m->describe();
+    EXPECT_EQ(about.name, mc.method) << e.path();
+    EXPECT_EQ(about.backbones.size(), mc.method == "artvs" ? 2u : mc.method == "vitvs" ? 1u : 0u) << e.path();
+    ++built;
+  }
+  EXPECT_GE(built, 18);
+  MethodConfig oracle;
+  oracle.method = "oracle";
+  EXPECT_THROW(makeMethod(oracle), Error);  // not without the simulator
+  PosterScene scene;
+  scene.texture = cv::Mat(60, 80, CV_8UC3, cv::Scalar(90, 120, 150));
+  EXPECT_EQ(MethodFactory(oracle, simulationMethods(scene, simulationCamera())).make()->name(), "oracle");
+}
+
+TEST(MethodFactory, StartPhaseIsAParameterAndDescribed) {
+  MethodConfig c;
+  c.vit.phase = Phase::Tiled;
+  EXPECT_EQ(makeMethod(c)->describe().phase, Phase::Tiled);
+  c.vit.phase = Phase::Coarse;
+  EXPECT_EQ(makeMethod(c)->describe().phase, Phase::Coarse);
+  c.method = "vitvs";
+  c.vit.phase = Phase::Tiled;
+  EXPECT_THROW(makeMethod(c), Error);
 }

@@ -9,9 +9,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "artvs/backbone/vit_backbone.h"
 #include "artvs/core/error.h"
 #include "artvs/engine/position_encoding.h"
-#include "artvs/engine/vit_backbone.h"
 #include "artvs/engine/vit_checkpoint.h"
 #include "common/test_support.h"
 #include "vit_fixture_support.h"
@@ -66,7 +66,7 @@ TEST(CRadio, ConfigIsRecognisedByItsArchitecture) {
   EXPECT_EQ(c.num_cls_tokens, 4);  // four distinct teachers, one CLS token each
   EXPECT_EQ(c.num_registers, 4);
   EXPECT_EQ(c.prefixTokens(), 8);
-  EXPECT_EQ(c.num_summary, 3);     // sam has no summary
+  EXPECT_EQ(c.num_summary, 3);      // sam has no summary
   EXPECT_EQ(c.positionGrid(), 44);  // cpe_max_size 704 / 16
   EXPECT_EQ(c.native_size, 256);
   EXPECT_FALSE(c.final_norm);

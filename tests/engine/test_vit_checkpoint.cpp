@@ -7,9 +7,9 @@
 #include <cstdlib>
 #include <vector>
 
+#include "artvs/backbone/backbone.h"
+#include "artvs/backbone/vit_backbone.h"
 #include "artvs/core/error.h"
-#include "artvs/engine/backbone.h"
-#include "artvs/engine/vit_backbone.h"
 #include "artvs/engine/vit_checkpoint.h"
 #include "artvs/engine/vit_config.h"
 #include "checkpoint_writer.h"

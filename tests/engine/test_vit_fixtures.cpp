@@ -4,10 +4,10 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "artvs/backbone/preprocess.h"
+#include "artvs/backbone/vit_backbone.h"
 #include "artvs/core/error.h"
 #include "artvs/engine/dnnl_linear.h"
-#include "artvs/engine/preprocess.h"
-#include "artvs/engine/vit_backbone.h"
 #include "common/test_support.h"
 #include "vit_fixture_support.h"
 

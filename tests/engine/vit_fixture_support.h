@@ -10,9 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "artvs/backbone/backbone.h"
 #include "artvs/core/feature_grid.h"
 #include "artvs/core/npy.h"
-#include "artvs/engine/backbone.h"
 
 namespace artvs::test {
 

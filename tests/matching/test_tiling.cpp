@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "artvs/core/image_resize.h"
 #include "artvs/matching/tiling.h"
 
 using namespace artvs;

@@ -108,6 +108,52 @@ TEST(Ibvs, MatchesVispServoEyeInHandCurrent) {
 #endif
 }
 
+// The task's conditioning against vpServo on the same points: rank and smallest singular value of L, for general
+// layouts (rank 6) and for degenerate ones: 3 distinct points repeated (rank 6 needs 3 non-collinear points, so
+// still 6), and points all on one line through the centre at one depth (rank below 6).
+TEST(Ibvs, RankAndSmallestSingularValueMatchVispServo) {
+#ifndef ARTVS_HAVE_VISP
+  GTEST_SKIP() << "ViSP not available: reference comparison skipped";
+#else
+  const CameraIntrinsics cam = testCamera();
+  std::vector<Scenario> cases;
+  for (uint64_t seed = 0; seed < 10; ++seed) cases.push_back(randomScenario(seed, 24));
+  Scenario line = randomScenario(50, 8);
+  line.depth.setTo(0.5f);
+  for (size_t i = 0; i < line.matches.size(); ++i) {  // on the image row through the principal point
+    line.matches[i].current = {100.0 + 150.0 * static_cast<double>(i), 540.0};
+    line.matches[i].desired = line.matches[i].current + Eigen::Vector2d(5, 3);
+  }
+  cases.push_back(line);
+  int degenerate = 0;
+  for (const Scenario& s : cases) {
+    IbvsController ctrl(cam);
+    const IbvsOutput ours = ctrl.update(s.matches, s.depth);
+    ASSERT_TRUE(ours.valid);
+    vpServo task;
+    task.setServo(vpServo::EYEINHAND_CAMERA);
+    task.setInteractionMatrixType(vpServo::CURRENT, vpServo::PSEUDO_INVERSE);
+    task.setLambda(0.2);
+    task.setPseudoInverseThreshold(ctrl.params().pinv_tolerance);
+    const PointFeatures f = ctrl.features(s.matches, s.depth);
+    std::vector<vpFeaturePoint> cur(static_cast<size_t>(f.size())), des(cur.size());
+    for (int i = 0; i < f.size(); ++i) {
+      cur[static_cast<size_t>(i)].buildFrom(f.x[i], f.y[i], f.Z[i]);
+      des[static_cast<size_t>(i)].buildFrom(f.xd[i], f.yd[i], f.Z[i]);
+      task.addFeature(cur[static_cast<size_t>(i)], des[static_cast<size_t>(i)]);
+    }
+    task.computeControlLaw();
+    const vpColVector sv = task.getTaskSingularValues();
+    double smallest = sv[0];
+    for (unsigned i = 0; i < sv.size(); ++i) smallest = std::min(smallest, sv[i]);
+    EXPECT_EQ(ours.rank, static_cast<int>(task.getTaskRank()));
+    EXPECT_NEAR(ours.smallest_singular_value, smallest, 1e-9 * std::max(1.0, sv[0]));
+    if (ours.rank < 6) ++degenerate;
+  }
+  EXPECT_EQ(degenerate, 1) << "the collinear layout must lose rank, the random ones must not";
+#endif
+}
+
 TEST(Ibvs, EmaWeightsTheNewValueAndResets) {
   auto s1 = randomScenario(5, 24), s2 = randomScenario(6, 24);
   IbvsParams p;

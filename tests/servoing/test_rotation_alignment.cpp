@@ -4,7 +4,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "artvs/engine/builtin_backbone.h"
+#include "artvs/backbone/builtin_backbone.h"
 #include "artvs/servoing/rotation_alignment.h"
 #include "artvs/servoing/vit_methods.h"
 
@@ -43,7 +43,7 @@ TEST(RotationAlignment, UndoesRollsOfEachQuarterTurnWithBuiltinBackbone) {
   std::shared_ptr<Backbone> backbone = makeBuiltinBackbone();
   for (const AlignmentScore mode : {AlignmentScore::SelectedPairs, AlignmentScore::AllBestBuddies}) {
     VitMethodParams p;
-    p.alignment_score = mode;
+    p.align_score = mode;
     ArtVsMethod method(backbone, p);
     method.setDesired(Frame{photo, cv::Mat(), std::nullopt}, 11);
     for (const int roll : {0, 90, 180, 270}) {

@@ -103,7 +103,7 @@ TEST(VitVsMethod, FewerThanFourPairsGiveNoCorrespondences) {
 
 TEST(VitVsMethod, SameSeedSameSamplesAndInputSizeIsHonoured) {
   VitMethodParams p = exactParams();
-  p.input = {512, 512};
+  p.size = {512, 512};
   auto run = [&](uint64_t seed) {
     auto backbone = std::make_shared<BlockCodeBackbone>();
     VitVsMethod m(backbone, p);
@@ -125,7 +125,7 @@ TEST(VitVsMethod, SameSeedSameSamplesAndInputSizeIsHonoured) {
 
 TEST(VitVsMethod, RejectsInputNotMultipleOfPatch) {
   VitMethodParams p;
-  p.input = {300, 300};
+  p.size = {300, 300};
   EXPECT_THROW(VitVsMethod(std::make_shared<BlockCodeBackbone>(), p), Error);
 }
 

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "artvs/backbone/backbone.h"
 #include "artvs/core/geometry.h"
-#include "artvs/engine/backbone.h"
 #include "artvs/servoing/vit_methods.h"
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/trial.h"

@@ -196,9 +196,13 @@ TEST(Trial, TraceCountsTheMatchesThatAgreeWithTheGroundTruth) {
   m[0].current = m[0].desired = Eigen::Vector2d(700.3, 500.8);
   m[1].current = Eigen::Vector2d(700, 500), m[1].desired = Eigen::Vector2d(704, 500);
   m[2].current = m[2].desired = Eigen::Vector2d(300, 200);
-  EXPECT_EQ(countCorrectMatches(m, d.depth, w.desired_wMc, w.desired_wMc, w.camera), 2);
+  const auto correct = [&](const cv::Mat& depth) {
+    return countCorrectMatches(pointFeatures(m, depth, w.camera, 1e-3, 50.0), m, w.desired_wMc, w.desired_wMc,
+                               w.camera);
+  };
+  EXPECT_EQ(correct(d.depth), 2);
   cv::Mat no_depth = d.depth.clone();
   no_depth.at<float>(200, 300) = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_EQ(countCorrectMatches(m, no_depth, w.desired_wMc, w.desired_wMc, w.camera), 1);
-  EXPECT_EQ(countCorrectMatches(m, cv::Mat(), w.desired_wMc, w.desired_wMc, w.camera), 0);
+  EXPECT_EQ(correct(no_depth), 1);
+  EXPECT_EQ(correct(cv::Mat()), 0);
 }

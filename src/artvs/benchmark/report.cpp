@@ -10,8 +10,8 @@
 #include <sstream>
 #include <tuple>
 
-#include "artvs/benchmark/method_factory.h"
 #include "artvs/core/error.h"
+#include "artvs/servoing/method_factory.h"
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/scene.h"
 #include "artvs/simulation/trial.h"

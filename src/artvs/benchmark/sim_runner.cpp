@@ -13,6 +13,7 @@
 #include "artvs/core/memory.h"
 #include "artvs/core/random.h"
 #include "artvs/core/timer.h"
+#include "artvs/simulation/oracle_method.h"
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/scene.h"
 
@@ -28,7 +29,8 @@ void validate(const SimRunConfig& c) {
   for (int i : c.indices)
     if (i < 0 || i >= c.trials) throw Error("trial index " + std::to_string(i) + " outside [0, trials)");
   if (c.trial.max_iterations < 1) throw Error("--max-iterations must be at least 1");
-  if (!isKnownMethod(c.method.name)) throw Error("unknown method '" + c.method.name + "'");
+  // The oracle is the simulator's own; checked here without its scene (validate does not build anything).
+  validate(c.method, simulationMethods(PosterScene{}, CameraIntrinsics{}));
 }
 
 std::vector<int> selectTrialIndices(const SimRunConfig& c) {
@@ -57,8 +59,8 @@ std::string recordedPoster(const SimRunConfig& c) { return c.poster.empty() ? de
 nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double peak_rss_mb) {
   nlohmann::json j;
   j["index"] = r.index;
-  j["method"] = c.method.name;
-  j["label"] = c.label.empty() ? c.method.name : c.label;
+  j["method"] = c.method.method;
+  j["label"] = c.label.empty() ? c.method.method : c.label;
   j["perturbed"] = c.perturb;
   j["overflow"] = c.perturbation.overflow == Overflow::Wrap ? "wrap" : "clip";
   j["clock"] = c.trial.clock.toString();
@@ -82,11 +84,11 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
   j["control_s"] = r.control_s;
   j["align_s"] = r.align_s;
   j["peak_rss_mb"] = peak_rss_mb;
-  if (isVitMethod(c.method.name)) {
+  if (isVitMethod(c.method.method)) {
     j["backbone"] = c.method.backbone;
-    if (c.method.name == "artvs") j["tiled_backbone"] = tiledBackboneFor(c.method);
-    j["tau"] = c.method.tau;
-    j["grid"] = c.method.grid;
+    if (c.method.method == "artvs") j["tiled_backbone"] = tiledBackboneFor(c.method);
+    j["tau"] = c.method.vit.tau;
+    j["grid"] = c.method.vit.grid;
   }
   return j;
 }
@@ -135,7 +137,7 @@ std::vector<int> trialsNotYetRecorded(const std::vector<int>& indices, const std
 SimRunSummary runSimulation(const SimRunConfig& config) {
   validate(config);
   SimRunConfig with_label = config;
-  if (with_label.label.empty()) with_label.label = config.method.name;
+  if (with_label.label.empty()) with_label.label = config.method.method;
   std::vector<int> indices = selectTrialIndices(config);
   if (config.resume) {
     if (config.out_path.empty()) throw Error("--resume needs --out");
@@ -155,7 +157,7 @@ SimRunSummary runSimulation(const SimRunConfig& config) {
   const Renderer clean(scene, camera);
   RenderedFrame d = clean.render(desired_wMc);
   const Frame desired{d.image, d.depth, desired_wMc};
-  const MethodFactory factory(config.method);
+  const MethodFactory factory(config.method, simulationMethods(scene, camera));
 
   std::ofstream file;
   std::ostream* out = &std::cout;
@@ -178,7 +180,7 @@ SimRunSummary runSimulation(const SimRunConfig& config) {
       p.texture = perturbTexture(scene.texture, rng, config.perturbation);
       perturbed = std::make_unique<Renderer>(p, camera);
     }
-    auto method = factory.make(scene, camera);
+    auto method = factory.make();
     TrialResult r = runTrial(*method, desired, desired_wMc, perturbed ? *perturbed : clean,
                              poses[static_cast<size_t>(index)].wMc, methodSeed(config.seed, index), config.trial);
     r.index = index;

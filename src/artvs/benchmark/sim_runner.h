@@ -7,14 +7,18 @@
 
 #include <nlohmann/json.hpp>
 
-#include "artvs/benchmark/method_factory.h"
+#include "artvs/servoing/method_factory.h"
 #include "artvs/simulation/perturbation.h"
 #include "artvs/simulation/trial.h"
 
 namespace artvs {
 
 struct SimRunConfig {
-  MethodConfig method;
+  MethodConfig method = [] {  // the simulator's default method is the oracle
+    MethodConfig m;
+    m.method = "oracle";
+    return m;
+  }();
   std::string label;         // row name in reports (default: the method name)
   int trials = 500;          // N: size of the pose set (the set depends on N)
   int first = 0;             // > 0: only the first M poses of the N

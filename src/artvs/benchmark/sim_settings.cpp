@@ -17,8 +17,9 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
        "ART-VS tiled phase only: another backbone, same patch and native size (default: backbone; builtin-centred for "
        "builtin)"},
       {"precision", "backbone precision: f32 | bf16"},
-      {"pos_interp", "position-table resize: hf (default) | official (DINOv2 torch.hub) | align-corners (C-RADIOv3 "
-                     "before June 2025)"},
+      {"pos_interp",
+       "position-table resize: hf (default) | official (DINOv2 torch.hub) | align-corners (C-RADIOv3 "
+       "before June 2025)"},
       {"threads", "backbone threads (0: all cores)"},
       {"trials", "size N of the pose set (multiple of 4; the set depends on N)"},
       {"first", "only the first M poses of the N"},
@@ -32,6 +33,11 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"max_iterations", "iteration cap"},
       {"gain", "IBVS gain lambda"},
       {"matches", "correspondences K per iteration"},
+      {"ratio", "Lowe's ratio test threshold (SIFT)"},
+      {"align_matches", "pairs per candidate angle in rotation alignment"},
+      {"min_matches", "ViT methods: fewer correspondences skip the iteration (zero command)"},
+      {"preserve_aspect", "ViT methods: keep the image aspect at the native input, tiles ceil(W/S) x ceil(H/S)"},
+      {"phase", "ART-VS: the phase a run starts in: coarse | tiled"},
       {"tau", "ART-VS phase switch threshold"},
       {"grid", "ART-VS tile grid n (0: from the image size)"},
       {"size", "ViT-VS single-pass input WxH or S (default: backbone native)"},
@@ -108,7 +114,7 @@ SimSettings loadSimSettingsYaml(const std::string& path) {
 SimRunConfig simRunConfigFrom(const SimSettings& settings) {
   SimRunConfig c;
   for (const auto& [key, v] : settings) {
-    if (key == "method") c.method.name = v;
+    if (key == "method") c.method.method = v;
     else if (key == "label") c.label = v;
     else if (key == "backbone") c.method.backbone = v;
     else if (key == "tiled_backbone") c.method.tiled_backbone = v;
@@ -138,20 +144,27 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "clock") c.trial.clock = SimClock::parse(v);
     else if (key == "max_iterations") c.trial.max_iterations = static_cast<int>(toInt(key, v));
     else if (key == "gain") c.trial.ibvs.gain = toDouble(key, v);
-    else if (key == "matches") c.method.max_matches = static_cast<int>(toInt(key, v));
-    else if (key == "tau") c.method.tau = toDouble(key, v);
-    else if (key == "grid") c.method.grid = static_cast<int>(toInt(key, v));
-    else if (key == "size") {
+    else if (key == "matches") c.method.vit.matches = c.method.classical.matches = static_cast<int>(toInt(key, v));
+    else if (key == "ratio") c.method.classical.ratio = toDouble(key, v);
+    else if (key == "tau") c.method.vit.tau = toDouble(key, v);
+    else if (key == "grid") c.method.vit.grid = static_cast<int>(toInt(key, v));
+    else if (key == "align_matches") c.method.vit.align_matches = static_cast<int>(toInt(key, v));
+    else if (key == "min_matches") c.method.vit.min_matches = static_cast<int>(toInt(key, v));
+    else if (key == "preserve_aspect") c.method.vit.preserve_aspect = toBool(key, v);
+    else if (key == "phase") {
+      if (v == "coarse") c.method.vit.phase = Phase::Coarse;
+      else if (v == "tiled") c.method.vit.phase = Phase::Tiled;
+      else throw Error("setting 'phase': expected coarse or tiled, got '" + v + "'");
+    } else if (key == "size") {
       const auto x = v.find('x');
       const int w = static_cast<int>(toInt(key, x == std::string::npos ? v : v.substr(0, x)));
       const int h = x == std::string::npos ? w : static_cast<int>(toInt(key, v.substr(x + 1)));
       if (w <= 0 || h <= 0) throw Error("setting 'size': expected WxH or S with positive sides, got '" + v + "'");
-      c.method.input_width = w;
-      c.method.input_height = h;
-    } else if (key == "binning") c.method.binning = toBool(key, v);
+      c.method.vit.size = {w, h};
+    } else if (key == "binning") c.method.vit.binning = toBool(key, v) ? Binning::LogHierarchy1 : Binning::None;
     else if (key == "align_score") {
-      if (v == "selected") c.method.align_all_buddies = false;
-      else if (v == "all") c.method.align_all_buddies = true;
+      if (v == "selected") c.method.vit.align_score = AlignmentScore::SelectedPairs;
+      else if (v == "all") c.method.vit.align_score = AlignmentScore::AllBestBuddies;
       else throw Error("setting 'align_score': expected selected or all, got '" + v + "'");
     } else if (key == "shard") {
       const auto slash = v.find('/');

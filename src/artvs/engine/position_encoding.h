@@ -7,8 +7,8 @@ namespace artvs {
 
 // How the learned G x G grid is resized to Hp x Wp.
 enum class PositionResize {
-  BicubicHf,        // Keys a = -0.75, source = (dst + 0.5) * G / Hp - 0.5, taps clamped
-  BicubicOfficial,  // as above with scale factor (Hp + 0.1) / G (torch.hub DINOv2)
+  BicubicHf,         // Keys a = -0.75, source = (dst + 0.5) * G / Hp - 0.5, taps clamped
+  BicubicOfficial,   // as above with scale factor (Hp + 0.1) / G (torch.hub DINOv2)
   BicubicAntialias,  // PyTorch's antialiased separable cubic, a = -0.5 (dinov2_with_registers)
   // C-RADIOv3's CPE: bilinear (no antialias) to S x S with S = max(Hp, Wp), then the top-left Hp x Wp.
   CpeBilinear,             // align_corners False: source = max((dst + 0.5) * G / S - 0.5, 0) (RADIO at HEAD)

@@ -63,8 +63,7 @@ const char* variantName(ViTVariant variant) {
 namespace {
 
 bool isRadioConfig(const json& j) {
-  return !j.contains("model_type") && j.contains("architectures") &&
-         j["architectures"] == json::array({"RADIOModel"});
+  return !j.contains("model_type") && j.contains("architectures") && j["architectures"] == json::array({"RADIOModel"});
 }
 
 // C-RADIOv3 (BACKBONES.md "C-RADIOv3-B numerics"): the sizes follow from args.model (a timm constructor) and

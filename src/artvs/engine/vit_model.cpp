@@ -89,7 +89,8 @@ const std::vector<float>& ViTModel::patchPositions(int hp, int wp) {
   if (config_.variant == ViTVariant::Dinov2WithRegisters) mode = PositionResize::BicubicAntialias;
   const bool cpe = config_.variant == ViTVariant::CRadioV3;
   if (cpe)
-    mode = pos_interp_ == PosInterp::AlignCorners ? PositionResize::CpeBilinearAlignCorners : PositionResize::CpeBilinear;
+    mode =
+        pos_interp_ == PosInterp::AlignCorners ? PositionResize::CpeBilinearAlignCorners : PositionResize::CpeBilinear;
   const int G = config_.positionGrid(), D = config_.hidden_size;
   // DINOv2: row 0 of the table is the CLS position, the G x G patch grid follows; the CPE table has no CLS row.
   auto grid = resizePositionGrid(position_embeddings_.data() + (cpe ? 0 : D), G, D, hp, wp, mode);

@@ -9,12 +9,12 @@
 #include <vector>
 
 #include "artvs/core/feature_grid.h"
-#include "artvs/engine/backbone.h"
 #include "artvs/engine/blocked_attention.h"
 #include "artvs/engine/compute_buffer.h"
 #include "artvs/engine/dnnl_linear.h"
 #include "artvs/engine/position_encoding.h"
 #include "artvs/engine/vit_config.h"
+#include "artvs/engine/vit_options.h"
 #include "artvs/engine/vit_weights.h"
 
 namespace artvs {

@@ -193,7 +193,8 @@ ViTWeights randomViTWeights(const ViTConfig& config, uint64_t seed) {
     slot.target->resize(n);
     // Magnitudes like a trained model: weights ~ N(0, 1/fan_in), norms near 1, LayerScale ~ 0.1, small biases.
     const bool is_norm_weight = slot.name.find("norm") != std::string::npos && slot.name.ends_with("weight");
-    const bool is_scale = slot.name.find("lambda1") != std::string::npos || slot.name.find("grandma") != std::string::npos;
+    const bool is_scale =
+        slot.name.find("lambda1") != std::string::npos || slot.name.find("grandma") != std::string::npos;
     const bool is_bias = slot.name.ends_with("bias");
     const double fan_in = slot.shape.size() >= 2 ? static_cast<double>(n / static_cast<size_t>(slot.shape[0])) : 1.0;
     for (float& x : *slot.target) {

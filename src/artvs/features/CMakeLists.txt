@@ -1,1 +1,1 @@
-artvs_module(features DEPS artvs_core artvs_engine)
+artvs_module(features DEPS artvs_core LIBS OpenMP::OpenMP_CXX)

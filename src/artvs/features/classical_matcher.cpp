@@ -92,7 +92,7 @@ Correspondences ClassicalMatcher::match(const cv::Mat& image, ClassicalTiming* t
   std::stable_sort(good.begin(), good.end(),
                    [](const cv::DMatch& a, const cv::DMatch& b) { return a.distance < b.distance; });
   const int candidates = static_cast<int>(good.size());
-  if (static_cast<int>(good.size()) > params_.max_matches) good.resize(static_cast<size_t>(params_.max_matches));
+  if (static_cast<int>(good.size()) > params_.matches) good.resize(static_cast<size_t>(params_.matches));
   Correspondences out;
   out.reserve(good.size());
   for (const auto& m : good) {

@@ -18,9 +18,10 @@ enum class ClassicalKind { Sift, Orb, Akaze };
 ClassicalKind classicalKindFromName(const std::string& name);  // "sift", "orb", "akaze"; Error otherwise
 std::string classicalKindName(ClassicalKind kind);
 
+// Field names are the preset keys (configs/*.yaml).
 struct ClassicalParams {
-  int max_matches = 24;  // K
-  double ratio = 0.75;   // Lowe's ratio (SIFT only)
+  int matches = 24;     // K
+  double ratio = 0.75;  // Lowe's ratio (SIFT only)
 };
 
 struct ClassicalTiming {

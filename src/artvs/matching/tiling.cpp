@@ -1,5 +1,7 @@
 #include "artvs/matching/tiling.h"
 
+#include "artvs/core/image_resize.h"
+
 #include <algorithm>
 
 #include <opencv2/imgproc.hpp>
@@ -42,21 +44,6 @@ TileGrid squareTileGrid(cv::Size image, int tile_size, int side_override) {
 TileGrid roiTileGrid(cv::Size roi, int tile_size) {
   checkTileSize(tile_size);
   return {std::max(1, ceilDiv(roi.width, tile_size)), std::max(1, ceilDiv(roi.height, tile_size)), tile_size, roi};
-}
-
-cv::Mat resizeAntialiased(const cv::Mat& image, cv::Size size) {
-  if (image.size() == size) return image;
-  const auto filter = [](int from, int to) { return to < from ? cv::INTER_AREA : cv::INTER_CUBIC; };
-  const int fx = filter(image.cols, size.width), fy = filter(image.rows, size.height);
-  cv::Mat out;
-  if (fx == fy) {
-    cv::resize(image, out, size, 0, 0, fx);
-  } else {  // one axis shrinks, the other grows: one pass per axis so each gets its own filter
-    cv::Mat tmp;
-    cv::resize(image, tmp, {size.width, image.rows}, 0, 0, fx);
-    cv::resize(tmp, out, size, 0, 0, fy);
-  }
-  return out;
 }
 
 std::vector<cv::Mat> cutTiles(const cv::Mat& image, const TileGrid& grid) {

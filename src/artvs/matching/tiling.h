@@ -34,8 +34,6 @@ TileGrid squareTileGrid(cv::Size image, int tile_size, int side_override = 0);
 // ROI mode: n_w = ceil(W_roi / S), n_h = ceil(H_roi / S) (at least 1 each); maps back to the ROI's own size.
 TileGrid roiTileGrid(cv::Size roi, int tile_size);
 
-// Antialiased resize: area averaging along an axis that shrinks, bicubic along one that grows (METHOD.md section 2).
-cv::Mat resizeAntialiased(const cv::Mat& image, cv::Size size);
 // The image resized to the grid's canvas and cut into count() tiles of S x S, row-major.
 std::vector<cv::Mat> cutTiles(const cv::Mat& image, const TileGrid& grid);
 

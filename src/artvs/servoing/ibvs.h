@@ -7,6 +7,7 @@
 
 #include "artvs/core/correspondence.h"
 #include "artvs/core/types.h"
+#include "artvs/servoing/point_features.h"
 
 namespace artvs {
 
@@ -23,16 +24,22 @@ struct IbvsParams {
 // Interaction matrix (2K x 6) of K normalised points x, y at depths Z (current-point depth).
 Eigen::MatrixXd interactionMatrix(const Eigen::VectorXd& x, const Eigen::VectorXd& y, const Eigen::VectorXd& Z);
 
-// Moore-Penrose pseudo-inverse by SVD with a relative singular-value tolerance.
-Eigen::MatrixXd pseudoInverse(const Eigen::MatrixXd& A, double relative_tolerance);
+// Moore-Penrose pseudo-inverse by SVD with a relative singular-value tolerance; `rank` and `singular_values`
+// (descending) receive what the SVD found when given.
+Eigen::MatrixXd pseudoInverse(const Eigen::MatrixXd& A, double relative_tolerance, int* rank = nullptr,
+                              Eigen::VectorXd* singular_values = nullptr);
 
 struct IbvsOutput {
   Twist raw = Twist::Zero();      // -lambda L+ e before smoothing
   Twist command = Twist::Zero();  // smoothed and clipped: what is sent to the robot
   int used = 0;                   // correspondences that entered the law
   int dropped_depth = 0;          // correspondences dropped for invalid depth
-  bool valid = false;             // false: iteration skipped, command is zero
-  std::string reason;             // why it was skipped
+  // The task's conditioning (as vpServo::getTaskRank / getTaskSingularValues): rank of the 2K x 6 interaction
+  // matrix at the pseudo-inverse tolerance, and its smallest singular value (near 0: a degenerate point layout).
+  int rank = 0;
+  double smallest_singular_value = 0;
+  bool valid = false;  // false: iteration skipped, command is zero
+  std::string reason;  // why it was skipped
 };
 
 // Stateful only through the exponential moving average; one controller per run.
@@ -41,6 +48,11 @@ class IbvsController {
   IbvsController(const CameraIntrinsics& camera, const IbvsParams& params = {});
   // Velocity from correspondences in pixels and the current depth map (CV_32F metres, current-image size).
   IbvsOutput update(const Correspondences& matches, const cv::Mat& depth);
+  // The same from features already built (pointFeatures with this controller's camera and depth range).
+  IbvsOutput update(const PointFeatures& features);
+  PointFeatures features(const Correspondences& matches, const cv::Mat& depth) const {
+    return pointFeatures(matches, depth, camera_, params_.min_depth, params_.max_depth);
+  }
   void reset() {
     has_ema_ = false;
     ema_.setZero();

@@ -6,9 +6,9 @@
 
 #include <opencv2/core.hpp>
 
+#include "artvs/backbone/backbone.h"
 #include "artvs/core/feature_grid.h"
 #include "artvs/core/random.h"
-#include "artvs/engine/backbone.h"
 #include "artvs/features/dense_descriptors.h"
 
 namespace artvs {

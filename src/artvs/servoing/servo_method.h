@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -30,10 +31,20 @@ struct MethodStep {
   double match_s = 0;   // time in matching and sampling
 };
 
+const char* phaseName(Phase phase);  // "coarse", "tiled"
+
+// What a method is, for logs, records and user interfaces (no casts to the concrete type needed).
+struct MethodDescription {
+  std::string name;                    // "artvs", "orb", ...
+  std::vector<std::string> backbones;  // ViT methods: the single-pass backbone, then (ART-VS) the tiles' backbone
+  Phase phase = Phase::Coarse;         // the phase the next match() runs in (single-pass methods: coarse)
+};
+
 class ServoMethod {
  public:
   virtual ~ServoMethod() = default;
   virtual std::string name() const = 0;
+  virtual MethodDescription describe() const { return {name(), {}, Phase::Coarse}; }
   // Called once per run with the desired (goal) frame; resets all per-run state. Every random draw of the run
   // (correspondence sampling) comes from a generator seeded with `seed`.
   virtual void setDesired(const Frame& desired, uint64_t seed) = 0;

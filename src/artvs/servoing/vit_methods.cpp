@@ -8,17 +8,24 @@
 #include "artvs/matching/best_buddies.h"
 
 namespace artvs {
+
+void validate(const VitMethodParams& p) {
+  if ((p.size.width != 0 || p.size.height != 0) && (p.size.width <= 0 || p.size.height <= 0))
+    throw Error("ViT method: size must be positive (or 0 x 0 for the backbone's native size)");
+  if (p.matches < 4) throw Error("ViT method: matches (K) must be at least 4");
+  if (p.align_matches <= 0) throw Error("ViT method: align_matches must be positive");
+  if (!(p.tau > 0 && p.tau < 1)) throw Error("ViT method: tau must lie in (0, 1)");
+  if (p.grid < 0) throw Error("ViT method: grid must be 0 (paper eq. 5) or positive");
+  if (p.min_matches < 1) throw Error("ViT method: min_matches must be at least 1");
+}
+
 namespace {
 
 void checkParams(const VitMethodParams& p, const Backbone& b) {
+  validate(p);
   const int ps = b.patchSize();
-  if ((p.input.width != 0 || p.input.height != 0) &&
-      (p.input.width <= 0 || p.input.height <= 0 || p.input.width % ps != 0 || p.input.height % ps != 0))
-    throw Error("ViT method: input size must be positive multiples of the patch size " + std::to_string(ps));
-  if (p.k <= 0 || p.k_align <= 0) throw Error("ViT method: k and k_align must be positive");
-  if (!(p.tau > 0)) throw Error("ViT method: tau must be positive");
-  if (p.grid < 0) throw Error("ViT method: grid must be 0 (paper eq. 5) or positive");
-  if (p.min_matches < 1) throw Error("ViT method: min_matches must be at least 1");
+  if (p.size.width % ps != 0 || p.size.height % ps != 0)
+    throw Error("ViT method: size must be positive multiples of the patch size " + std::to_string(ps));
 }
 
 std::shared_ptr<Backbone> requireBackbone(std::shared_ptr<Backbone> b) {
@@ -28,7 +35,7 @@ std::shared_ptr<Backbone> requireBackbone(std::shared_ptr<Backbone> b) {
 
 // The single-pass network input for an image of `image` size (METHOD.md section 2 preprocessing).
 cv::Size singlePassInput(const VitMethodParams& p, const Backbone& b, cv::Size image) {
-  if (p.input.width > 0) return p.input;
+  if (p.size.width > 0) return p.size;
   const int s = b.nativeSize(), ps = b.patchSize();
   if (!p.preserve_aspect || image.width == image.height) return {s, s};
   const auto longSide = [&](int num, int den) {
@@ -60,7 +67,7 @@ MethodStep singlePassStep(Backbone& backbone, const FeatureGrid& desired, cv::Si
   if (step.candidates >= p.min_matches) {
     const int ps = backbone.patchSize();
     step.matches = toCorrespondences(
-        sampleMatches(buddies, p.k, rng),
+        sampleMatches(buddies, p.matches, rng),
         PatchGeometry::forInput(desired.cols, ps, input.width, input.height, desired_size.width, desired_size.height),
         PatchGeometry::forInput(grid.cols, ps, input.width, input.height, current.cols, current.rows));
   }
@@ -71,7 +78,7 @@ MethodStep singlePassStep(Backbone& backbone, const FeatureGrid& desired, cv::Si
 int alignWith(Backbone& backbone, const FeatureGrid& desired, const cv::Mat& current, cv::Size input,
               const VitMethodParams& p, Rng& rng) {
   checkImage(current, "current");
-  return alignRotation(backbone, desired, current, {input, p.k_align, p.binning, p.alignment_score}, rng).angle;
+  return alignRotation(backbone, desired, current, {input, p.align_matches, p.binning, p.align_score}, rng).angle;
 }
 
 }  // namespace
@@ -81,6 +88,7 @@ int alignWith(Backbone& backbone, const FeatureGrid& desired, const cv::Mat& cur
 VitVsMethod::VitVsMethod(std::shared_ptr<Backbone> backbone, const VitMethodParams& params)
     : backbone_(requireBackbone(std::move(backbone))), params_(params) {
   checkParams(params_, *backbone_);
+  if (params_.phase != Phase::Coarse) throw Error("vitvs: phase tiled applies to artvs only");
 }
 
 void VitVsMethod::setDesired(const Frame& desired, uint64_t seed) {
@@ -108,7 +116,8 @@ ArtVsMethod::ArtVsMethod(std::shared_ptr<Backbone> backbone, const VitMethodPara
                          std::shared_ptr<Backbone> tiled_backbone)
     : backbone_(requireBackbone(std::move(backbone))),
       tiled_backbone_(tiled_backbone ? std::move(tiled_backbone) : backbone_),
-      params_(params) {
+      params_(params),
+      phase_(params.phase) {
   checkParams(params_, *backbone_);
   if (tiled_backbone_->patchSize() != backbone_->patchSize() ||
       tiled_backbone_->nativeSize() != backbone_->nativeSize())
@@ -126,7 +135,7 @@ void ArtVsMethod::setDesired(const Frame& desired, uint64_t seed) {
                        ? roiTileGrid(desired_image_.size(), s)
                        : squareTileGrid(desired_image_.size(), s, params_.grid);
   desired_tile_features_.clear();
-  phase_ = Phase::Coarse;
+  phase_ = params_.phase;
   e0_.reset();
 }
 
@@ -170,7 +179,7 @@ MethodStep ArtVsMethod::matchTiled(const cv::Mat& current) {
   step.detect_s = clock.seconds();
   clock.restart();
   TiledMatching m = matchTiles(desired_tile_features_, tiles, desired_tiles_, current_tiles,
-                               tiled_backbone_->patchSize(), params_.k, params_.binning, rng_);
+                               tiled_backbone_->patchSize(), params_.matches, params_.binning, rng_);
   step.candidates = m.candidates;
   if (static_cast<int>(m.matches.size()) >= params_.min_matches) step.matches = std::move(m.matches);
   step.match_s = clock.seconds();

@@ -4,8 +4,8 @@
 #include <memory>
 #include <optional>
 
+#include "artvs/backbone/backbone.h"
 #include "artvs/core/random.h"
-#include "artvs/engine/backbone.h"
 #include "artvs/features/dense_descriptors.h"
 #include "artvs/matching/tiling.h"
 #include "artvs/servoing/rotation_alignment.h"
@@ -13,27 +13,33 @@
 
 namespace artvs {
 
+// ViT-VS and ART-VS parameters. Field names are the preset keys (configs/*.yaml, `artvs sim --KEY`).
 struct VitMethodParams {
   // Single-pass input (ViT-VS; ART-VS's coarse phase), sides multiples of the patch size, e.g. 308 x 308,
   // 518 x 518 or 1440 x 1072. 0 x 0: the backbone's native S x S.
-  cv::Size input{0, 0};
-  int k = 24;         // correspondences per iteration
-  int k_align = 48;   // pairs per angle in rotation alignment
-  double tau = 0.20;  // ART-VS switches to tiles once e_t / e_0 < tau
-  int grid = 0;       // ART-VS tiles per side; 0: paper eq. 5
+  cv::Size size{0, 0};
+  int matches = 24;        // K: correspondences per iteration
+  int align_matches = 48;  // pairs per angle in rotation alignment
+  double tau = 0.20;       // ART-VS switches to tiles once e_t / e_0 < tau
+  int grid = 0;            // ART-VS tiles per side; 0: paper eq. 5
   Binning binning = Binning::LogHierarchy1;
-  AlignmentScore alignment_score = AlignmentScore::SelectedPairs;
+  AlignmentScore align_score = AlignmentScore::SelectedPairs;
   // Off (the reference): the 4:3 image is squashed to S x S and tiled n x n. On: the native input keeps the image
   // aspect (short side S, long side rounded to a multiple of the patch size) and tiles are ceil(W/S) x ceil(H/S).
   bool preserve_aspect = false;
-  int min_matches = 4;  // fewer: empty correspondences (the caller publishes zero velocity)
+  int min_matches = 4;          // fewer: empty correspondences (the caller publishes zero velocity)
+  Phase phase = Phase::Coarse;  // ART-VS: the phase a run starts in (tiled: offline steps, a restart near the goal)
 };
 
-// ViT-VS: single pass at params.input, global best buddies, K random pairs per iteration.
+// The checks every ViT method applies (the ones that need no backbone); an Error naming the key.
+void validate(const VitMethodParams& params);
+
+// ViT-VS: single pass at params.size, global best buddies, K random pairs per iteration.
 class VitVsMethod : public ServoMethod {
  public:
   explicit VitVsMethod(std::shared_ptr<Backbone> backbone, const VitMethodParams& params = {});
   std::string name() const override { return "vitvs"; }
+  MethodDescription describe() const override { return {name(), {backbone_->name()}, Phase::Coarse}; }
   void setDesired(const Frame& desired, uint64_t seed) override;
   std::optional<int> alignRotation(const Frame& current) override;
   MethodStep match(const Frame& current) override;
@@ -53,16 +59,13 @@ class ArtVsMethod : public ServoMethod {
   explicit ArtVsMethod(std::shared_ptr<Backbone> backbone, const VitMethodParams& params = {},
                        std::shared_ptr<Backbone> tiled_backbone = nullptr);
   std::string name() const override { return "artvs"; }
+  MethodDescription describe() const override { return {name(), {backbone_->name(), tiled_backbone_->name()}, phase_}; }
   void setDesired(const Frame& desired, uint64_t seed) override;
   // Also restarts the e_0 measurement while still coarse: e_0 is taken after alignment.
   std::optional<int> alignRotation(const Frame& current) override;
   MethodStep match(const Frame& current) override;
 
   Phase phase() const { return phase_; }
-  const Backbone& coarseBackbone() const { return *backbone_; }
-  const Backbone& tiledBackbone() const { return *tiled_backbone_; }
-  // Offline single steps (`artvs servo --phase tiled`): start in the given phase instead of waiting for the switch.
-  void forcePhase(Phase phase) { phase_ = phase; }
   // e_0: mean pixel error at the first successful coarse iteration after alignment; unset before it.
   std::optional<double> initialError() const { return e0_; }
 

@@ -77,4 +77,10 @@ MethodStep OracleMethod::match(const Frame& current) {
   return step;
 }
 
+MethodMakers simulationMethods(const PosterScene& scene, const CameraIntrinsics& camera) {
+  return {{"oracle", [scene, camera](const MethodConfig& c) -> std::unique_ptr<ServoMethod> {
+             return std::make_unique<OracleMethod>(scene, camera, c.vit.matches);
+           }}};
+}
+
 }  // namespace artvs

@@ -2,6 +2,7 @@
 // The `oracle` method: 24 random poster points projected into both views with the ground-truth poses. Perfect
 // correspondences validate the loop (renderer, law, integration, judging) independently of any matcher.
 #include "artvs/core/random.h"
+#include "artvs/servoing/method_factory.h"
 #include "artvs/servoing/servo_method.h"
 #include "artvs/simulation/scene.h"
 
@@ -26,5 +27,8 @@ class OracleMethod final : public ServoMethod {
   std::vector<Eigen::Vector3d> points_;
   Pose desired_wMc_ = Pose::Identity();
 };
+
+// The simulator's own methods, for MethodFactory: "oracle" (K = vit.matches ground-truth points of `scene`).
+MethodMakers simulationMethods(const PosterScene& scene, const CameraIntrinsics& camera);
 
 }  // namespace artvs

@@ -22,18 +22,15 @@ Frame renderFrame(const Renderer& renderer, const Pose& wMc) {
 
 }  // namespace
 
-int countCorrectMatches(const Correspondences& matches, const cv::Mat& depth, const Pose& current_wMc,
+int countCorrectMatches(const PointFeatures& features, const Correspondences& matches, const Pose& current_wMc,
                         const Pose& desired_wMc, const CameraIntrinsics& camera) {
-  if (depth.empty() || depth.type() != CV_32F) return 0;
   const Pose dMc = desired_wMc.inverse() * current_wMc;
   int correct = 0;
-  for (const auto& m : matches) {
-    const long u = std::lround(m.current.x()), v = std::lround(m.current.y());
-    if (!(u >= 0 && v >= 0 && u < depth.cols && v < depth.rows)) continue;
-    const double z = depth.at<float>(static_cast<int>(v), static_cast<int>(u));
-    if (!std::isfinite(z) || z <= 0) continue;
-    const Eigen::Vector3d in_desired = dMc * (z * camera.normalise(m.current).homogeneous());
+  for (int i = 0; i < features.size(); ++i) {
+    const Eigen::Vector3d in_current(features.x[i] * features.Z[i], features.y[i] * features.Z[i], features.Z[i]);
+    const Eigen::Vector3d in_desired = dMc * in_current;
     if (in_desired.z() <= 0) continue;
+    const Correspondence& m = matches[static_cast<size_t>(features.match_index[static_cast<size_t>(i)])];
     if ((camera.project(in_desired) - m.desired).norm() <= kCorrectMatchPx) ++correct;
   }
   return correct;
@@ -84,7 +81,8 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     const MethodStep step = method.match(frame);
     const double method_s = sw.seconds();
     sw.restart();
-    const IbvsOutput out = control.update(step.matches, frame.depth);
+    const PointFeatures features = control.features(step.matches, frame.depth);  // depth read once, here
+    const IbvsOutput out = control.update(features);
     const double control_s = sw.seconds();
     const double compute_s = method_s + control_s;
     res.compute_s += compute_s;
@@ -110,7 +108,7 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     if (config.record_trace) {
       res.trace.push_back({it, res.et_cm, res.er_deg, out.command, static_cast<int>(step.matches.size()),
                            step.candidates, static_cast<int>(step.phase), mean_px, compute_s,
-                           countCorrectMatches(step.matches, frame.depth, *frame.ground_truth_wMc, desired_wMc,
+                           countCorrectMatches(features, step.matches, *frame.ground_truth_wMc, desired_wMc,
                                                current_renderer.camera())});
     }
     if (res.et_cm > config.divergence_factor * res.et0_cm) {

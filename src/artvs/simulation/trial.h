@@ -72,9 +72,10 @@ int idealRotationDeg(const Pose& initial_wMc, const Pose& desired_wMc);
 inline constexpr double kCorrectMatchPx = 3.0;
 
 // Ground truth the simulator knows and a method does not: the number of matches whose current point, lifted with
-// the rendered depth and projected into the desired camera, lands within kCorrectMatchPx of the match's desired
-// point. Matches without a finite depth are not correct. Shows how many outliers a failing trial servoed on.
-int countCorrectMatches(const Correspondences& matches, const cv::Mat& depth, const Pose& current_wMc,
+// its depth (the iteration's point features, built from `matches`) and projected into the desired camera, lands
+// within kCorrectMatchPx of the match's desired point. Matches without a usable depth are not correct. Shows how
+// many outliers a failing trial servoed on.
+int countCorrectMatches(const PointFeatures& features, const Correspondences& matches, const Pose& current_wMc,
                         const Pose& desired_wMc, const CameraIntrinsics& camera);
 
 // The success rule: not diverged and ((et/et0 < 0.1 and er/er0 < 0.1) or (et < 1 cm and er < 1 deg)).

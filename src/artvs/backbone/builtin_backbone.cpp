@@ -1,4 +1,4 @@
-#include "artvs/engine/builtin_backbone.h"
+#include "artvs/backbone/builtin_backbone.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,21 +9,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include "artvs/core/error.h"
+#include "artvs/core/image_resize.h"
 
 namespace artvs {
 namespace {
 
 constexpr int kPatch = 16, kNative = 256;
 constexpr int kCells = 4, kOrientations = 8, kBlockDim = kCells * kCells * kOrientations;  // 128, as SIFT
-
-// Antialiased resize (METHOD.md section 2): area averaging when shrinking, bicubic when enlarging.
-cv::Mat resizeTo(const cv::Mat& image, cv::Size size) {
-  if (image.size() == size) return image;
-  cv::Mat out;
-  const bool shrink = size.width < image.cols || size.height < image.rows;
-  cv::resize(image, out, size, 0, 0, shrink ? cv::INTER_AREA : cv::INTER_CUBIC);
-  return out;
-}
 
 float bilinear(const cv::Mat& m, float x, float y) {
   x = std::clamp(x, 0.0f, static_cast<float>(m.cols - 1));
@@ -227,7 +219,9 @@ class BuiltinBackbone : public Backbone {
       : params_(std::move(params)), serial_(options.threads == 1) {
     // Accepted options are honoured or refused: the built-in computes in F32 and has no position embedding.
     if (options.precision != Precision::F32) throw Error("builtin backbone: only F32 precision exists");
-    if (options.pos_interp) throw Error("builtin backbone: pos_interp applies to DINOv2 checkpoints only");
+    if (options.pos_interp)
+      throw Error(
+          "builtin backbone: pos_interp applies to ViT checkpoints with a position table (DINOv2, C-RADIOv3) only");
     if (options.threads < 0) throw Error("builtin backbone: threads must be >= 0");
     if (params_.scales.empty()) throw Error("builtin backbone: at least one descriptor scale is needed");
     for (const double s : params_.scales)
@@ -251,7 +245,7 @@ class BuiltinBackbone : public Backbone {
     // Images are independent: one per worker (tiles come in batches of 36). threads = 1 keeps it on the caller.
     const auto work = [&](const cv::Range& r) {
       for (int i = r.start; i < r.end; ++i)
-        out[static_cast<size_t>(i)] = describe(resizeTo(images[static_cast<size_t>(i)], input));
+        out[static_cast<size_t>(i)] = describe(resizeAntialiased(images[static_cast<size_t>(i)], input));
     };
     const cv::Range all(0, static_cast<int>(images.size()));
     if (serial_ || images.size() == 1) work(all);

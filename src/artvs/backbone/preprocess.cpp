@@ -1,8 +1,7 @@
-#include "artvs/engine/preprocess.h"
-
-#include <opencv2/imgproc.hpp>
+#include "artvs/backbone/preprocess.h"
 
 #include "artvs/core/error.h"
+#include "artvs/core/image_resize.h"
 
 namespace artvs {
 
@@ -10,13 +9,7 @@ ImageTensor preprocessImage(const cv::Mat& bgr, cv::Size input, const ChannelSta
   if (bgr.empty()) throw Error("preprocessImage: empty image");
   if (bgr.type() != CV_8UC3) throw Error("preprocessImage: expected an 8-bit 3-channel BGR image (CV_8UC3)");
   if (input.width <= 0 || input.height <= 0) throw Error("preprocessImage: input size must be positive");
-  cv::Mat resized = bgr;
-  if (bgr.size() != input) {
-    // INTER_AREA averages when shrinking (antialiased); INTER_CUBIC when enlarging. Mixed cases (one axis shrinks,
-    // the other grows) use INTER_AREA, which then interpolates along the enlarged axis.
-    const bool enlarging = input.width >= bgr.cols && input.height >= bgr.rows;
-    cv::resize(bgr, resized, input, 0, 0, enlarging ? cv::INTER_CUBIC : cv::INTER_AREA);
-  }
+  const cv::Mat resized = resizeAntialiased(bgr, input);
   ImageTensor t;
   t.height = input.height;
   t.width = input.width;

@@ -3,7 +3,7 @@
 #include <memory>
 #include <string>
 
-#include "artvs/engine/backbone.h"
+#include "artvs/backbone/backbone.h"
 #include "artvs/engine/vit_model.h"
 
 namespace artvs {

@@ -9,18 +9,9 @@
 #include <opencv2/core.hpp>
 
 #include "artvs/core/feature_grid.h"
+#include "artvs/engine/vit_options.h"
 
 namespace artvs {
-
-enum class Precision { F32, BF16 };
-
-// How a learned position table is resized to another patch grid (BACKBONES.md). Hf: the default of every model
-// (DINOv2 "hf" bicubic, C-RADIOv3 bilinear with align_corners false, as in transformers and RADIO at HEAD);
-// Official: torch.hub DINOv2's offset 0.1; AlignCorners: C-RADIOv3 before RADIO commit cb07f55 (2025-06-28).
-enum class PosInterp { Hf, Official, AlignCorners };
-
-// "hf", "official", "align-corners" (also "align_corners"); an Error for anything else.
-PosInterp parsePosInterp(const std::string& text);
 
 struct BackboneOptions {
   Precision precision = Precision::F32;

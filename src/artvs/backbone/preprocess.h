@@ -13,8 +13,8 @@ struct ImageTensor {
   std::vector<float> chw;  // [3, height, width], R, G, B planes
 };
 
-// `bgr` is CV_8UC3 in OpenCV channel order, any size. Resized to `input` (width x height) with cv::INTER_AREA when
-// shrinking and cv::INTER_CUBIC when enlarging; not resized when it already has that size. A pure function.
+// `bgr` is CV_8UC3 in OpenCV channel order, any size. Resized to `input` (width x height) with the project's
+// antialiased resize (core/image_resize.h); not resized when it already has that size. A pure function.
 // mean, std: per RGB channel, applied to values in [0, 1]; ImageNet's unless given.
 using ChannelStats = std::array<float, 3>;
 inline constexpr ChannelStats kImagenetMean = {0.485f, 0.456f, 0.406f}, kImagenetStd = {0.229f, 0.224f, 0.225f};

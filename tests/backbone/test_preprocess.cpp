@@ -3,8 +3,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "artvs/backbone/preprocess.h"
 #include "artvs/core/error.h"
-#include "artvs/engine/preprocess.h"
 
 namespace artvs {
 namespace {

@@ -8,9 +8,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "artvs/backbone/backbone.h"
+#include "artvs/backbone/builtin_backbone.h"
 #include "artvs/core/error.h"
-#include "artvs/engine/backbone.h"
-#include "artvs/engine/builtin_backbone.h"
 #include "artvs/features/dense_descriptors.h"
 #include "artvs/matching/best_buddies.h"
 

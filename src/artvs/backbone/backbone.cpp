@@ -1,20 +1,13 @@
-#include "artvs/engine/backbone.h"
+#include "artvs/backbone/backbone.h"
 
 #include <cstdlib>
 #include <filesystem>
 
+#include "artvs/backbone/builtin_backbone.h"
+#include "artvs/backbone/vit_backbone.h"
 #include "artvs/core/error.h"
-#include "artvs/engine/builtin_backbone.h"
-#include "artvs/engine/vit_backbone.h"
 
 namespace artvs {
-
-PosInterp parsePosInterp(const std::string& text) {
-  if (text == "hf") return PosInterp::Hf;
-  if (text == "official") return PosInterp::Official;
-  if (text == "align-corners" || text == "align_corners") return PosInterp::AlignCorners;
-  throw Error("pos_interp: expected hf, official or align-corners, got '" + text + "'");
-}
 
 std::unique_ptr<Backbone> openBackbone(const std::string& spec, const BackboneOptions& options) {
   if (spec == "builtin") return makeBuiltinBackbone(options);

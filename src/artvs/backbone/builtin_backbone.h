@@ -4,7 +4,7 @@
 #include <memory>
 #include <vector>
 
-#include "artvs/engine/backbone.h"
+#include "artvs/backbone/backbone.h"
 
 namespace artvs {
 

@@ -1,7 +1,7 @@
-#include "artvs/engine/vit_backbone.h"
+#include "artvs/backbone/vit_backbone.h"
 
+#include "artvs/backbone/preprocess.h"
 #include "artvs/core/error.h"
-#include "artvs/engine/preprocess.h"
 #include "artvs/engine/vit_checkpoint.h"
 
 namespace artvs {

@@ -1,0 +1,1 @@
+artvs_module(backbone DEPS artvs_engine)

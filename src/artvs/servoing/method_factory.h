@@ -1,0 +1,65 @@
+#pragma once
+// The one seam that builds a servoing method from its configuration, for the CLI, the simulator, the bindings and
+// user code alike: ViT methods (vitvs, artvs) with their backbones and classical ones (sift, orb, akaze). No scene
+// is needed; a method that needs more than its configuration (the simulator's oracle needs the scene and camera) is
+// added by the layer that has those, as a named maker.
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "artvs/backbone/backbone.h"
+#include "artvs/features/classical_matcher.h"
+#include "artvs/servoing/servo_method.h"
+#include "artvs/servoing/vit_methods.h"
+
+namespace artvs {
+
+// Every field is named as its preset key (configs/*.yaml, `artvs sim --KEY`); the key `matches` sets vit.matches
+// and classical.matches, the method uses its own.
+struct MethodConfig {
+  std::string method = "artvs";      // sift | orb | akaze | vitvs | artvs (or a registered name, e.g. oracle)
+  std::string backbone = "builtin";  // ViT methods: builtin, builtin-centred or a checkpoint folder
+  std::string tiled_backbone;        // artvs: the tiled phase's backbone (empty: tiledBackboneFor's default)
+  BackboneOptions backbone_options;  // precision, pos_interp, threads
+  VitMethodParams vit;               // vitvs, artvs
+  ClassicalParams classical;         // sift, orb, akaze
+};
+
+// The methods the factory builds by itself.
+const std::vector<std::string>& builtinMethodNames();
+bool isVitMethod(const std::string& name);
+bool isClassicalMethod(const std::string& name);
+// ART-VS's tiled-phase backbone: `tiled_backbone` when set, else `backbone`, except that the built-in backbone's
+// tiles default to "builtin-centred": its plain histograms make noise patches of perturbed views match each other
+// (cosine ~1), the centred ones do not, and as the coarse backbone the centred variant diverges (README, results).
+std::string tiledBackboneFor(const MethodConfig& config);
+
+// Builds a method from a configuration; `extra` names its own methods.
+using MethodMaker = std::function<std::unique_ptr<ServoMethod>(const MethodConfig&)>;
+using MethodMakers = std::map<std::string, MethodMaker>;
+
+// The one set of checks of a configuration (without loading anything); an Error naming the key.
+void validate(const MethodConfig& config, const MethodMakers& extra = {});
+
+// Loads (once) what a method needs, then builds fresh method objects from it, e.g. one per trial.
+class MethodFactory {
+ public:
+  explicit MethodFactory(const MethodConfig& config, MethodMakers extra = {});
+  std::unique_ptr<ServoMethod> make() const;
+  const MethodConfig& config() const { return config_; }
+  // The loaded backbones (ViT methods), or null.
+  std::shared_ptr<Backbone> backbone() const { return backbone_; }
+  std::shared_ptr<Backbone> tiledBackbone() const { return tiled_backbone_ ? tiled_backbone_ : backbone_; }
+
+ private:
+  MethodConfig config_;
+  MethodMakers extra_;
+  std::shared_ptr<Backbone> backbone_, tiled_backbone_;
+};
+
+// One method, loading its backbones: MethodFactory(config).make().
+std::unique_ptr<ServoMethod> makeMethod(const MethodConfig& config);
+
+}  // namespace artvs
