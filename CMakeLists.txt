@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
 project(artvs VERSION 0.1.0 LANGUAGES CXX)
+include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -50,11 +51,17 @@ function(artvs_module name)
   cmake_parse_arguments(M "" "" "DEPS;LIBS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
   add_library(artvs_${name} STATIC ${srcs})
-  target_include_directories(artvs_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_include_directories(artvs_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+                                                  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(artvs_${name} PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
   target_link_libraries(artvs_${name} PUBLIC ${M_DEPS} ${M_LIBS})
   set_target_properties(artvs_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  install(TARGETS artvs_${name} EXPORT artvsTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endfunction()
+
+# artvs/version.h, generated (installed with the headers).
+configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/artvs/version.h @ONLY)
 
 # Dependencies point one way: core <- engine <- backbone; core <- features <- matching; backbone, matching <- servoing
 # <- simulation <- benchmark <- apps. engine is the OpenCV-free ViT numerics; backbone puts images in front of it.
@@ -71,6 +78,10 @@ add_subdirectory(src/artvs/benchmark)
 add_library(artvs INTERFACE)
 target_link_libraries(artvs INTERFACE artvs_benchmark)
 add_library(artvs::artvs ALIAS artvs)
+
+# `cmake --install`: headers (umbrella <artvs/artvs.h>), the module libraries, the CLI and artvsConfig.cmake with
+# the exported target artvs::artvs; a user's project then needs only find_package(artvs).
+include(cmake/artvsInstall.cmake)
 
 add_subdirectory(apps/artvs)
 

@@ -74,3 +74,8 @@ if(ARTVS_DEBIAN_PYTHON)
   set_tests_properties(Campaign.SlurmArrayMatchesAPlainRunAndResumesACancelledTask PROPERTIES TIMEOUT 600
                        SKIP_REGULAR_EXPRESSION "SKIPPED: ")
 endif()
+
+# The installed package: cmake --install into a fresh prefix, a user's project built against it (README snippet).
+add_test(NAME Install.ConsumerProjectBuildsAgainstTheInstalledPackage
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(Install.ConsumerProjectBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 600)

@@ -1,0 +1,32 @@
+#pragma once
+// The public API of the artvs library in one header (find_package(artvs), target artvs::artvs):
+//   backbones     openBackbone("builtin" | checkpoint folder), Backbone::extract          backbone/backbone.h
+//   methods       MethodConfig (the preset keys), makeMethod / MethodFactory, ServoMethod  servoing/method_factory.h
+//   control law   IbvsController, PointFeatures                                            servoing/ibvs.h
+//   simulator     PosterScene, Renderer, the 500 initial poses, runTrial                   simulation/
+//   benchmark     SimRunConfig from preset keys, runSimulation, the report                 benchmark/
+// Images and depth are cv::Mat (8-bit BGR, float32 metres), geometry is Eigen (Pose, Twist: core/types.h).
+#include "artvs/version.h"
+
+#include "artvs/core/correspondence.h"
+#include "artvs/core/error.h"
+#include "artvs/core/feature_grid.h"
+#include "artvs/core/image_resize.h"
+#include "artvs/core/types.h"
+
+#include "artvs/backbone/backbone.h"
+
+#include "artvs/servoing/ibvs.h"
+#include "artvs/servoing/method_factory.h"
+#include "artvs/servoing/point_features.h"
+#include "artvs/servoing/servo_method.h"
+
+#include "artvs/simulation/perturbation.h"
+#include "artvs/simulation/poses.h"
+#include "artvs/simulation/renderer.h"
+#include "artvs/simulation/scene.h"
+#include "artvs/simulation/trial.h"
+
+#include "artvs/benchmark/report.h"
+#include "artvs/benchmark/sim_runner.h"
+#include "artvs/benchmark/sim_settings.h"
