@@ -84,6 +84,7 @@ add_library(artvs::artvs ALIAS artvs)
 include(cmake/artvsInstall.cmake)
 
 add_subdirectory(apps/artvs)
+add_subdirectory(python)  # the Python module artvs (python/CMakeLists.txt; ARTVS_BUILD_PYTHON)
 
 if(ARTVS_BUILD_TESTS)
   enable_testing()

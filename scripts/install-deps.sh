@@ -11,6 +11,7 @@ PACKAGES=(
   python3-matplotlib  # figures (scripts/plot-results.py)
   clang-format cppcheck  # make lint
   slurm-wlm munge  # cluster campaigns (scripts/campaign.py); the test starts a private single-node Slurm
+  pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module artvs (python/) and its tests
 )
 # Optional: Debian's PyTorch for the speed comparison script (scripts/compare-torch.py).
 if [ "${ARTVS_WITH_TORCH:-0}" = "1" ]; then PACKAGES+=(python3-torch python3-numpy); fi

@@ -1,0 +1,91 @@
+"""A method step from Python equals the CLI's `artvs servo` on the same images: the same correspondences, phase,
+alignment angle and IBVS twist, compared as the program prints them."""
+import numpy as np
+import pytest
+
+from conftest import run_cli
+
+
+def servo_text(artvs, method_name, desired, current, depth, camera, seed, phase):
+    """What `artvs servo --align` prints, computed through the bindings."""
+    settings = {"method": method_name, "matches": 24}
+    if method_name in ("artvs", "vitvs"):
+        settings["backbone"] = "builtin"
+    if phase == "tiled":
+        settings["phase"] = "tiled"
+    method = artvs.make_method(settings)
+    method.set_desired(desired, seed=seed)
+    lines = []
+    a = method.align_rotation(current, depth)
+    if a is None:
+        lines.append(f"rotation alignment: not used by {method_name}")
+    else:
+        lines.append(f"rotation alignment: rotate the image by {a} deg, i.e. roll the camera by {-a} deg about its "
+                     "optical axis")
+    step = method.match(current, depth)
+    out = artvs.IbvsController(camera, gain=0.1).update(step.matches, depth)
+    backbones = method.describe()["backbones"]
+    if len(backbones) == 2:
+        lines.append(f"backbones: {backbones[0]} (coarse), {backbones[1]} (tiles)")
+    elif len(backbones) == 1:
+        lines.append(f"backbone: {backbones[0]}")
+    m = step.matches
+    lines.append(f"phase: {step.phase}, candidates: {step.candidates}, correspondences: {len(m)}, used: {out.used}, "
+                 f"dropped for depth: {out.dropped_depth}")
+    lines.append("mean pixel error: %.2f px" % m.mean_pixel_error())
+    lines.append("# tile current_u current_v desired_u desired_v score")
+    for t, c, d, s in zip(m.tile, m.current, m.desired, m.score):
+        lines.append("%d %.2f %.2f %.2f %.2f %.4f" % (t, c[0], c[1], d[0], d[1], s))
+    if out.valid:
+        lines.append("twist (vx vy vz [m/s] wx wy wz [rad/s]): " + " ".join("%.6f" % v for v in out.command))
+    else:
+        lines.append(f"twist: 0 0 0 0 0 0 (iteration skipped: {out.reason})")
+    return "\n".join(lines) + "\n", step
+
+
+@pytest.fixture(scope="module")
+def servo_files(artvs_module, renderer, tmp_path_factory):
+    """Desired and current views (PNG) and the current depth (.npy), as a user would hand them to `artvs servo`."""
+    folder = tmp_path_factory.mktemp("servo")
+    goal = artvs_module.desired_pose()
+    near = artvs_module.integrate_body_twist(goal, [0.03, -0.02, 0.05, 0.02, -0.01, 0.35], 1.0)
+    desired, _ = renderer.render(goal)
+    current, depth = renderer.render(near)
+    artvs_module.imwrite(str(folder / "desired.png"), desired)
+    artvs_module.imwrite(str(folder / "current.png"), current)
+    np.save(folder / "depth.npy", depth)
+    return folder
+
+
+@pytest.mark.parametrize(
+    "method_name,phase,seed",
+    [("artvs", "coarse", 7), ("artvs", "tiled", 3), ("vitvs", "coarse", 0), ("orb", "coarse", 0)],
+)
+def test_step_equals_cli_servo(artvs_module, renderer, servo_files, method_name, phase, seed):
+    k = renderer.camera
+    args = ["servo", "--desired", servo_files / "desired.png", "--current", servo_files / "current.png",
+            "--depth", servo_files / "depth.npy", "--intrinsics", f"{k.fx!r},{k.fy!r},{k.cx!r},{k.cy!r}",
+            "--method", method_name, "--seed", seed, "--phase", phase, "--align"]
+    expected = run_cli(*args)
+    desired = artvs_module.imread(str(servo_files / "desired.png"))
+    current = artvs_module.imread(str(servo_files / "current.png"))
+    depth = np.load(servo_files / "depth.npy")
+    camera = artvs_module.Camera(k.fx, k.fy, k.cx, k.cy, current.shape[1], current.shape[0])
+    got, step = servo_text(artvs_module, method_name, desired, current, depth, camera, seed, phase)
+    assert got == expected
+    assert len(step.matches) >= 4 and step.phase == phase
+
+
+def test_controller_takes_user_matches(artvs_module, renderer, servo_files):
+    """Correspondences built from numpy arrays give the same twist as the method's own."""
+    method = artvs_module.make_method(method="orb")
+    method.set_desired(artvs_module.imread(str(servo_files / "desired.png")))
+    current = artvs_module.imread(str(servo_files / "current.png"))
+    depth = np.load(servo_files / "depth.npy")
+    step = method.match(current, depth)
+    mine = artvs_module.Matches(step.matches.current, step.matches.desired, step.matches.score, step.matches.tile)
+    a = artvs_module.IbvsController(renderer.camera).update(step, depth)
+    b = artvs_module.IbvsController(renderer.camera).update(mine, depth)
+    assert a.valid and b.valid and a.rank == 6
+    np.testing.assert_array_equal(a.command, b.command)
+    np.testing.assert_array_equal(a.raw, b.raw)
