@@ -5,10 +5,6 @@
 # Debian's interpreter, never a pyenv or virtualenv python3 that comes first on PATH (it lacks Debian's numpy and
 # pytest, and its ABI may differ from the headers in /usr/include).
 set(ARTVS_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python 3 the module is built for and tested with")
-# Where `cmake --install` puts the module: a folder Debian's python3 reads for the prefix (/usr/local:
-# lib/python3/dist-packages is on its sys.path). Relative to CMAKE_INSTALL_PREFIX.
-set(ARTVS_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING "Install folder of the Python module artvs")
-
 option(ARTVS_BUILD_PYTHON "Build the Python module artvs (pybind11-dev, python3-dev)" ON)
 if(NOT ARTVS_BUILD_PYTHON)
   return()
@@ -31,7 +27,17 @@ if(NOT pybind11_FOUND)
   message(WARNING "Python module artvs not built: pybind11 not found (Debian: apt-get install pybind11-dev)")
   return()
 endif()
-message(STATUS "Python module artvs: pybind11 ${pybind11_VERSION} for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+# Where `cmake --install` puts the module, relative to the prefix: a folder on Debian's sys.path for that prefix,
+# lib/python3/dist-packages for /usr (Debian's own modules), lib/python3.X/dist-packages for /usr/local and others
+# (Debian's python3 reads /usr/local/lib/python3.X/dist-packages, not /usr/local/lib/python3/dist-packages).
+if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+  set(artvs_python_site lib/python3/dist-packages)
+else()
+  set(artvs_python_site lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages)
+endif()
+set(ARTVS_PYTHON_INSTALL_DIR ${artvs_python_site} CACHE STRING "Install folder of the Python module artvs")
+message(STATUS "Python module artvs: pybind11 ${pybind11_VERSION} for ${Python3_EXECUTABLE} (${Python3_VERSION}), "
+               "installed to ${ARTVS_PYTHON_INSTALL_DIR}")
 
 # NO_EXTRAS: no link-time optimisation (the libraries it links are not LTO objects) and no stripping.
 pybind11_add_module(artvs_python MODULE NO_EXTRAS artvs_bindings.cpp)

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <string>
@@ -303,9 +304,46 @@ struct PyStep {
   double call_s = 0;  // wall time of ServoMethod::match measured in C++, without the Python call around it
 };
 
+// With the GIL released, Python threads can reach one library object at the same time; the library allows one
+// call at a time per backbone, method and controller. Each backbone the bindings hand out or build methods on has a
+// mutex here (kept for the life of the process: a few bytes each), taken for every call that uses it.
+std::mutex& backboneMutex(const Backbone* b) {
+  static std::mutex registry;
+  static std::map<const Backbone*, std::unique_ptr<std::mutex>> mutexes;
+  const std::lock_guard<std::mutex> hold(registry);
+  auto& m = mutexes[b];
+  if (!m) m = std::make_unique<std::mutex>();
+  return *m;
+}
+
+// Holds a method's own mutex and those of its backbones (deadlock-free: std::lock orders them).
+class MethodLock {
+ public:
+  MethodLock(std::mutex& own, const std::vector<std::mutex*>& backbones) {
+    if (backbones.empty()) locks_.emplace_back(own);
+    else if (backbones.size() == 1) {
+      locks_.emplace_back(own, std::defer_lock);
+      locks_.emplace_back(*backbones[0], std::defer_lock);
+      std::lock(locks_[0], locks_[1]);
+    } else {
+      locks_.emplace_back(own, std::defer_lock);
+      locks_.emplace_back(*backbones[0], std::defer_lock);
+      locks_.emplace_back(*backbones[1], std::defer_lock);
+      std::lock(locks_[0], locks_[1], locks_[2]);
+    }
+  }
+
+ private:
+  std::vector<std::unique_lock<std::mutex>> locks_;
+};
+
 class PyMethod {
  public:
-  explicit PyMethod(std::unique_ptr<ServoMethod> method) : method_(std::move(method)) {}
+  PyMethod(std::unique_ptr<ServoMethod> method, const MethodFactory& factory) : method_(std::move(method)) {
+    for (const auto& b : {factory.backbone(), factory.tiledBackbone()})
+      if (b && (backbones_.empty() || backbones_[0] != &backboneMutex(b.get())))
+        backbones_.push_back(&backboneMutex(b.get()));
+  }
 
   std::string name() const { return method_->name(); }
 
@@ -322,6 +360,7 @@ class PyMethod {
                   const py::object& ground_truth) {
     const Frame f = frameFrom(image, depth, ground_truth);
     const py::gil_scoped_release release;
+    const MethodLock lock(mutex_, backbones_);
     method_->setDesired(f, seed);
   }
 
@@ -330,6 +369,7 @@ class PyMethod {
     std::optional<int> a;
     {
       const py::gil_scoped_release release;
+      const MethodLock lock(mutex_, backbones_);
       a = method_->alignRotation(f);
     }
     return a ? py::object(py::int_(*a)) : py::object(py::none());
@@ -340,6 +380,7 @@ class PyMethod {
     PyStep out;
     {
       const py::gil_scoped_release release;
+      const MethodLock lock(mutex_, backbones_);
       const Stopwatch clock;
       MethodStep step = method_->match(f);
       out.call_s = clock.seconds();
@@ -354,6 +395,22 @@ class PyMethod {
 
  private:
   std::unique_ptr<ServoMethod> method_;
+  std::mutex mutex_;
+  std::vector<std::mutex*> backbones_;  // of the backbones it runs
+};
+
+// The control law with its own call lock (update changes the smoothing state).
+struct PyController {
+  IbvsController law;
+  std::mutex mutex;
+  explicit PyController(const IbvsController& c) : law(c) {}
+
+  IbvsOutput update(const Correspondences& matches, const py::handle& depth) {
+    const cv::Mat d = depthView(depth);
+    const py::gil_scoped_release release;
+    const std::lock_guard<std::mutex> lock(mutex);
+    return law.update(matches, d);
+  }
 };
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -543,6 +600,7 @@ PYBIND11_MODULE(artvs, m) {
             std::vector<FeatureGrid> grids;
             {
               const py::gil_scoped_release release;
+              const std::lock_guard<std::mutex> lock(backboneMutex(&b));
               grids = b.extract(mats, input);
             }
             if (single) return gridToArray(std::move(grids.front()));
@@ -679,7 +737,7 @@ PYBIND11_MODULE(artvs, m) {
              return std::make_unique<MethodFactory>(config, simulatorMakers(renderer));
            }),
            py::arg("settings") = py::none(), py::arg("renderer") = nullptr)
-      .def("make", [](const MethodFactory& f) { return PyMethod(f.make()); })
+      .def("make", [](const MethodFactory& f) { return std::make_unique<PyMethod>(f.make(), f); })
       .def_property_readonly("backbone", &MethodFactory::backbone)
       .def_property_readonly("tiled_backbone", &MethodFactory::tiledBackbone);
 
@@ -689,12 +747,13 @@ PYBIND11_MODULE(artvs, m) {
         const MethodConfig config = methodConfigFrom(settingsFrom(settings, kw));
         if (config.method == "oracle" && !renderer)
           throw Error("the oracle needs the simulated scene: pass renderer=artvs.Renderer(...)");
-        std::unique_ptr<ServoMethod> method;
+        std::unique_ptr<PyMethod> method;
         {
           const py::gil_scoped_release release;
-          method = MethodFactory(config, simulatorMakers(renderer)).make();
+          const MethodFactory factory(config, simulatorMakers(renderer));
+          method = std::make_unique<PyMethod>(factory.make(), factory);
         }
-        return PyMethod(std::move(method));
+        return method;
       },
       py::arg("settings") = py::none(), py::arg("renderer") = nullptr,
       "A method from preset keys (configs/*.yaml, `artvs sim --KEY`), e.g. {'method': 'artvs', 'backbone': "
@@ -732,37 +791,37 @@ PYBIND11_MODULE(artvs, m) {
       .def_readonly("reason", &IbvsOutput::reason);
 
   const IbvsParams ibvs_defaults;
-  py::class_<IbvsController>(m, "IbvsController",
-                             "The IBVS law (paper eq. 1-2): stateful through its velocity smoothing; one per run.")
+  py::class_<PyController>(m, "IbvsController",
+                           "The IBVS law (paper eq. 1-2): stateful through its velocity smoothing; one per run.")
       .def(py::init([](const CameraIntrinsics& camera, double gain, double ema_alpha, double clip, double min_depth,
                        double max_depth, int min_points, double pinv_tolerance) {
-             return IbvsController(camera,
-                                   IbvsParams{gain, ema_alpha, clip, min_depth, max_depth, min_points, pinv_tolerance});
+             IbvsParams p;
+             p.gain = gain;
+             p.ema_alpha = ema_alpha;
+             p.clip = clip;
+             p.min_depth = min_depth;
+             p.max_depth = max_depth;
+             p.min_points = min_points;
+             p.pinv_tolerance = pinv_tolerance;
+             return std::make_unique<PyController>(IbvsController(camera, p));
            }),
            py::arg("camera"), py::arg("gain") = ibvs_defaults.gain, py::arg("ema_alpha") = ibvs_defaults.ema_alpha,
            py::arg("clip") = ibvs_defaults.clip, py::arg("min_depth") = ibvs_defaults.min_depth,
            py::arg("max_depth") = ibvs_defaults.max_depth, py::arg("min_points") = ibvs_defaults.min_points,
            py::arg("pinv_tolerance") = ibvs_defaults.pinv_tolerance)
+      .def("update", &PyController::update, py::arg("matches"), py::arg("depth"),
+           "The camera twist from correspondences (Matches) and the current depth map (float32 H x W, metres).")
       .def(
           "update",
-          [](IbvsController& c, const Correspondences& matches, const py::handle& depth) {
-            const cv::Mat d = depthView(depth);
-            const py::gil_scoped_release release;
-            return c.update(matches, d);
-          },
-          py::arg("matches"), py::arg("depth"),
-          "The camera twist from correspondences and the current depth map (float32 H x W, metres).")
-      .def(
-          "update",
-          [](IbvsController& c, const PyStep& step, const py::handle& depth) {
-            const cv::Mat d = depthView(depth);
-            const py::gil_scoped_release release;
-            return c.update(step.matches, d);
-          },
+          [](PyController& c, const PyStep& step, const py::handle& depth) { return c.update(step.matches, depth); },
           py::arg("step"), py::arg("depth"), "The same from a MethodStep.")
-      .def("reset", &IbvsController::reset)
-      .def_property_readonly("params", [](const IbvsController& c) {
-        const IbvsParams& p = c.params();
+      .def("reset",
+           [](PyController& c) {
+             const std::lock_guard<std::mutex> lock(c.mutex);
+             c.law.reset();
+           })
+      .def_property_readonly("params", [](const PyController& c) {
+        const IbvsParams& p = c.law.params();
         py::dict d;
         d["gain"] = p.gain;
         d["ema_alpha"] = p.ema_alpha;

@@ -89,3 +89,24 @@ def test_controller_takes_user_matches(artvs_module, renderer, servo_files):
     assert a.valid and b.valid and a.rank == 6
     np.testing.assert_array_equal(a.command, b.command)
     np.testing.assert_array_equal(a.raw, b.raw)
+
+
+def test_oracle_and_factory(artvs_module, renderer):
+    """The simulator's oracle from Python (it needs the renderer's scene and the ground-truth poses), and a factory
+    that loads a backbone once for several methods."""
+    goal = artvs_module.desired_pose()
+    pose = artvs_module.initial_poses()[7]
+    oracle = artvs_module.make_method({"method": "oracle"}, renderer=renderer)
+    oracle.set_desired(renderer.render(goal)[0], ground_truth=goal)
+    image, depth = renderer.render(pose)
+    with pytest.raises(artvs_module.Error, match="oracle method needs the ground-truth pose"):
+        oracle.match(image, depth)
+    assert oracle.align_rotation(image, ground_truth=pose) == artvs_module.ideal_rotation_deg(pose, goal)
+    step = oracle.match(image, depth, ground_truth=pose)
+    assert 4 <= len(step.matches) <= 24 and (step.matches.tile == -1).all()  # the points seen in both views
+
+    factory = artvs_module.MethodFactory({"method": "artvs", "backbone": "builtin"})
+    assert (factory.backbone.name, factory.tiled_backbone.name) == ("builtin", "builtin-centred")
+    a, b = factory.make(), factory.make()
+    assert a is not b and a.describe() == b.describe() == {
+        "name": "artvs", "backbones": ["builtin", "builtin-centred"], "phase": "coarse"}

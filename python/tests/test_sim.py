@@ -148,3 +148,27 @@ def test_long_calls_release_the_gil(artvs_module, builtin, desired_frame):
     assert main_thread_progress_during(lambda: artvs_module.run_trial({"method": "orb", "max_iterations": 20}, 0)) > 50
     big = np.ascontiguousarray(np.concatenate([image, image]))
     assert main_thread_progress_during(lambda: builtin.extract(big, size=(1440, 2160))) > 20
+
+
+def test_threads_share_objects_safely(artvs_module, builtin, desired_frame, renderer):
+    """With the GIL released, calls on one backbone or method from several threads are serialized per object and
+    give what sequential calls give."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    image, depth = desired_frame
+    near, near_depth = renderer.render(artvs_module.integrate_body_twist(artvs_module.desired_pose(),
+                                                                         [0.02, 0.01, 0.03, 0, 0, 0.2], 1.0))
+    views = [np.ascontiguousarray(image[:540]), np.ascontiguousarray(near[540:]), image, near]
+    expected = [builtin.extract(v) for v in views]
+    with ThreadPoolExecutor(4) as pool:
+        got = list(pool.map(builtin.extract, views * 3))
+    for g, e in zip(got, expected * 3):
+        np.testing.assert_array_equal(g, e)
+
+    orb = artvs_module.make_method(method="orb")
+    orb.set_desired(image)
+    reference = orb.match(near, near_depth).matches.current
+    with ThreadPoolExecutor(4) as pool:
+        steps = list(pool.map(lambda _: orb.match(near, near_depth), range(8)))
+    for s in steps:
+        np.testing.assert_array_equal(s.matches.current, reference)
