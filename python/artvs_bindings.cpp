@@ -168,7 +168,7 @@ std::optional<Pose> optionalPose(const py::object& obj, const std::string& what)
 }
 
 // A frame of headers over the caller's arrays; depth (if any) must have the image's size.
-Frame frameFrom(const py::handle& image, const py::object& depth, const py::object& ground_truth) {
+Frame frameFrom(const py::object& image, const py::object& depth, const py::object& ground_truth) {
   Frame f;
   f.image = imageView(image);
   if (!depth.is_none()) {
@@ -356,7 +356,7 @@ class PyMethod {
     return out;
   }
 
-  void setDesired(const py::handle& image, const py::object& depth, std::uint64_t seed,
+  void setDesired(const py::object& image, const py::object& depth, std::uint64_t seed,
                   const py::object& ground_truth) {
     const Frame f = frameFrom(image, depth, ground_truth);
     const py::gil_scoped_release release;
@@ -364,7 +364,7 @@ class PyMethod {
     method_->setDesired(f, seed);
   }
 
-  py::object alignRotation(const py::handle& image, const py::object& depth, const py::object& ground_truth) {
+  py::object alignRotation(const py::object& image, const py::object& depth, const py::object& ground_truth) {
     const Frame f = frameFrom(image, depth, ground_truth);
     std::optional<int> a;
     {
@@ -375,7 +375,7 @@ class PyMethod {
     return a ? py::object(py::int_(*a)) : py::object(py::none());
   }
 
-  PyStep match(const py::handle& image, const py::object& depth, const py::object& ground_truth) {
+  PyStep match(const py::object& image, const py::object& depth, const py::object& ground_truth) {
     const Frame f = frameFrom(image, depth, ground_truth);
     PyStep out;
     {
@@ -629,6 +629,67 @@ PYBIND11_MODULE(artvs, m) {
       "precision 'f32' | 'bf16'; pos_interp 'hf' | 'official' | 'align-corners' (None: the checkpoint's default); "
       "threads 0 = all cores.");
 
+  // ----- camera and simulated scene (before the functions that take them, for their signatures)
+  py::class_<CameraIntrinsics>(m, "Camera", "Pinhole intrinsics in pixels with the image size they belong to.")
+      .def(py::init([](double fx, double fy, double cx, double cy, int width, int height) {
+             return CameraIntrinsics{fx, fy, cx, cy, width, height};
+           }),
+           py::arg("fx"), py::arg("fy"), py::arg("cx"), py::arg("cy"), py::arg("width"), py::arg("height"))
+      .def_readwrite("fx", &CameraIntrinsics::fx)
+      .def_readwrite("fy", &CameraIntrinsics::fy)
+      .def_readwrite("cx", &CameraIntrinsics::cx)
+      .def_readwrite("cy", &CameraIntrinsics::cy)
+      .def_readwrite("width", &CameraIntrinsics::width)
+      .def_readwrite("height", &CameraIntrinsics::height)
+      .def("__repr__", [](const CameraIntrinsics& k) {
+        return py::str("artvs.Camera(fx={}, fy={}, cx={}, cy={}, width={}, height={})")
+            .format(k.fx, k.fy, k.cx, k.cy, k.width, k.height)
+            .cast<std::string>();
+      });
+
+  py::class_<Renderer, std::shared_ptr<Renderer>>(m, "Renderer",
+                                                  "The poster scene seen by a pinhole camera: image and depth.")
+      .def(py::init([](const std::string& poster, const std::optional<std::uint64_t>& perturbation_seed,
+                       const std::string& overflow, const std::optional<CameraIntrinsics>& camera) {
+             PerturbationParams params;
+             if (overflow == "wrap") params.overflow = Overflow::Wrap;
+             else if (overflow == "clip") params.overflow = Overflow::Clip;
+             else throw py::value_error("overflow must be 'wrap' or 'clip', got '" + overflow + "'");
+             const py::gil_scoped_release release;
+             PosterScene scene = loadPosterScene(poster);
+             if (perturbation_seed) {
+               Rng rng(*perturbation_seed);
+               scene.texture = perturbTexture(scene.texture, rng, params);
+             }
+             return std::make_shared<Renderer>(scene, camera ? *camera : simulationCamera());
+           }),
+           py::arg("poster") = "", py::arg("perturbation_seed") = py::none(), py::arg("overflow") = "wrap",
+           py::arg("camera") = py::none(),
+           "poster: image path ('' = the default poster). perturbation_seed: perturb the texture as trial I of "
+           "`artvs sim --perturb --seed S` does with perturbation_seed(S, I). camera: default the simulation camera.")
+      .def(
+          "render",
+          [](const Renderer& r, const py::handle& pose) {
+            const Pose wMc = poseFromArray(pose);
+            RenderedFrame f;
+            {
+              const py::gil_scoped_release release;
+              f = r.render(wMc);
+            }
+            return py::make_tuple(matToArray(std::move(f.image)), matToArray(std::move(f.depth)));
+          },
+          py::arg("pose"),
+          "(image uint8 H x W x 3 BGR, depth float32 H x W metres, NaN off the ground) seen from wMc (4 x 4)")
+      .def_property_readonly("camera", &Renderer::camera)
+      .def_property_readonly(
+          "texture",
+          [](const Renderer& r) {
+            py::array a = matToArray(r.scene().texture);  // the renderer's own buffer: read-only
+            a.attr("flags").attr("writeable") = false;
+            return a;
+          },
+          "the (possibly perturbed) poster texture, BGR (read-only)");
+
   // ----- correspondences and method steps
   py::class_<Correspondences>(m, "Matches",
                               "Point correspondences in original-image pixels (current <-> desired), as a method "
@@ -759,24 +820,7 @@ PYBIND11_MODULE(artvs, m) {
       "A method from preset keys (configs/*.yaml, `artvs sim --KEY`), e.g. {'method': 'artvs', 'backbone': "
       "'builtin'}; keyword arguments add keys. method defaults to 'artvs'; 'oracle' needs renderer=.");
 
-  // ----- camera and control law
-  py::class_<CameraIntrinsics>(m, "Camera", "Pinhole intrinsics in pixels with the image size they belong to.")
-      .def(py::init([](double fx, double fy, double cx, double cy, int width, int height) {
-             return CameraIntrinsics{fx, fy, cx, cy, width, height};
-           }),
-           py::arg("fx"), py::arg("fy"), py::arg("cx"), py::arg("cy"), py::arg("width"), py::arg("height"))
-      .def_readwrite("fx", &CameraIntrinsics::fx)
-      .def_readwrite("fy", &CameraIntrinsics::fy)
-      .def_readwrite("cx", &CameraIntrinsics::cx)
-      .def_readwrite("cy", &CameraIntrinsics::cy)
-      .def_readwrite("width", &CameraIntrinsics::width)
-      .def_readwrite("height", &CameraIntrinsics::height)
-      .def("__repr__", [](const CameraIntrinsics& k) {
-        return py::str("artvs.Camera(fx={}, fy={}, cx={}, cy={}, width={}, height={})")
-            .format(k.fx, k.fy, k.cx, k.cy, k.width, k.height)
-            .cast<std::string>();
-      });
-
+  // ----- control law
   py::class_<IbvsOutput>(m, "IbvsOutput", "One step of the control law.")
       .def_property_readonly(
           "raw", [](const IbvsOutput& o) { return vectorToArray(o.raw); }, "-lambda L+ e before smoothing")
@@ -889,49 +933,6 @@ PYBIND11_MODULE(artvs, m) {
         "the seed of trial `index`'s texture perturbation under run seed `run_seed`");
   m.def("method_seed", &methodSeed, py::arg("run_seed"), py::arg("index"),
         "the seed trial `index` gives its method's set_desired");
-
-  py::class_<Renderer, std::shared_ptr<Renderer>>(m, "Renderer",
-                                                  "The poster scene seen by a pinhole camera: image and depth.")
-      .def(py::init([](const std::string& poster, const std::optional<std::uint64_t>& perturbation_seed,
-                       const std::string& overflow, const std::optional<CameraIntrinsics>& camera) {
-             PerturbationParams params;
-             if (overflow == "wrap") params.overflow = Overflow::Wrap;
-             else if (overflow == "clip") params.overflow = Overflow::Clip;
-             else throw py::value_error("overflow must be 'wrap' or 'clip', got '" + overflow + "'");
-             const py::gil_scoped_release release;
-             PosterScene scene = loadPosterScene(poster);
-             if (perturbation_seed) {
-               Rng rng(*perturbation_seed);
-               scene.texture = perturbTexture(scene.texture, rng, params);
-             }
-             return std::make_shared<Renderer>(scene, camera ? *camera : simulationCamera());
-           }),
-           py::arg("poster") = "", py::arg("perturbation_seed") = py::none(), py::arg("overflow") = "wrap",
-           py::arg("camera") = py::none(),
-           "poster: image path ('' = the default poster). perturbation_seed: perturb the texture as trial I of "
-           "`artvs sim --perturb --seed S` does with perturbation_seed(S, I). camera: default the simulation camera.")
-      .def(
-          "render",
-          [](const Renderer& r, const py::handle& pose) {
-            const Pose wMc = poseFromArray(pose);
-            RenderedFrame f;
-            {
-              const py::gil_scoped_release release;
-              f = r.render(wMc);
-            }
-            return py::make_tuple(matToArray(std::move(f.image)), matToArray(std::move(f.depth)));
-          },
-          py::arg("pose"),
-          "(image uint8 H x W x 3 BGR, depth float32 H x W metres, NaN off the ground) seen from wMc (4 x 4)")
-      .def_property_readonly("camera", &Renderer::camera)
-      .def_property_readonly(
-          "texture",
-          [](const Renderer& r) {
-            py::array a = matToArray(r.scene().texture);  // the renderer's own buffer: read-only
-            a.attr("flags").attr("writeable") = false;
-            return a;
-          },
-          "the (possibly perturbed) poster texture, BGR (read-only)");
 
   m.def(
       "run_trial",
