@@ -32,6 +32,7 @@ namespace {
 struct CaseResult {
   double backbone_s = 0, matching_s = 0, control_s = 0;  // per iteration
   double peak_mb = 0;
+  double workspace_mb = 0;  // scratch the method and its backbone keep between iterations
   int iterations = 0;
 };
 
@@ -81,6 +82,7 @@ CaseResult runCase(const std::string& name, int iterations, Precision precision)
   r.matching_s /= iterations;
   r.control_s /= iterations;
   r.peak_mb = static_cast<double>(peakResidentBytes()) / (1024.0 * 1024.0);
+  r.workspace_mb = static_cast<double>(method->workspaceBytes()) / (1024.0 * 1024.0);
   return r;
 }
 
@@ -134,13 +136,15 @@ int main(int argc, char** argv) {
   const char* names[] = {"coarse", "tiled", "full"};
   CaseResult r[3];
   for (int k = 0; k < 3; ++k) r[k] = isolated(names[k], k == 0 ? 5 * iterations : iterations, precision);
-  std::printf("| case | backbone [ms] | matching [ms] | control [ms] | total [ms] | FPS | peak RSS [MB] |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| case | backbone [ms] | matching [ms] | control [ms] | total [ms] | FPS | peak RSS [MB] | workspace [MB] |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
   double total[3];
   for (int k = 0; k < 3; ++k) {
     total[k] = r[k].backbone_s + r[k].matching_s + r[k].control_s;
-    std::printf("| %s | %.1f | %.1f | %.2f | %.1f | %.2f | %.0f |\n", names[k], 1e3 * r[k].backbone_s,
-                1e3 * r[k].matching_s, 1e3 * r[k].control_s, 1e3 * total[k], 1.0 / total[k], r[k].peak_mb);
+    std::printf("| %s | %.1f | %.1f | %.2f | %.1f | %.2f | %.0f | %.1f |\n", names[k], 1e3 * r[k].backbone_s,
+                1e3 * r[k].matching_s, 1e3 * r[k].control_s, 1e3 * total[k], 1.0 / total[k], r[k].peak_mb,
+                r[k].workspace_mb);
   }
   const double art = coarse_fraction * total[0] + (1 - coarse_fraction) * total[1];
   std::printf("ART-VS effective per-iteration time with %.0f%% coarse iterations: %.1f ms (%.2f FPS)\n",

@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "artvs/engine/vit_checkpoint.h"
+#include "artvs/engine/vit_model.h"
 #include "commands.h"
 
 namespace artvs::cli {
@@ -35,6 +36,12 @@ void printInfo(const std::string& model) {
             << "layer norm eps:  " << k.layer_norm_eps << "\n"
             << "dtype:           " << dtypeName(c.dtype) << "\n"
             << "parameters:      " << parameterCount(k) << "\n";
+  // The scratch memory a pass keeps (ViTWorkspace), measured by one pass at the native size on a blank image.
+  ViTModel m(k, c.weights, Precision::F32, PosInterp::Hf, 0);
+  const std::vector<float> blank(static_cast<size_t>(3) * k.native_size * k.native_size, 0.0f);
+  m.forward({blank.data()}, k.native_size, k.native_size);
+  std::cout << "workspace:       " << m.workspaceBytes() / 1024 << " KiB per thread-pass at " << k.native_size << " x "
+            << k.native_size << " (f32)\n";
 }
 
 }  // namespace

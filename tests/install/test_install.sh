@@ -28,6 +28,15 @@ cmake --build "$work/consumer" >"$work/build.log" 2>&1 || { cat "$work/build.log
 out=$(OMP_WAIT_POLICY=PASSIVE "$work/consumer/servo_step")
 echo "$out"
 grep -q "^artvs [0-9.]*, coarse phase: [0-9]* matches, rank 6, twist" <<<"$out" || { echo "FAIL: unexpected output"; exit 1; }
+# The Python module, where it was built, imports from the installed tree with Debian's interpreter.
+module=$(find "$work/prefix" -name 'artvs*.so' -path '*dist-packages*' | head -1)
+if [ -n "$module" ]; then
+  PYTHONPATH=$(dirname "$module") OMP_WAIT_POLICY=PASSIVE /usr/bin/python3 -c \
+    'import artvs, sys; b = artvs.open_backbone("builtin"); print("python:", artvs.__file__, b.name)' ||
+    { echo "FAIL: the installed Python module does not import"; exit 1; }
+elif [ -d "$build/python" ] && find "$build/python" -name 'artvs*.so' | grep -q .; then
+  echo "FAIL: the Python module was built but not installed"; exit 1
+fi
 # The README shows this program (between its cpp fence after the marker line).
 awk '/<!-- snippet: tests\/install\/consumer\/main.cpp -->/{f=1; next} f && /^```cpp/{g=1; next} g && /^```/{exit} g' \
   "$src/README.md" >"$work/readme_snippet.cpp"

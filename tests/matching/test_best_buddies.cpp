@@ -157,8 +157,9 @@ TEST(BestBuddies, FullSizeSimilarityIsTheSameOnOneOrSeveralThreads) {
   const Eigen::MatrixXf one = binnedCosineSimilarity(d, c);
   omp_set_num_threads(2);
   Eigen::MatrixXf two;
-  binnedCosineSimilarity(d, c, two);
-  binnedCosineSimilarity(d, c, two);  // reused storage
+  Eigen::MatrixXf products;
+  binnedCosineSimilarity(d, c, two, products);
+  binnedCosineSimilarity(d, c, two, products);  // reused storage
   omp_set_num_threads(omp_get_num_procs());
   ASSERT_EQ(one.rows(), two.rows());
   EXPECT_TRUE((one.array() == two.array()).all());

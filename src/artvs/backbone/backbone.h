@@ -29,6 +29,13 @@ class Backbone {
   // Width D of one patch token (before binning).
   virtual int tokenDim() const = 0;
 
+  // Bytes of the scratch memory the backbone keeps between calls (sized by the largest input so far); one call at a
+  // time per backbone object.
+  virtual size_t workspaceBytes() const { return 0; }
+  // Keeps one workspace with `other`, which is never run at the same time as this one (ART-VS's coarse and tiled
+  // backbones): true where the two kinds can share (the built-in backbones), false otherwise (nothing changes).
+  virtual bool shareWorkspaceWith(Backbone& /*other*/) { return false; }
+
   // Patch tokens for a batch of 8-bit BGR images (OpenCV channel order, CV_8UC3). Each image is resized with an
   // antialiased filter to `input` (width x height, both multiples of patchSize()) unless it already has that size.
   // Returns one grid per image, (input.height / ps) x (input.width / ps) x D.

@@ -110,9 +110,23 @@ AxisPlan planAxis(int tokens, int len, float cell) {
 
 // The 8 rectified directional derivatives of the pre-smoothed image, interleaved (rows x cols x 8) so that the
 // blur passes below work on long contiguous runs and a cell's histogram is 8 adjacent floats.
-void orientedMaps(const cv::Mat& gray, std::vector<float>& maps) {
+// Scratch of one worker of extract(): kept by the backbone across calls (at 1440 x 1072 the maps alone are 49 MB, too
+// much to map afresh every frame), one per image chunk that may run at the same time.
+struct DescribeScratch {
+  cv::Mat gray, f, gx, gy;
+  std::vector<float> maps, vert, blurred;
+  size_t bytes() const {
+    size_t total = 0;
+    for (const cv::Mat* m : {&gray, &f, &gx, &gy}) total += m->total() * m->elemSize();
+    for (const std::vector<float>* v : {&maps, &vert, &blurred}) total += v->capacity() * sizeof(float);
+    return total;
+  }
+};
+
+void orientedMaps(const cv::Mat& gray, DescribeScratch& scratch) {
+  std::vector<float>& maps = scratch.maps;
   // Per-worker scratch: fresh 256 KB images per call cost more in page faults than the arithmetic they hold.
-  thread_local cv::Mat f, gx, gy;
+  cv::Mat &f = scratch.f, &gx = scratch.gx, &gy = scratch.gy;
   gray.convertTo(f, CV_32F, 1.0 / 255.0);
   cv::GaussianBlur(f, f, cv::Size(), 0.8);
   cv::Sobel(f, gx, CV_32F, 1, 0, 3);
@@ -137,8 +151,9 @@ void orientedMaps(const cv::Mat& gray, std::vector<float>& maps) {
 // (65 or 129 taps) but reads it only at the cell centres, a sparse grid (~18 x 18 points for 256 x 256); so the
 // separable blur is evaluated at just those rows (vertical pass, full width) and then those columns. Same kernel
 // (cv::getGaussianKernel, as cv::GaussianBlur uses for float) and BORDER_REFLECT: equal up to float rounding.
-void sparseOrientedBlock(const std::vector<float>& maps, int rows, int cols, double scale, int offset, bool root,
-                         bool centre, FeatureGrid& g) {
+void sparseOrientedBlock(DescribeScratch& scratch, int rows, int cols, double scale, int offset, bool root, bool centre,
+                         FeatureGrid& g) {
+  const std::vector<float>& maps = scratch.maps;
   const float cell = static_cast<float>(scale * kPatch / kCells);
   const double sigma = 0.5 * cell;
   const int ksize = cvRound(sigma * 8 + 1) | 1, radius = ksize / 2;
@@ -149,7 +164,7 @@ void sparseOrientedBlock(const std::vector<float>& maps, int rows, int cols, dou
 
   // Vertical pass at the needed rows, full width (long contiguous runs); the kernel is symmetric, so mirrored taps
   // share one multiply. (Register-blocked column strips were tried: slower, the strided row reads miss the cache.)
-  thread_local std::vector<float> vert;
+  std::vector<float>& vert = scratch.vert;
   vert.resize(py.pixels.size() * width);
   const auto row = [&](int y) {
     return maps.data() + static_cast<size_t>(cv::borderInterpolate(y, rows, cv::BORDER_REFLECT)) * width;
@@ -169,7 +184,7 @@ void sparseOrientedBlock(const std::vector<float>& maps, int rows, int cols, dou
 
   // Horizontal pass at the needed columns: blurred[sy][sx][o].
   const size_t nx = px.pixels.size();
-  thread_local std::vector<float> blurred;
+  std::vector<float>& blurred = scratch.blurred;
   blurred.resize(py.pixels.size() * nx * kOrientations);
   std::vector<int> taps(static_cast<size_t>(ksize));
   for (size_t sx = 0; sx < nx; ++sx) {
@@ -242,31 +257,49 @@ class BuiltinBackbone : public Backbone {
     std::vector<FeatureGrid> out(images.size());
     for (const cv::Mat& img : images)
       if (img.empty() || img.type() != CV_8UC3) throw Error("builtin backbone: images must be 8-bit BGR");
-    // Images are independent: one per worker (tiles come in batches of 36). threads = 1 keeps it on the caller.
+    // Images are independent: split into chunks, one scratch each, run by OpenCV's workers (tiles come in batches
+    // of 36). threads = 1 keeps it on the caller.
+    const int n = static_cast<int>(images.size());
+    const int chunks = serial_ ? 1 : std::clamp(cv::getNumThreads(), 1, n);
+    std::vector<DescribeScratch>& scratch = *scratch_;
+    if (scratch.size() < static_cast<size_t>(chunks)) scratch.resize(static_cast<size_t>(chunks));
     const auto work = [&](const cv::Range& r) {
-      for (int i = r.start; i < r.end; ++i)
-        out[static_cast<size_t>(i)] = describe(resizeAntialiased(images[static_cast<size_t>(i)], input));
+      for (int c = r.start; c < r.end; ++c)
+        for (int i = n * c / chunks; i < n * (c + 1) / chunks; ++i)
+          out[static_cast<size_t>(i)] =
+              describe(resizeAntialiased(images[static_cast<size_t>(i)], input), scratch[static_cast<size_t>(c)]);
     };
-    const cv::Range all(0, static_cast<int>(images.size()));
-    if (serial_ || images.size() == 1) work(all);
-    else cv::parallel_for_(all, work);
+    if (chunks == 1) work(cv::Range(0, 1));
+    else cv::parallel_for_(cv::Range(0, chunks), work, chunks);
     return out;
   }
 
+  bool shareWorkspaceWith(Backbone& other) override {
+    auto* builtin = dynamic_cast<BuiltinBackbone*>(&other);
+    if (!builtin) return false;
+    scratch_ = builtin->scratch_;
+    return true;
+  }
+
+  size_t workspaceBytes() const override {
+    size_t total = 0;
+    for (const DescribeScratch& s : *scratch_) total += s.bytes();
+    return total;
+  }
+
  private:
-  FeatureGrid describe(const cv::Mat& bgr) const {
+  FeatureGrid describe(const cv::Mat& bgr, DescribeScratch& scratch) const {
     FeatureGrid g(bgr.rows / kPatch, bgr.cols / kPatch, tokenDim());
-    thread_local cv::Mat gray;
+    cv::Mat& gray = scratch.gray;
     cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
     const bool fast = params_.kind == BuiltinDescriptor::OrientedGradients && !params_.reference;
-    thread_local std::vector<float> maps;  // 2 MB at 256 x 256: reused across the images a worker handles
-    if (fast) orientedMaps(gray, maps);    // shared by all scales
+    if (fast) orientedMaps(gray, scratch);  // shared by all scales
     for (size_t s = 0; s < params_.scales.size(); ++s) {
       const int offset = static_cast<int>(s) * kBlockDim;
       if (params_.kind == BuiltinDescriptor::Sift) siftBlock(gray, params_.scales[s], offset, g);
       else if (fast)
-        sparseOrientedBlock(maps, gray.rows, gray.cols, params_.scales[s], offset, params_.root, params_.centre_cells,
-                            g);
+        sparseOrientedBlock(scratch, gray.rows, gray.cols, params_.scales[s], offset, params_.root,
+                            params_.centre_cells, g);
       else orientedGradientBlock(gray, params_.scales[s], offset, g);
     }
     if (params_.colour_weight > 0) colourTerm(bgr, g);
@@ -345,6 +378,9 @@ class BuiltinBackbone : public Backbone {
 
   BuiltinBackboneParams params_;
   bool serial_ = false;
+  // One per chunk of concurrent images, grown to the largest input seen; shared with another built-in backbone
+  // that never runs at the same time (shareWorkspaceWith).
+  std::shared_ptr<std::vector<DescribeScratch>> scratch_ = std::make_shared<std::vector<DescribeScratch>>();
 };
 
 }  // namespace

@@ -18,6 +18,7 @@ class ViTBackbone : public Backbone {
   int nativeSize() const override { return model_.config().native_size; }
   int tokenDim() const override { return model_.config().hidden_size; }
   std::vector<FeatureGrid> extract(const std::vector<cv::Mat>& images, cv::Size input) override;
+  size_t workspaceBytes() const override { return model_.workspaceBytes(); }
 
   ViTModel& model() { return model_; }
 

@@ -38,6 +38,14 @@ StridedMatrix outTile(int64_t bq, int64_t hd) { return {{bq, hd}, {hd, 1}, DnnlT
 
 }  // namespace
 
+size_t BlockedAttention::bytes() const {
+  size_t total = 0;
+  for (const Workspace& w : workspaces_)
+    for (const ComputeBuffer* b : {&w.scores, &w.probs, &w.acc, &w.row_max, &w.row_sum, &w.scratchpad})
+      total += b->capacity();
+  return total;
+}
+
 // Creates every product the tiling will need (primitive creation is serial; execution may then run in parallel).
 void BlockedAttention::prepare(const Problem& pr) {
   std::vector<int64_t> rows{pr.bq_max}, cols{pr.bk_max};

@@ -24,6 +24,9 @@ class BlockedAttention {
   void runInTeam(const void* q, const void* k, const void* v, int batch, int heads, int tokens, int head_dim,
                  DnnlType type, void* out);
 
+  // Bytes of the scratch tiles the workers hold now.
+  size_t bytes() const;
+
   // Tile sizes (tokens), balanced so that no sliver tile remains; small inputs run as a single tile per head.
   static constexpr int kQueryBlock = 320;
   static constexpr int kKeyBlock = 1536;

@@ -24,6 +24,7 @@ class ComputeBuffer {
   T* as(size_t count) {
     return static_cast<T*>(reserve(count * sizeof(T)));
   }
+  size_t capacity() const { return capacity_; }
   void release() {
     data_.reset();
     capacity_ = 0;

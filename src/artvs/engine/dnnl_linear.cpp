@@ -1,5 +1,7 @@
 #include "artvs/engine/dnnl_linear.h"
 
+#include <algorithm>
+#include <mutex>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -68,9 +70,21 @@ dnnl::matmul::primitive_desc PackedLinear::describe(int rows, const memory::desc
   return dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, weights_md, bias, dst), attr, dnnlEngine());
 }
 
+size_t PackedLinear::maxScratchBytes() const {
+  const std::shared_lock lock(*by_rows_mutex_);
+  size_t bytes = 0;
+  for (const auto& [rows, c] : by_rows_) bytes = std::max(bytes, c.scratch_bytes);
+  return bytes;
+}
+
 PackedLinear::Compiled& PackedLinear::compiled(int rows) {
-  auto it = by_rows_.find(rows);
-  if (it != by_rows_.end()) return it->second;
+  {
+    const std::shared_lock lock(*by_rows_mutex_);
+    const auto it = by_rows_.find(rows);
+    if (it != by_rows_.end()) return it->second;
+  }
+  const std::unique_lock lock(*by_rows_mutex_);
+  if (const auto it = by_rows_.find(rows); it != by_rows_.end()) return it->second;  // another thread made it
   Compiled c;
   try {
     const auto pd = describe(rows, packed_.get_desc());
@@ -92,11 +106,11 @@ PackedLinear::Compiled& PackedLinear::compiled(int rows) {
   return by_rows_.emplace(rows, std::move(c)).first->second;
 }
 
-void PackedLinear::run(const void* src, void* dst, int rows) {
+void PackedLinear::run(const void* src, void* dst, int rows, ComputeBuffer& scratch) {
   if (rows <= 0) return;
-  Compiled& c = compiled(rows);
+  const Compiled& c = compiled(rows);
+  // A stream is an execution context, not memory: one per OS thread (oneDNN streams are not shared).
   thread_local dnnl::stream stream(dnnlEngine());
-  thread_local ComputeBuffer scratch;
   memory src_mem(memory::desc({rows, in_}, compute_, Tag::ab), dnnlEngine(), const_cast<void*>(src));
   memory dst_mem(memory::desc({rows, out_}, dst_, Tag::ab), dnnlEngine(), dst);
   std::unordered_map<int, memory> args{

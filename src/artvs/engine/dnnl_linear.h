@@ -2,9 +2,13 @@
 // Matrix products through oneDNN's matmul primitive: one CPU engine and stream for the process, Linear layers whose
 // weights are packed once into the layout oneDNN prefers (format_tag::any) with bias, GELU or the residual add fused.
 #include <map>
+#include <memory>
+#include <shared_mutex>
 #include <tuple>
 
 #include <oneapi/dnnl/dnnl.hpp>
+
+#include "artvs/engine/compute_buffer.h"
 
 namespace artvs {
 
@@ -27,11 +31,14 @@ class PackedLinear {
   PackedLinear(const float* weight, const float* bias, int in, int out, DnnlType compute, DnnlType dst,
                Epilogue epilogue);
 
-  // src: [rows, in] of the compute type; dst: [rows, out] of the dst type, both dense row-major. Several threads
-  // may run at once (each on its own stream and scratchpad) for row counts already prepared.
-  void run(const void* src, void* dst, int rows);
-  // Creates the primitive for this row count (not thread-safe; run() does it on first use).
+  // src: [rows, in] of the compute type; dst: [rows, out] of the dst type, both dense row-major. `scratch` is the
+  // calling thread's oneDNN scratchpad (grown as needed). Thread-safe: several threads may run at once, each with
+  // its own scratch; a row count not prepared yet is prepared on first use.
+  void run(const void* src, void* dst, int rows, ComputeBuffer& scratch);
+  // Creates the primitive for this row count (run() does it on first use); thread-safe.
   void prepare(int rows) { compiled(rows); }
+  // The largest scratchpad of the prepared row counts.
+  size_t maxScratchBytes() const;
   int in() const { return in_; }
   int out() const { return out_; }
 
@@ -48,7 +55,9 @@ class PackedLinear {
   DnnlType compute_ = DnnlType::f32, dst_ = DnnlType::f32;
   Epilogue epilogue_ = Epilogue::None;
   dnnl::memory packed_, bias_;
-  std::map<int, Compiled> by_rows_;
+  std::map<int, Compiled> by_rows_;  // entries never move or go: references stay valid while others are added
+  // Behind a pointer so that the layer stays movable (a moved-from layer is not used again).
+  std::unique_ptr<std::shared_mutex> by_rows_mutex_ = std::make_unique<std::shared_mutex>();
 };
 
 // A (batched) product C[b] (+)= A[b] B[b] on strided views (the attention blocks); primitives cached by shape.

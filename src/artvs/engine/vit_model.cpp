@@ -80,7 +80,15 @@ ViTModel::ViTModel(const ViTConfig& config, const ViTWeights& w, Precision preci
 
 void ViTModel::setThreads() const { omp_set_num_threads(threads_ > 0 ? threads_ : omp_get_num_procs()); }
 
+size_t ViTWorkspace::bytes() const {
+  size_t total = attention.bytes();
+  for (const ComputeBuffer* b : {&patches, &hidden, &normed, &qkv, &q, &k, &v, &context, &mlp}) total += b->capacity();
+  for (const ComputeBuffer& b : linear_scratch) total += b.capacity();
+  return total;
+}
+
 const std::vector<float>& ViTModel::patchPositions(int hp, int wp) {
+  const std::lock_guard lock(tables_mutex_);  // map nodes never move: the reference outlives the lock
   const auto key = std::make_pair(hp, wp);
   auto it = patch_positions_.find(key);
   if (it != patch_positions_.end()) return it->second;
@@ -98,18 +106,21 @@ const std::vector<float>& ViTModel::patchPositions(int hp, int wp) {
 }
 
 const RopeTable& ViTModel::rope(int hp, int wp) {
+  const std::lock_guard lock(tables_mutex_);
   const auto key = std::make_pair(hp, wp);
   auto it = ropes_.find(key);
   if (it == ropes_.end()) it = ropes_.emplace(key, makeRopeTable(hp, wp, config_.headDim(), config_.rope_theta)).first;
   return it->second;
 }
 
-void ViTModel::embedTokens(const std::vector<const float*>& images, int height, int width, float* tokens) {
+void ViTModel::embedTokens(const std::vector<const float*>& images, int height, int width, float* tokens,
+                           ViTWorkspace& ws) {
   const int p = config_.patch_size, D = config_.hidden_size, hp = height / p, wp = width / p;
   const int prefix = config_.prefixTokens(), T = prefix + hp * wp, K = 3 * p * p;
   const size_t n_patches = static_cast<size_t>(hp) * wp, plane = static_cast<size_t>(height) * width;
   // Conv2d with kernel = stride = p as a product: one row per patch holding its pixels in (channel, ky, kx) order.
-  float* patches = patches_.as<float>(n_patches * K);
+  float* patches = ws.patches.as<float>(n_patches * K);
+  if (ws.linear_scratch.empty()) ws.linear_scratch.resize(1);
   const std::vector<float>* positions = config_.learnedPositions() ? &patchPositions(hp, wp) : nullptr;
   for (size_t b = 0; b < images.size(); ++b) {
     const float* img = images[b];
@@ -124,7 +135,8 @@ void ViTModel::embedTokens(const std::vector<const float*>& images, int height, 
           }
       }
     float* out = tokens + b * static_cast<size_t>(T) * D;
-    patch_embed_.run(patches, out + static_cast<size_t>(prefix) * D, static_cast<int>(n_patches));
+    patch_embed_.run(patches, out + static_cast<size_t>(prefix) * D, static_cast<int>(n_patches),
+                     ws.linear_scratch.front());
     // Prefix: CLS (+ DINOv2's CLS position embedding), then registers, which get no position embedding; C-RADIOv3's
     // CLS tokens get none either (BACKBONES.md).
     std::copy(cls_token_.begin(), cls_token_.end(), out);
@@ -206,11 +218,12 @@ std::vector<float> ViTModel::embed(const float* image, int height, int width) {
                 " is not a multiple of the patch size");
   const size_t T = static_cast<size_t>(config_.prefixTokens()) + static_cast<size_t>(height / p) * (width / p);
   std::vector<float> tokens(T * config_.hidden_size);
-  embedTokens({image}, height, width, tokens.data());
+  embedTokens({image}, height, width, tokens.data(), workspace_);
   return tokens;
 }
 
-std::vector<FeatureGrid> ViTModel::forward(const std::vector<const float*>& images, int height, int width) {
+std::vector<FeatureGrid> ViTModel::forward(const std::vector<const float*>& images, int height, int width,
+                                           ViTWorkspace& ws) {
   if (images.empty()) return {};
   setThreads();
   const int p = config_.patch_size, D = config_.hidden_size, F = config_.mlp_hidden, H = config_.num_heads;
@@ -238,9 +251,10 @@ std::vector<FeatureGrid> ViTModel::forward(const std::vector<const float*>& imag
   size_t mlp_rows = 0;
   for (int t = 0; t < threads; ++t)
     mlp_rows = std::max(mlp_rows, chunkRows(row_begin[static_cast<size_t>(t) + 1] - row_begin[static_cast<size_t>(t)]));
-  // Primitives for every row count the shares use, created before the region (creation is not thread-safe); a servo
-  // loop calls with the same shape every frame, so this runs once per shape.
-  if (prepared_for_ != std::make_tuple(B, T, threads)) {
+  // Primitives for every row count the shares use, created before the region (creating them inside would serialise
+  // the team on the primitives' lock); a servo loop calls with the same shape every frame, so this runs once per
+  // shape and workspace.
+  if (ws.prepared_for != std::make_tuple(B, T, threads)) {
     for (Layer& layer : layers_)
       for (int t = 0; t < threads; ++t) {
         const size_t rows = row_begin[static_cast<size_t>(t) + 1] - row_begin[static_cast<size_t>(t)],
@@ -250,21 +264,22 @@ std::vector<FeatureGrid> ViTModel::forward(const std::vector<const float*>& imag
           for (PackedLinear* linear : {&layer.fc1, &layer.fc2})
             linear->prepare(static_cast<int>(std::min(chunk, rows - r0)));
       }
-    attention_.prepareTeam(B, H, T, config_.headDim(), compute_, threads);
-    prepared_for_ = std::make_tuple(B, T, threads);
+    ws.attention.prepareTeam(B, H, T, config_.headDim(), compute_, threads);
+    if (ws.linear_scratch.size() < static_cast<size_t>(threads)) ws.linear_scratch.resize(static_cast<size_t>(threads));
+    ws.prepared_for = std::make_tuple(B, T, threads);
   }
   const RopeTable* rope_table = config_.variant == ViTVariant::Dinov3 ? &rope(hp, wp) : nullptr;
 
-  float* h = hidden_.as<float>(M * D);  // the residual stream, always f32
-  uint8_t* normed = static_cast<uint8_t*>(normed_.reserve(M * D * esize));
-  uint8_t* qkv = static_cast<uint8_t*>(qkv_.reserve(M * 3 * D * esize));
-  void* q = q_.reserve(M * D * esize);
-  void* k = k_.reserve(M * D * esize);
-  void* v = v_.reserve(M * D * esize);
-  uint8_t* context = static_cast<uint8_t*>(context_.reserve(M * D * esize));
-  uint8_t* mlp = static_cast<uint8_t*>(mlp_.reserve(static_cast<size_t>(threads) * mlp_rows * F * esize));
+  float* h = ws.hidden.as<float>(M * D);  // the residual stream, always f32
+  uint8_t* normed = static_cast<uint8_t*>(ws.normed.reserve(M * D * esize));
+  uint8_t* qkv = static_cast<uint8_t*>(ws.qkv.reserve(M * 3 * D * esize));
+  void* q = ws.q.reserve(M * D * esize);
+  void* k = ws.k.reserve(M * D * esize);
+  void* v = ws.v.reserve(M * D * esize);
+  uint8_t* context = static_cast<uint8_t*>(ws.context.reserve(M * D * esize));
+  uint8_t* mlp = static_cast<uint8_t*>(ws.mlp.reserve(static_cast<size_t>(threads) * mlp_rows * F * esize));
 
-  embedTokens(images, height, width, h);
+  embedTokens(images, height, width, h, ws);
 #pragma omp parallel num_threads(threads)
   {
     // Parts are dealt out by thread number; normally one per thread (a smaller team takes several each).
@@ -274,24 +289,25 @@ std::vector<FeatureGrid> ViTModel::forward(const std::vector<const float*>& imag
         work(row_begin[part], row_begin[part + 1] - row_begin[part]);
     };
     uint8_t* my_mlp = mlp + me * mlp_rows * F * esize;
+    ComputeBuffer& my_scratch = ws.linear_scratch[me];
     for (Layer& layer : layers_) {
       // h = h + ls1 * Attn(LN1(h))
       forMyParts([&](size_t r_begin, size_t rows) {
         layerNorm(h + r_begin * D, rows, layer.norm1_w, layer.norm1_b, normed + r_begin * D * esize);
-        layer.qkv.run(normed + r_begin * D * esize, qkv + r_begin * 3 * D * esize, static_cast<int>(rows));
+        layer.qkv.run(normed + r_begin * D * esize, qkv + r_begin * 3 * D * esize, static_cast<int>(rows), my_scratch);
         splitHeads(qkv, T, static_cast<int64_t>(r_begin), static_cast<int64_t>(r_begin + rows), rope_table, q, k, v);
       });
 #pragma omp barrier
-      attention_.runInTeam(q, k, v, B, H, T, config_.headDim(), compute_, context);  // ends with a barrier
+      ws.attention.runInTeam(q, k, v, B, H, T, config_.headDim(), compute_, context);  // ends with a barrier
       forMyParts([&](size_t r_begin, size_t rows) {
-        layer.proj.run(context + r_begin * D * esize, h + r_begin * D, static_cast<int>(rows));
+        layer.proj.run(context + r_begin * D * esize, h + r_begin * D, static_cast<int>(rows), my_scratch);
         // h = h + ls2 * MLP(LN2(h)), in chunks of rows
         const size_t chunk = chunkRows(rows);
         for (size_t r0 = r_begin; r0 < r_begin + rows; r0 += chunk) {
           const int n = static_cast<int>(std::min(chunk, r_begin + rows - r0));
           layerNorm(h + r0 * D, static_cast<size_t>(n), layer.norm2_w, layer.norm2_b, normed + r0 * D * esize);
-          layer.fc1.run(normed + r0 * D * esize, my_mlp, n);
-          layer.fc2.run(my_mlp, h + r0 * D, n);
+          layer.fc1.run(normed + r0 * D * esize, my_mlp, n, my_scratch);
+          layer.fc2.run(my_mlp, h + r0 * D, n, my_scratch);
         }
       });
       // The next layer's LayerNorm reads only rows this thread wrote: no barrier needed here.

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstddef>  // before feature_grid.h, which uses size_t without including it
 #include <map>
+#include <mutex>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -19,7 +20,23 @@
 
 namespace artvs {
 
-// One model object is used from one thread at a time (it owns the scratch buffers of the forward pass).
+// Everything one forward pass writes: the activations, the attention tiles and the oneDNN scratchpads, sized at the
+// first pass of an input shape and reused by the next ones (a servo loop passes one shape every frame). One
+// workspace per thread that runs a model at the same time; a model has one of its own for forward() without one.
+class ViTWorkspace {
+ public:
+  size_t bytes() const;  // what it holds now
+
+ private:
+  friend class ViTModel;
+  ComputeBuffer patches, hidden, normed, qkv, q, k, v, context, mlp;
+  std::vector<ComputeBuffer> linear_scratch;  // one per team thread
+  BlockedAttention attention;
+  std::tuple<int, int, int> prepared_for{0, 0, 0};  // (batch, tokens, threads) whose primitives exist
+};
+
+// The weights are read-only after construction: several threads may run one model at once, each with its own
+// ViTWorkspace (the shared tables and primitives a new shape needs are created under a lock).
 class ViTModel {
  public:
   // threads: OpenMP threads for oneDNN and our loops (0: all cores); set again at every call. On a machine shared
@@ -35,7 +52,14 @@ class ViTModel {
 
   // images: normalised RGB planes [3, height, width], all the same size (multiples of the patch size).
   // Returns the patch tokens of each image after the final norm (where the model has one), [height / p, width / p, D].
-  std::vector<FeatureGrid> forward(const std::vector<const float*>& images, int height, int width);
+  // Uses the model's own workspace: one thread at a time.
+  std::vector<FeatureGrid> forward(const std::vector<const float*>& images, int height, int width) {
+    return forward(images, height, width, workspace_);
+  }
+  std::vector<FeatureGrid> forward(const std::vector<const float*>& images, int height, int width,
+                                   ViTWorkspace& workspace);
+  // Bytes of the model's own workspace (after the passes run so far) and of the packed weights.
+  size_t workspaceBytes() const { return workspace_.bytes(); }
 
   // Debugging: the tokens entering layer 0 for one image, [prefix + patches, D], prefix first.
   std::vector<float> embed(const float* image, int height, int width);
@@ -51,7 +75,7 @@ class ViTModel {
 
   void setThreads() const;
   // Patch embedding + prefix tokens + position embedding for `images` into tokens [B, T, D] (f32).
-  void embedTokens(const std::vector<const float*>& images, int height, int width, float* tokens);
+  void embedTokens(const std::vector<const float*>& images, int height, int width, float* tokens, ViTWorkspace& ws);
   const std::vector<float>& patchPositions(int hp, int wp);
   const RopeTable& rope(int hp, int wp);
   // Rows [row_begin, row_end) of qkv [B * T, 3D] -> q, k, v [B * H, T, hd], all of the compute type (RoPE on
@@ -73,11 +97,10 @@ class ViTModel {
   std::vector<float> norm_w_, norm_b_;
   std::array<float, 3> input_mean_{}, input_std_{};
 
+  std::mutex tables_mutex_;                                            // guards the two caches below
   std::map<std::pair<int, int>, std::vector<float>> patch_positions_;  // resized embedding per grid
   std::map<std::pair<int, int>, RopeTable> ropes_;                     // RoPE tables per grid
-  BlockedAttention attention_;
-  std::tuple<int, int, int> prepared_for_{0, 0, 0};  // (batch, tokens, threads) whose primitives exist
-  ComputeBuffer patches_, hidden_, normed_, qkv_, q_, k_, v_, context_, mlp_;
+  ViTWorkspace workspace_;
 };
 
 }  // namespace artvs

@@ -84,12 +84,11 @@ Eigen::MatrixXf tokenDotProducts(const FeatureGrid& desired, const FeatureGrid& 
   return out;
 }
 
-void binnedCosineSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Eigen::MatrixXf& out) {
-  // The token products are scratch: kept per thread, because at full resolution (6030 x 6030, 145 MB) a fresh
-  // matrix every iteration costs more in page faults than the shifted sums below.
-  // (Bound to a plain reference: inside the parallel loop a thread_local name would mean each worker's own.)
-  thread_local Eigen::MatrixXf scratch;
-  Eigen::MatrixXf& s = scratch;
+void binnedCosineSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Eigen::MatrixXf& out,
+                            Eigen::MatrixXf& products) {
+  // The token products are the caller's scratch (SimilarityWorkspace): at full resolution (6030 x 6030, 145 MB) a
+  // fresh matrix every iteration costs more in page faults than the shifted sums below.
+  Eigen::MatrixXf& s = products;
   tokenDotProducts(desired, current, s);
   const int nd = desired.count(), cc = current.cols, cr = current.rows;
   out.resize(nd, current.count());
@@ -132,8 +131,8 @@ void binnedCosineSimilarity(const FeatureGrid& desired, const FeatureGrid& curre
 }
 
 Eigen::MatrixXf binnedCosineSimilarity(const FeatureGrid& desired, const FeatureGrid& current) {
-  Eigen::MatrixXf out;
-  binnedCosineSimilarity(desired, current, out);
+  Eigen::MatrixXf out, products;
+  binnedCosineSimilarity(desired, current, out, products);
   return out;
 }
 
@@ -151,15 +150,17 @@ Eigen::MatrixXf cosineSimilarity(const FeatureGrid& desired, const FeatureGrid& 
   return out;
 }
 
-void patchSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Binning binning, Eigen::MatrixXf& out) {
-  if (binning == Binning::LogHierarchy1) binnedCosineSimilarity(desired, current, out);
-  else cosineSimilarity(desired, current, out);
+void patchSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Binning binning,
+                     SimilarityWorkspace& workspace) {
+  if (binning == Binning::LogHierarchy1)
+    binnedCosineSimilarity(desired, current, workspace.similarity, workspace.products);
+  else cosineSimilarity(desired, current, workspace.similarity);
 }
 
 Eigen::MatrixXf patchSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Binning binning) {
-  Eigen::MatrixXf out;
-  patchSimilarity(desired, current, binning, out);
-  return out;
+  SimilarityWorkspace workspace;
+  patchSimilarity(desired, current, binning, workspace);
+  return std::move(workspace.similarity);
 }
 
 }  // namespace artvs

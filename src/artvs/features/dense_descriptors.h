@@ -30,11 +30,21 @@ Eigen::MatrixXf cosineSimilarity(const FeatureGrid& desired, const FeatureGrid& 
 // The similarity the matcher uses for a given binning choice.
 Eigen::MatrixXf patchSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Binning binning);
 
-// The same three into a caller's matrix, resized (its storage reused when the size is unchanged: a servo loop at
-// full resolution keeps one 145 MB matrix instead of mapping a fresh one every iteration).
+// The matrices one similarity evaluation writes, kept by the caller across iterations: a servo loop at full
+// resolution reuses two 145 MB matrices instead of mapping fresh ones every frame (their storage is kept when the
+// size is unchanged).
+struct SimilarityWorkspace {
+  Eigen::MatrixXf similarity;  // the result, Nd x Nc
+  Eigen::MatrixXf products;    // raw token products (binned form)
+  size_t bytes() const { return sizeof(float) * static_cast<size_t>(similarity.size() + products.size()); }
+};
+
+// The same into a caller's matrices.
 void tokenDotProducts(const FeatureGrid& desired, const FeatureGrid& current, Eigen::MatrixXf& out);
-void binnedCosineSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Eigen::MatrixXf& out);
+void binnedCosineSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Eigen::MatrixXf& out,
+                            Eigen::MatrixXf& products);
 void cosineSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Eigen::MatrixXf& out);
-void patchSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Binning binning, Eigen::MatrixXf& out);
+void patchSimilarity(const FeatureGrid& desired, const FeatureGrid& current, Binning binning,
+                     SimilarityWorkspace& workspace);  // result in workspace.similarity
 
 }  // namespace artvs

@@ -54,6 +54,8 @@ class ServoMethod {
   virtual std::optional<int> alignRotation(const Frame& /*current*/) { return std::nullopt; }
   // Correspondences for one servo iteration.
   virtual MethodStep match(const Frame& current) = 0;
+  // Bytes of scratch memory the method keeps between iterations (its backbones' included).
+  virtual size_t workspaceBytes() const { return 0; }
 };
 
 }  // namespace artvs

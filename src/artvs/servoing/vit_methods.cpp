@@ -52,17 +52,15 @@ void checkImage(const cv::Mat& image, const char* what) {
 
 // One single pass: global best buddies between desired and current grids, K sampled, mapped to original pixels.
 MethodStep singlePassStep(Backbone& backbone, const FeatureGrid& desired, cv::Size desired_size, const cv::Mat& current,
-                          cv::Size input, const VitMethodParams& p, Rng& rng) {
+                          cv::Size input, const VitMethodParams& p, Rng& rng, SimilarityWorkspace& workspace) {
   MethodStep step;
   step.phase = Phase::Coarse;
   Stopwatch clock;
   const FeatureGrid grid = backbone.extract(std::vector<cv::Mat>{current}, input).front();
   step.detect_s = clock.seconds();
   clock.restart();
-  // Kept per thread: the full-resolution similarity is 145 MB, mapped afresh it costs page faults every iteration.
-  thread_local Eigen::MatrixXf similarity;
-  patchSimilarity(desired, grid, p.binning, similarity);
-  const PatchMatches buddies = bestBuddies(similarity);
+  patchSimilarity(desired, grid, p.binning, workspace);
+  const PatchMatches buddies = bestBuddies(workspace.similarity);
   step.candidates = static_cast<int>(buddies.size());
   if (step.candidates >= p.min_matches) {
     const int ps = backbone.patchSize();
@@ -107,7 +105,7 @@ std::optional<int> VitVsMethod::alignRotation(const Frame& current) {
 MethodStep VitVsMethod::match(const Frame& current) {
   if (desired_.empty()) throw Error("vitvs: match before setDesired");
   checkImage(current.image, "current");
-  return singlePassStep(*backbone_, desired_, desired_size_, current.image, input_, params_, rng_);
+  return singlePassStep(*backbone_, desired_, desired_size_, current.image, input_, params_, rng_, similarity_);
 }
 
 // ---- ART-VS ----
@@ -122,6 +120,7 @@ ArtVsMethod::ArtVsMethod(std::shared_ptr<Backbone> backbone, const VitMethodPara
   if (tiled_backbone_->patchSize() != backbone_->patchSize() ||
       tiled_backbone_->nativeSize() != backbone_->nativeSize())
     throw Error("artvs: the tiled-phase backbone must have the same patch size and native size as the coarse one");
+  shared_workspace_ = tiled_backbone_ != backbone_ && tiled_backbone_->shareWorkspaceWith(*backbone_);
 }
 
 void ArtVsMethod::setDesired(const Frame& desired, uint64_t seed) {
@@ -152,7 +151,8 @@ MethodStep ArtVsMethod::match(const Frame& current) {
 }
 
 MethodStep ArtVsMethod::matchCoarse(const cv::Mat& current) {
-  MethodStep step = singlePassStep(*backbone_, desired_coarse_, desired_image_.size(), current, input_, params_, rng_);
+  MethodStep step =
+      singlePassStep(*backbone_, desired_coarse_, desired_image_.size(), current, input_, params_, rng_, similarity_);
   if (step.matches.empty()) return step;  // a skipped iteration neither sets e_0 nor switches
   // Paper eq. 6 and section "Coarse Phase": e_0 at the first successful iteration, one switch when e_t/e_0 < tau.
   const double e = meanPixelError(step.matches);

@@ -40,6 +40,7 @@ class VitVsMethod : public ServoMethod {
   explicit VitVsMethod(std::shared_ptr<Backbone> backbone, const VitMethodParams& params = {});
   std::string name() const override { return "vitvs"; }
   MethodDescription describe() const override { return {name(), {backbone_->name()}, Phase::Coarse}; }
+  size_t workspaceBytes() const override { return similarity_.bytes() + backbone_->workspaceBytes(); }
   void setDesired(const Frame& desired, uint64_t seed) override;
   std::optional<int> alignRotation(const Frame& current) override;
   MethodStep match(const Frame& current) override;
@@ -50,6 +51,7 @@ class VitVsMethod : public ServoMethod {
   Rng rng_{0};
   cv::Size desired_size_, input_;
   FeatureGrid desired_;
+  SimilarityWorkspace similarity_;  // the single pass's similarity matrices, kept across iterations
 };
 
 // ART-VS: coarse phase at native S, one permanent switch to the tiled refinement phase.
@@ -60,6 +62,10 @@ class ArtVsMethod : public ServoMethod {
                        std::shared_ptr<Backbone> tiled_backbone = nullptr);
   std::string name() const override { return "artvs"; }
   MethodDescription describe() const override { return {name(), {backbone_->name(), tiled_backbone_->name()}, phase_}; }
+  size_t workspaceBytes() const override {
+    return similarity_.bytes() + backbone_->workspaceBytes() +
+           (tiled_backbone_ != backbone_ && !shared_workspace_ ? tiled_backbone_->workspaceBytes() : 0);
+  }
   void setDesired(const Frame& desired, uint64_t seed) override;
   // Also restarts the e_0 measurement while still coarse: e_0 is taken after alignment.
   std::optional<int> alignRotation(const Frame& current) override;
@@ -83,6 +89,8 @@ class ArtVsMethod : public ServoMethod {
   std::vector<FeatureGrid> desired_tile_features_;  // cached at the first tiled iteration
   Phase phase_ = Phase::Coarse;
   std::optional<double> e0_;
+  SimilarityWorkspace similarity_;  // the coarse phase's similarity matrices, kept across iterations
+  bool shared_workspace_ = false;   // the two backbones keep one workspace (they never run at the same time)
 };
 
 }  // namespace artvs
