@@ -414,8 +414,8 @@ struct PyController {
 };
 
 // ---------------------------------------------------------------------------------------------------------------
-// Simulation: one trial of a run configuration, set up exactly as runSimulation (sim_runner.cpp) sets up each
-// trial, so that its record equals that of `artvs sim --index I` apart from the timings (*_s) and peak_rss_mb.
+// Simulation: one trial of a run configuration through the library's SimTrials (what runSimulation runs), so that
+// its record equals that of `artvs sim --index I` apart from the timings (*_s) and peak_rss_mb.
 
 struct TrialOutcome {
   nlohmann::json record;
@@ -426,36 +426,10 @@ TrialOutcome runOneTrial(const SimRunConfig& given, int index, bool with_trace) 
   SimRunConfig config = given;
   config.indices = {index};
   config.trial.record_trace = with_trace;
-  validate(config);
-  SimRunConfig with_label = config;
-  if (with_label.label.empty()) with_label.label = config.method.method;
-
-  PoseSamplerParams pp;
-  pp.count = config.trials;
-  const std::vector<InitialPose> poses = sampleInitialPoses(pp);
-  const PosterScene scene = loadPosterScene(config.poster);
-  const CameraIntrinsics camera = simulationCamera();
-  const Pose desired_wMc = desiredCameraPose();
-  const Renderer clean(scene, camera);
-  RenderedFrame d = clean.render(desired_wMc);
-  const Frame desired{d.image, d.depth, desired_wMc};
-  const MethodFactory factory(config.method, simulationMethods(scene, camera));
-
-  std::unique_ptr<Renderer> perturbed;
-  if (config.perturb) {
-    Rng rng(perturbationSeed(config.seed, index));
-    PosterScene p = scene;
-    p.texture = perturbTexture(scene.texture, rng, config.perturbation);
-    perturbed = std::make_unique<Renderer>(p, camera);
-  }
-  auto method = factory.make();
+  const SimTrials trials(config);
   TrialOutcome out;
-  out.result = runTrial(*method, desired, desired_wMc, perturbed ? *perturbed : clean,
-                        poses[static_cast<size_t>(index)].wMc, methodSeed(config.seed, index), config.trial);
-  out.result.index = index;
-  out.result.perturbed = config.perturb;
-  const double peak_mb = static_cast<double>(peakResidentBytes()) / (1024.0 * 1024.0);
-  out.record = trialToJson(out.result, with_label, peak_mb);
+  out.result = trials.run(index);
+  out.record = trials.record(out.result);
   return out;
 }
 

@@ -134,6 +134,57 @@ std::vector<int> trialsNotYetRecorded(const std::vector<int>& indices, const std
   return left;
 }
 
+namespace {
+
+PoseSamplerParams poseSetOf(const SimRunConfig& config) {
+  PoseSamplerParams pp;
+  pp.count = config.trials;
+  return pp;
+}
+
+SimRunConfig withLabel(SimRunConfig config) {
+  validate(config);
+  if (config.label.empty()) config.label = config.method.method;
+  return config;
+}
+
+}  // namespace
+
+SimTrials::SimTrials(const SimRunConfig& config)
+    : config_(withLabel(config)),
+      poses_(sampleInitialPoses(poseSetOf(config_))),
+      scene_(loadPosterScene(config_.poster)),
+      camera_(simulationCamera()),
+      desired_wMc_(desiredCameraPose()),
+      clean_(scene_, camera_),
+      desired_([this] {
+        RenderedFrame d = clean_.render(desired_wMc_);
+        return Frame{d.image, d.depth, desired_wMc_};
+      }()),
+      factory_(config_.method, simulationMethods(scene_, camera_)) {}
+
+TrialResult SimTrials::run(int index) const {
+  if (index < 0 || index >= static_cast<int>(poses_.size()))
+    throw Error("trial index " + std::to_string(index) + " outside [0, trials)");
+  std::unique_ptr<Renderer> perturbed;
+  if (config_.perturb) {
+    Rng rng(perturbationSeed(config_.seed, index));
+    PosterScene p = scene_;
+    p.texture = perturbTexture(scene_.texture, rng, config_.perturbation);
+    perturbed = std::make_unique<Renderer>(p, camera_);
+  }
+  const std::unique_ptr<ServoMethod> method = factory_.make();
+  TrialResult r = runTrial(*method, desired_, desired_wMc_, perturbed ? *perturbed : clean_,
+                           poses_[static_cast<size_t>(index)].wMc, methodSeed(config_.seed, index), config_.trial);
+  r.index = index;
+  r.perturbed = config_.perturb;
+  return r;
+}
+
+nlohmann::json SimTrials::record(const TrialResult& result) const {
+  return trialToJson(result, config_, static_cast<double>(peakResidentBytes()) / (1024.0 * 1024.0));
+}
+
 SimRunSummary runSimulation(const SimRunConfig& config) {
   validate(config);
   SimRunConfig with_label = config;
@@ -147,17 +198,7 @@ SimRunSummary runSimulation(const SimRunConfig& config) {
       std::fprintf(stderr, "resume: %zu of %zu trials already in %s\n", selected - indices.size(), selected,
                    config.out_path.c_str());
   }
-  PoseSamplerParams pp;
-  pp.count = config.trials;
-  const std::vector<InitialPose> poses = sampleInitialPoses(pp);
-
-  const PosterScene scene = loadPosterScene(config.poster);
-  const CameraIntrinsics camera = simulationCamera();
-  const Pose desired_wMc = desiredCameraPose();
-  const Renderer clean(scene, camera);
-  RenderedFrame d = clean.render(desired_wMc);
-  const Frame desired{d.image, d.depth, desired_wMc};
-  const MethodFactory factory(config.method, simulationMethods(scene, camera));
+  const SimTrials trials(config);
 
   std::ofstream file;
   std::ostream* out = &std::cout;
@@ -173,20 +214,8 @@ SimRunSummary runSimulation(const SimRunConfig& config) {
   Stopwatch total;
   for (size_t k = 0; k < indices.size(); ++k) {
     const int index = indices[k];
-    std::unique_ptr<Renderer> perturbed;
-    if (config.perturb) {
-      Rng rng(perturbationSeed(config.seed, index));
-      PosterScene p = scene;
-      p.texture = perturbTexture(scene.texture, rng, config.perturbation);
-      perturbed = std::make_unique<Renderer>(p, camera);
-    }
-    auto method = factory.make();
-    TrialResult r = runTrial(*method, desired, desired_wMc, perturbed ? *perturbed : clean,
-                             poses[static_cast<size_t>(index)].wMc, methodSeed(config.seed, index), config.trial);
-    r.index = index;
-    r.perturbed = config.perturb;
-    const double peak_mb = static_cast<double>(peakResidentBytes()) / (1024.0 * 1024.0);
-    *out << trialToJson(r, with_label, peak_mb).dump() << '\n';
+    const TrialResult r = trials.run(index);
+    *out << trials.record(r).dump() << '\n';
     out->flush();
     if (!config.trace_dir.empty()) writeTrace(config.trace_dir, r);
     ++summary.trials;

@@ -9,6 +9,9 @@
 
 #include "artvs/servoing/method_factory.h"
 #include "artvs/simulation/perturbation.h"
+#include "artvs/simulation/poses.h"
+#include "artvs/simulation/renderer.h"
+#include "artvs/simulation/scene.h"
 #include "artvs/simulation/trial.h"
 
 namespace artvs {
@@ -52,6 +55,30 @@ uint64_t perturbationSeed(uint64_t run_seed, int index);
 uint64_t methodSeed(uint64_t run_seed, int index);
 
 nlohmann::json trialToJson(const TrialResult& result, const SimRunConfig& config, double peak_rss_mb);
+
+// What a run's trials share, built once: the pose set, the scene and its clean renderer, the desired frame and the
+// method factory. Then any trial of the run by its index, set up as `artvs sim --index I` sets it up (its own
+// perturbed texture and method seed), so a record replays alone.
+class SimTrials {
+ public:
+  explicit SimTrials(const SimRunConfig& config);  // validates the configuration; loads poster and backbones
+  SimTrials(const SimTrials&) = delete;            // the renderer and the oracle refer to the scene held here
+  SimTrials& operator=(const SimTrials&) = delete;
+  TrialResult run(int index) const;  // index and perturbed filled in
+  // The trial's JSONL record, under the run's label (the method's name when unset), with the peak RSS so far.
+  nlohmann::json record(const TrialResult& result) const;
+  const SimRunConfig& config() const { return config_; }
+
+ private:
+  SimRunConfig config_;  // label filled in
+  std::vector<InitialPose> poses_;
+  PosterScene scene_;
+  CameraIntrinsics camera_;
+  Pose desired_wMc_;
+  Renderer clean_;
+  Frame desired_;
+  MethodFactory factory_;
+};
 
 struct SimRunSummary {
   int trials = 0, converged = 0;
