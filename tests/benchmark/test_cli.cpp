@@ -221,7 +221,7 @@ TEST(Cli, CRadioCheckpointFolderServesAsBackbone) {
 // ART-VS with the built-in backbone on the Hollywood poster, through both phases) run again alone give the same
 // record. Timings and peak memory are the machine's; floating-point fields agree to 1e-9 relative (the records were
 // made on an AVX-512 machine, whose fused operations differ in the last bits), everything else exactly.
-TEST(Replay, CommittedTrialsGiveTheirRecords) {
+TEST(ReplaySlow, CommittedTrialsGiveTheirRecords) {
   const std::filesystem::path src(ARTVS_SOURCE_DIR);
   const std::string solvay = artvs::defaultPosterPath();
   struct Case {
