@@ -1,5 +1,5 @@
 #pragma once
-// Writes small synthetic safetensors files and checkpoint folders for the loader tests.
+// Writes small synthetic safetensors files and checkpoint folders for the loader tests, and reads back the errors.
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -8,6 +8,10 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "artvs/core/error.h"
+#include "artvs/engine/vit_checkpoint.h"
+#include "artvs/engine/vit_config.h"
 
 namespace artvs::test {
 
@@ -98,6 +102,26 @@ inline std::filesystem::path freshTempDir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+// The message of the artvs::Error that loading a checkpoint folder raises, or "" when it loads.
+inline std::string loadError(const std::filesystem::path& dir) {
+  try {
+    loadViTCheckpoint(dir.string());
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The same for parsing a config.json text.
+inline std::string configError(const nlohmann::json& config) {
+  try {
+    parseViTConfig(config.dump(), "config.json");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace artvs::test

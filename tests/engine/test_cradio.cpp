@@ -13,26 +13,21 @@
 #include "artvs/core/error.h"
 #include "artvs/engine/position_encoding.h"
 #include "artvs/engine/vit_checkpoint.h"
+#include "checkpoint_writer.h"
 #include "common/test_support.h"
 #include "vit_fixture_support.h"
 
 namespace artvs {
 namespace {
 
+using test::configError;
+using test::loadError;
+
 using nlohmann::json;
 
 json fixtureConfig(const std::filesystem::path& dir) {
   std::ifstream in(dir / "config.json");
   return json::parse(in);
-}
-
-std::string configError(const json& config) {
-  try {
-    parseViTConfig(config.dump(), "config.json");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 // A checkpoint folder with the fixture's weights (linked, not copied) and an edited config.
@@ -44,15 +39,6 @@ std::filesystem::path folderWithConfig(const std::filesystem::path& fixture, con
   std::ofstream(dir / "config.json") << config.dump(2);
   std::filesystem::create_symlink(std::filesystem::absolute(fixture / "model.safetensors"), dir / "model.safetensors");
   return dir;
-}
-
-std::string loadError(const std::filesystem::path& dir) {
-  try {
-    loadViTCheckpoint(dir.string());
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(CRadio, ConfigIsRecognisedByItsArchitecture) {

@@ -17,23 +17,8 @@
 namespace artvs {
 namespace {
 
-std::string loadError(const std::filesystem::path& dir) {
-  try {
-    loadViTCheckpoint(dir.string());
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
-std::string configError(const nlohmann::json& config) {
-  try {
-    parseViTConfig(config.dump(), "config.json");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::configError;
+using test::loadError;
 
 TEST(VitConfig, ReadsSizesAndEpsFromTheFile) {
   const ViTConfig c = parseViTConfig(test::tinyDinov2Config().dump(), "config.json");
