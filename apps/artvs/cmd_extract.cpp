@@ -13,8 +13,8 @@ namespace artvs::cli {
 namespace {
 
 struct ExtractArgs {
-  std::string model, image, out, size, pos_interp, precision = "f32";
-  int threads = 0;
+  std::string model, image, out, size;
+  BackboneFlags backbone;
 };
 
 cv::Size parseSize(const std::string& text) {
@@ -26,10 +26,7 @@ cv::Size parseSize(const std::string& text) {
 }
 
 void runExtract(const ExtractArgs& args) {
-  BackboneOptions options;
-  options.threads = args.threads;
-  options.precision = args.precision == "bf16" ? Precision::BF16 : Precision::F32;
-  if (!args.pos_interp.empty()) options.pos_interp = parsePosInterp(args.pos_interp);
+  const BackboneOptions options = backboneOptions(args.backbone);
   const cv::Mat image = cv::imread(args.image, cv::IMREAD_COLOR);
   if (image.empty()) throw Error("cannot read image: " + args.image);
   auto backbone = openBackbone(args.model, options);
@@ -63,13 +60,25 @@ void addExtractCommand(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "output .npy file")->required();
   cmd->add_option("--size", args->size, "model input size WxH (multiples of the patch size); default: the image size");
-  cmd->add_option("--pos-interp", args->pos_interp,
+  addBackboneFlags(cmd, args->backbone);
+  cmd->callback([args] { runExtract(*args); });
+}
+
+void addBackboneFlags(CLI::App* cmd, BackboneFlags& flags) {
+  cmd->add_option("--pos-interp", flags.pos_interp,
                   "position-table resize: hf (default), official (DINOv2 torch.hub) or align-corners (C-RADIOv3 "
                   "before June 2025)")
       ->check(CLI::IsMember({"hf", "official", "align-corners"}));
-  cmd->add_option("--precision", args->precision, "f32 (default) or bf16")->check(CLI::IsMember({"f32", "bf16"}));
-  cmd->add_option("--threads", args->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
-  cmd->callback([args] { runExtract(*args); });
+  cmd->add_option("--precision", flags.precision, "f32 (default) or bf16")->check(CLI::IsMember({"f32", "bf16"}));
+  cmd->add_option("--threads", flags.threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
+}
+
+BackboneOptions backboneOptions(const BackboneFlags& flags) {
+  BackboneOptions options;
+  options.threads = flags.threads;
+  options.precision = flags.precision == "bf16" ? Precision::BF16 : Precision::F32;
+  if (!flags.pos_interp.empty()) options.pos_interp = parsePosInterp(flags.pos_interp);
+  return options;
 }
 
 }  // namespace artvs::cli

@@ -86,9 +86,10 @@ void addServoCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("servo", "One servo step on your own images: matches, twist and an overlay");
   struct Options {
     std::string desired, current, depth, intrinsics, method = "artvs", backbone = "builtin", tiled_backbone,
-                                                     phase = "coarse", out, pos_interp, precision = "f32";
+                                                     phase = "coarse", out;
+    BackboneFlags backbone_flags;
     double gain = 0.1;
-    int matches = 24, threads = 0;
+    int matches = 24;
     uint64_t seed = 0;
     bool align = false;
   };
@@ -102,12 +103,7 @@ void addServoCommand(CLI::App& app) {
   cmd->add_option("--tiled-backbone", o->tiled_backbone,
                   "ART-VS tiled phase only: another backbone (default: --backbone; builtin-centred for builtin)");
   cmd->add_option("--phase", o->phase, "ART-VS phase: coarse | tiled")->check(CLI::IsMember({"coarse", "tiled"}));
-  cmd->add_option("--pos-interp", o->pos_interp,
-                  "position-table resize: hf (default), official (DINOv2 torch.hub) or align-corners (C-RADIOv3 "
-                  "before June 2025)")
-      ->check(CLI::IsMember({"hf", "official", "align-corners"}));
-  cmd->add_option("--precision", o->precision, "f32 (default) or bf16")->check(CLI::IsMember({"f32", "bf16"}));
-  cmd->add_option("--threads", o->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  addBackboneFlags(cmd, o->backbone_flags);
   cmd->add_option("--gain", o->gain, "IBVS gain (0.1 on the robot)");
   cmd->add_option("--matches", o->matches, "correspondences K");
   cmd->add_option("--seed", o->seed, "sampling seed");
@@ -127,9 +123,7 @@ void addServoCommand(CLI::App& app) {
       if (o->method != "artvs") throw Error("--phase tiled needs --method artvs");
       mc.vit.phase = Phase::Tiled;
     }
-    mc.backbone_options.threads = o->threads;
-    mc.backbone_options.precision = o->precision == "bf16" ? Precision::BF16 : Precision::F32;
-    if (!o->pos_interp.empty()) mc.backbone_options.pos_interp = parsePosInterp(o->pos_interp);
+    mc.backbone_options = backboneOptions(o->backbone_flags);
     auto method = makeMethod(mc);
     method->setDesired(Frame{desired, cv::Mat(), std::nullopt}, o->seed);
     const Frame frame{current, depth, std::nullopt};

@@ -1,8 +1,21 @@
 #pragma once
 // Each subcommand of the `artvs` program lives in its own cmd_*.cpp and registers itself on the CLI11 app.
+#include <string>
+
 #include <CLI/CLI.hpp>
 
+#include "artvs/backbone/backbone.h"
+
 namespace artvs::cli {
+
+// The backbone flags --pos-interp, --precision and --threads of the commands that open a backbone (extract, servo),
+// as text until parsed by backboneOptions(); `artvs sim` takes the same keys through its settings table.
+struct BackboneFlags {
+  std::string pos_interp, precision = "f32";
+  int threads = 0;
+};
+void addBackboneFlags(CLI::App* cmd, BackboneFlags& flags);
+BackboneOptions backboneOptions(const BackboneFlags& flags);
 
 void addPosesCommand(CLI::App& app);    // artvs poses: the benchmark's initial poses as CSV
 void addSimCommand(CLI::App& app);      // artvs sim: simulated servoing trials -> JSONL
