@@ -41,6 +41,17 @@ void runAll(ViTModel& model, ViTWorkspace& workspace, const std::vector<Input>& 
     }
 }
 
+// Two runAll calls at the same time on two threads; returns their mismatch counts.
+std::pair<int, int> runOnTwoThreads(ViTModel& ma, ViTWorkspace& wa, const std::vector<Input>& ia, ViTModel& mb,
+                                    ViTWorkspace& wb, const std::vector<Input>& ib, int rounds) {
+  int bad_a = 0, bad_b = 0;
+  std::thread ta(runAll, std::ref(ma), std::ref(wa), std::cref(ia), rounds, &bad_a);
+  std::thread tb(runAll, std::ref(mb), std::ref(wb), std::cref(ib), rounds, &bad_b);
+  ta.join();
+  tb.join();
+  return {bad_a, bad_b};
+}
+
 TEST(ViTWorkspace, OneModelTwoThreadsEachWithItsOwnWorkspace) {
   ARTVS_REQUIRE_SHARED(dir, "fixtures/vit/dinov3_vits16");
   const ViTCheckpoint c = loadViTCheckpoint(dir.string());
@@ -51,13 +62,7 @@ TEST(ViTWorkspace, OneModelTwoThreadsEachWithItsOwnWorkspace) {
   // Each thread walks the cases in its own order, so the two run different shapes at the same time.
   std::vector<Input> reversed(inputs.rbegin(), inputs.rend());
   ViTWorkspace a, b;
-  int bad_a = 0, bad_b = 0;
-  std::thread ta(runAll, std::ref(model), std::ref(a), std::cref(inputs), 3, &bad_a);
-  std::thread tb(runAll, std::ref(model), std::ref(b), std::cref(reversed), 3, &bad_b);
-  ta.join();
-  tb.join();
-  EXPECT_EQ(bad_a, 0);
-  EXPECT_EQ(bad_b, 0);
+  EXPECT_EQ(runOnTwoThreads(model, a, inputs, model, b, reversed, 3), std::make_pair(0, 0));
   // Sized once per shape: the largest case's buffers, reported.
   EXPECT_GT(a.bytes(), 0u);
   EXPECT_EQ(a.bytes(), b.bytes());
@@ -71,13 +76,7 @@ TEST(ViTWorkspace, TwoModelsOnTwoThreads) {
   ViTModel mr(cr.config, cr.weights, Precision::F32, PosInterp::Hf, 1);
   const std::vector<Input> in_d = fixtureInputs(dino, md), in_r = fixtureInputs(radio, mr);
   ViTWorkspace wd, wr;
-  int bad_d = 0, bad_r = 0;
-  std::thread td(runAll, std::ref(md), std::ref(wd), std::cref(in_d), 2, &bad_d);
-  std::thread tr(runAll, std::ref(mr), std::ref(wr), std::cref(in_r), 2, &bad_r);
-  td.join();
-  tr.join();
-  EXPECT_EQ(bad_d, 0);
-  EXPECT_EQ(bad_r, 0);
+  EXPECT_EQ(runOnTwoThreads(md, wd, in_d, mr, wr, in_r, 2), std::make_pair(0, 0));
   EXPECT_GT(wr.bytes(), wd.bytes());  // ViT-B activations are wider than ViT-S ones
 }
 

@@ -70,13 +70,6 @@ dnnl::matmul::primitive_desc PackedLinear::describe(int rows, const memory::desc
   return dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, weights_md, bias, dst), attr, dnnlEngine());
 }
 
-size_t PackedLinear::maxScratchBytes() const {
-  const std::shared_lock lock(*by_rows_mutex_);
-  size_t bytes = 0;
-  for (const auto& [rows, c] : by_rows_) bytes = std::max(bytes, c.scratch_bytes);
-  return bytes;
-}
-
 PackedLinear::Compiled& PackedLinear::compiled(int rows) {
   {
     const std::shared_lock lock(*by_rows_mutex_);

@@ -37,8 +37,6 @@ class PackedLinear {
   void run(const void* src, void* dst, int rows, ComputeBuffer& scratch);
   // Creates the primitive for this row count (run() does it on first use); thread-safe.
   void prepare(int rows) { compiled(rows); }
-  // The largest scratchpad of the prepared row counts.
-  size_t maxScratchBytes() const;
   int in() const { return in_; }
   int out() const { return out_; }
 
