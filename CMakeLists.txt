@@ -64,19 +64,21 @@ endfunction()
 configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/artvs/version.h @ONLY)
 
 # Dependencies point one way: core <- engine <- backbone; core <- features <- matching; backbone, matching <- servoing
-# <- simulation <- benchmark <- apps. engine is the OpenCV-free ViT numerics; backbone puts images in front of it.
+# <- simulation <- benchmark <- apps; servoing <- live (the robot-side loop) <- ros. engine is the OpenCV-free ViT
+# numerics; backbone puts images in front of it.
 add_subdirectory(src/artvs/core)
 add_subdirectory(src/artvs/engine)
 add_subdirectory(src/artvs/backbone)
 add_subdirectory(src/artvs/features)
 add_subdirectory(src/artvs/matching)
 add_subdirectory(src/artvs/servoing)
+add_subdirectory(src/artvs/live)
 add_subdirectory(src/artvs/simulation)
 add_subdirectory(src/artvs/benchmark)
 
 # The one library users link: everything above.
 add_library(artvs INTERFACE)
-target_link_libraries(artvs INTERFACE artvs_benchmark)
+target_link_libraries(artvs INTERFACE artvs_benchmark artvs_live)
 add_library(artvs::artvs ALIAS artvs)
 
 # `cmake --install`: headers (umbrella <artvs/artvs.h>), the module libraries, the CLI and artvsConfig.cmake with
@@ -85,6 +87,7 @@ include(cmake/artvsInstall.cmake)
 
 add_subdirectory(apps/artvs)
 add_subdirectory(python)  # the Python module artvs (python/CMakeLists.txt; ARTVS_BUILD_PYTHON)
+add_subdirectory(ros)     # the ROS 1 nodes (ros/CMakeLists.txt; ARTVS_BUILD_ROS, on where roscpp is installed)
 
 if(ARTVS_BUILD_TESTS)
   enable_testing()

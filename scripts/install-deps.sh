@@ -12,6 +12,10 @@ PACKAGES=(
   clang-format cppcheck  # make lint
   slurm-wlm munge  # cluster campaigns (scripts/campaign.py); the test starts a private single-node Slurm
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module artvs (python/) and its tests
+  # ROS 1 from Debian (ros/): the nodes, their tests' private rosmaster, rosbag record and rostopic for the bag test
+  libroscpp-dev libcv-bridge-dev libtf2-ros-dev libtf2-eigen-dev librosbag-dev libstd-srvs-dev
+  libmessage-filters-dev libgeometry-msgs-dev libsensor-msgs-dev libdiagnostic-msgs-dev
+  python3-rosmaster python3-roslaunch python3-rosbag python3-rostopic
 )
 # Optional: Debian's PyTorch for the speed comparison script (scripts/compare-torch.py).
 if [ "${ARTVS_WITH_TORCH:-0}" = "1" ]; then PACKAGES+=(python3-torch python3-numpy); fi

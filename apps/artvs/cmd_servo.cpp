@@ -8,6 +8,7 @@
 
 #include "artvs/core/error.h"
 #include "artvs/core/npy.h"
+#include "artvs/live/match_overlay.h"
 #include "artvs/servoing/ibvs.h"
 #include "artvs/servoing/method_factory.h"
 #include "commands.h"
@@ -52,32 +53,6 @@ CameraIntrinsics parseIntrinsics(const std::string& text, cv::Size size) {
   k.width = size.width;
   k.height = size.height;
   return k;
-}
-
-cv::Scalar tileColour(int tile) {
-  if (tile < 0) return {0, 255, 0};
-  // Golden-angle hues so that neighbouring tiles differ.
-  cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar((tile * 37) % 180, 230, 255)), bgr;
-  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
-  const auto c = bgr.at<cv::Vec3b>(0, 0);
-  return {static_cast<double>(c[0]), static_cast<double>(c[1]), static_cast<double>(c[2])};
-}
-
-// Desired image left, current image right, one line per correspondence (coloured by tile in the tiled phase).
-cv::Mat drawOverlay(const cv::Mat& desired, const cv::Mat& current, const Correspondences& matches) {
-  const int h = std::max(desired.rows, current.rows);
-  cv::Mat canvas(h, desired.cols + current.cols, CV_8UC3, cv::Scalar(255, 255, 255));
-  desired.copyTo(canvas(cv::Rect(0, 0, desired.cols, desired.rows)));
-  current.copyTo(canvas(cv::Rect(desired.cols, 0, current.cols, current.rows)));
-  const int r = std::max(3, h / 200), t = std::max(1, h / 500);
-  for (const auto& m : matches) {
-    const cv::Point2d a(m.desired.x(), m.desired.y()), b(m.current.x() + desired.cols, m.current.y());
-    const cv::Scalar c = tileColour(m.tile);
-    cv::line(canvas, a, b, c, t, cv::LINE_AA);
-    cv::circle(canvas, a, r, c, t, cv::LINE_AA);
-    cv::circle(canvas, b, r, c, t, cv::LINE_AA);
-  }
-  return canvas;
 }
 
 }  // namespace
@@ -155,7 +130,7 @@ void addServoCommand(CLI::App& app) {
       std::printf("twist (vx vy vz [m/s] wx wy wz [rad/s]): %.6f %.6f %.6f %.6f %.6f %.6f\n", out.command[0],
                   out.command[1], out.command[2], out.command[3], out.command[4], out.command[5]);
     else std::printf("twist: 0 0 0 0 0 0 (iteration skipped: %s)\n", out.reason.c_str());
-    if (!o->out.empty() && !cv::imwrite(o->out, drawOverlay(desired, current, step.matches)))
+    if (!o->out.empty() && !cv::imwrite(o->out, drawMatchOverlay(desired, current, step.matches)))
       throw Error("cannot write overlay " + o->out);
   });
 }

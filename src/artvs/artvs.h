@@ -5,6 +5,7 @@
 //   control law   IbvsController, PointFeatures                                            servoing/ibvs.h
 //   simulator     PosterScene, Renderer, the 500 initial poses, runTrial                   simulation/
 //   benchmark     SimRunConfig from preset keys, runSimulation, the report                 benchmark/
+//   live robot    LiveServo (alignment roll, stop rules, faults, grasp), CommandFilter     live/
 // Images and depth are cv::Mat (8-bit BGR, float32 metres), geometry is Eigen (Pose, Twist: core/types.h).
 #include "artvs/version.h"
 
@@ -20,6 +21,12 @@
 #include "artvs/servoing/method_factory.h"
 #include "artvs/servoing/point_features.h"
 #include "artvs/servoing/servo_method.h"
+
+#include "artvs/live/depth_image.h"
+#include "artvs/live/grasp.h"
+#include "artvs/live/live_servo.h"
+#include "artvs/live/twist_frame.h"
+#include "artvs/live/twist_safety.h"
 
 #include "artvs/simulation/perturbation.h"
 #include "artvs/simulation/poses.h"

@@ -150,32 +150,36 @@ SimRunConfig withLabel(SimRunConfig config) {
 
 }  // namespace
 
-SimTrials::SimTrials(const SimRunConfig& config)
+SimTrials::SimTrials(const SimRunConfig& config, const CameraIntrinsics& camera)
     : config_(withLabel(config)),
       poses_(sampleInitialPoses(poseSetOf(config_))),
       scene_(loadPosterScene(config_.poster)),
-      camera_(simulationCamera()),
+      camera_(camera),
       desired_wMc_(desiredCameraPose()),
-      clean_(scene_, camera_),
+      clean_(std::make_shared<const Renderer>(scene_, camera_)),
       desired_([this] {
-        RenderedFrame d = clean_.render(desired_wMc_);
+        RenderedFrame d = clean_->render(desired_wMc_);
         return Frame{d.image, d.depth, desired_wMc_};
       }()),
       factory_(config_.method, simulationMethods(scene_, camera_)) {}
 
-TrialResult SimTrials::run(int index) const {
+SimTrials::Setup SimTrials::setup(int index) const {
   if (index < 0 || index >= static_cast<int>(poses_.size()))
     throw Error("trial index " + std::to_string(index) + " outside [0, trials)");
-  std::unique_ptr<Renderer> perturbed;
+  Setup s{clean_, poses_[static_cast<size_t>(index)].wMc, methodSeed(config_.seed, index)};
   if (config_.perturb) {
     Rng rng(perturbationSeed(config_.seed, index));
     PosterScene p = scene_;
     p.texture = perturbTexture(scene_.texture, rng, config_.perturbation);
-    perturbed = std::make_unique<Renderer>(p, camera_);
+    s.renderer = std::make_shared<const Renderer>(p, camera_);
   }
+  return s;
+}
+
+TrialResult SimTrials::run(int index) const {
+  const Setup s = setup(index);
   const std::unique_ptr<ServoMethod> method = factory_.make();
-  TrialResult r = runTrial(*method, desired_, desired_wMc_, perturbed ? *perturbed : clean_,
-                           poses_[static_cast<size_t>(index)].wMc, methodSeed(config_.seed, index), config_.trial);
+  TrialResult r = runTrial(*method, desired_, desired_wMc_, *s.renderer, s.initial_wMc, s.method_seed, config_.trial);
   r.index = index;
   r.perturbed = config_.perturb;
   return r;

@@ -2,6 +2,7 @@
 // The simulation benchmark: poses x one method x one condition -> one JSON object per trial (JSONL), with progress.
 // Any single trial can be replayed alone from (seed, index).
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -61,10 +62,24 @@ nlohmann::json trialToJson(const TrialResult& result, const SimRunConfig& config
 // perturbed texture and method seed), so a record replays alone.
 class SimTrials {
  public:
-  explicit SimTrials(const SimRunConfig& config);  // validates the configuration; loads poster and backbones
-  SimTrials(const SimTrials&) = delete;            // the renderer and the oracle refer to the scene held here
+  // Validates the configuration; loads poster and backbones. `camera`: the benchmark's unless a caller (the ROS
+  // camera node at another resolution) renders at another.
+  explicit SimTrials(const SimRunConfig& config, const CameraIntrinsics& camera = simulationCamera());
+  SimTrials(const SimTrials&) = delete;  // the renderer and the oracle refer to the scene held here
   SimTrials& operator=(const SimTrials&) = delete;
   TrialResult run(int index) const;  // index and perturbed filled in
+  // What run(index) servoes on, for a caller that runs the loop itself (the ROS camera node): the renderer of the
+  // trial's (perturbed) texture, its initial pose and the method's seed.
+  struct Setup {
+    std::shared_ptr<const Renderer> renderer;
+    Pose initial_wMc;
+    uint64_t method_seed = 0;
+  };
+  Setup setup(int index) const;
+  const Frame& desired() const { return desired_; }
+  const Pose& desiredPose() const { return desired_wMc_; }
+  const CameraIntrinsics& camera() const { return camera_; }
+  int poseCount() const { return static_cast<int>(poses_.size()); }
   // The trial's JSONL record, under the run's label (the method's name when unset), with the peak RSS so far.
   nlohmann::json record(const TrialResult& result) const;
   const SimRunConfig& config() const { return config_; }
@@ -75,7 +90,7 @@ class SimTrials {
   PosterScene scene_;
   CameraIntrinsics camera_;
   Pose desired_wMc_;
-  Renderer clean_;
+  std::shared_ptr<const Renderer> clean_;
   Frame desired_;
   MethodFactory factory_;
 };

@@ -71,7 +71,8 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
 
   // One set of image and depth buffers for the whole trial: the renderer overwrites them every iteration.
   RenderedFrame buffers;
-  int pose_settled = 0, pixel_settled = 0, velocity_settled = 0, failures = 0;
+  ConvergenceMonitor monitor(config.stopRules());
+  int pose_settled = 0;
   bool diverged = false;
   res.stop_reason = "max_iterations";
   for (int it = 0; it < config.max_iterations; ++it) {
@@ -92,14 +93,10 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     res.iterations = it + 1;
     if (step.phase == Phase::Tiled && res.switch_iteration < 0) res.switch_iteration = it;
 
-    if (out.valid) {
-      failures = 0;
-    } else {
-      ++res.skipped_iterations;
-      if (++failures >= config.max_consecutive_failures) {
-        res.stop_reason = "no_matches";
-        break;
-      }
+    if (!out.valid) ++res.skipped_iterations;
+    if (monitor.tooManyFailures(out.valid)) {
+      res.stop_reason = "no_matches";
+      break;
     }
     wMc = integrateBodyTwist(wMc, out.command, config.clock.step(compute_s));
     res.et_cm = translationErrorCm(wMc, desired_wMc);
@@ -117,22 +114,14 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
       break;
     }
     pose_settled = (res.et_cm < 0.1 && res.er_deg < 0.1) ? pose_settled + 1 : 0;
-    pixel_settled = (out.valid && mean_px <= 0.5) ? pixel_settled + 1 : 0;
-    velocity_settled =
-        (out.valid && out.command.cwiseAbs().maxCoeff() < config.velocity_settled) ? velocity_settled + 1 : 0;
-    if (it + 1 >= config.early_stop_after) {
-      if (pose_settled >= config.pose_settled_iterations) {
-        res.stop_reason = "converged_pose";
-        break;
-      }
-      if (pixel_settled >= config.pixel_settled_iterations) {
-        res.stop_reason = "converged_pixels";
-        break;
-      }
-      if (velocity_settled >= config.velocity_settled_iterations) {
-        res.stop_reason = "velocity_settled";
-        break;
-      }
+    const std::optional<std::string> settled = monitor.settled(it + 1, out.valid, mean_px, out.command);
+    if (it + 1 >= config.early_stop_after && pose_settled >= config.pose_settled_iterations) {
+      res.stop_reason = "converged_pose";
+      break;
+    }
+    if (settled) {
+      res.stop_reason = *settled;
+      break;
     }
   }
   if (res.iterations == 0) {

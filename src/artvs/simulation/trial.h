@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "artvs/servoing/convergence.h"
 #include "artvs/servoing/ibvs.h"
 #include "artvs/servoing/servo_method.h"
 #include "artvs/simulation/clock.h"
@@ -26,6 +27,11 @@ struct TrialConfig {
   int velocity_settled_iterations = 100;
   double velocity_settled = 1e-4;     // every component of the command below this
   int max_consecutive_failures = 10;  // iterations without enough matches -> abort
+
+  StopRules stopRules() const {  // the rules a live run applies too (convergence.h)
+    return {early_stop_after, pixel_settled_iterations, 0.5, velocity_settled_iterations,
+            velocity_settled, max_consecutive_failures};
+  }
 };
 
 struct IterationTrace {

@@ -1,0 +1,105 @@
+#pragma once
+// artvs_servo_node: the library's LiveServo behind ROS 1 topics (docs/ros.md). Colour, aligned depth and
+// camera_info are synchronised by approximate time on queues of one (the newest frame only); the method runs on its
+// own thread so that the watchdog and the services answer while it computes.
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <message_filters/subscriber.h>
+#include <message_filters/sync_policies/approximate_time.h>
+#include <message_filters/synchronizer.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <std_srvs/Trigger.h>
+
+#include "artvs/live/live_servo.h"
+#include "ros_io.h"
+
+namespace artvs::ros_nodes {
+
+// What one synchronised frame produced; the live node publishes it, the offline replay writes it.
+struct FrameResult {
+  std::optional<geometry_msgs::TwistStamped> twist;  // empty: nothing is published for this frame
+  std::optional<double> alignment_roll_rad;
+  bool close_gripper = false;
+  std::string state_json;
+  Correspondences matches;
+  cv::Mat image;         // the current colour image, for the overlay
+  double convert_s = 0;  // message -> cv::Mat and the frame checks
+};
+
+// The node's logic without its ROS plumbing, shared by the live node and `_bag:=` replay.
+class ServoCore {
+ public:
+  explicit ServoCore(const ros_io::ParamLookup& param);  // reads the parameters (docs/ros.md); Error when bad
+  FrameResult process(const sensor_msgs::Image& colour, const sensor_msgs::Image& depth,
+                      const sensor_msgs::CameraInfo& info);
+  FrameResult fault(const std::string& reason, const ros::Time& stamp, const std::string& frame_id);
+  // Desired view: from a file, a message or the last good frame. Error with the reason when unusable.
+  void setDesiredFromFile(const std::string& path);
+  void setDesired(const sensor_msgs::Image& image);
+  void setDesired(const cv::Mat& image);
+  void captureDesired();
+  void start();
+  void stop(const std::string& reason);
+  void reset();
+  bool autostart() const { return autostart_; }
+  bool running() const { return servo_->running(); }
+  bool hasDesired() const { return servo_->hasDesired(); }
+  const cv::Mat& desiredImage() const { return desired_image_; }
+  std::string stateJson(const ros::Time& stamp) const;
+
+ private:
+  std::unique_ptr<LiveServo> servo_;
+  bool autostart_ = false;
+  bool started_once_ = false;
+  double max_stamp_age_ = 0;
+  cv::Mat desired_image_, last_image_;
+  ros::Time last_stamp_;
+};
+
+class ServoNode {
+ public:
+  ServoNode(ros::NodeHandle nh, ros::NodeHandle private_nh);
+  ~ServoNode();
+  void shutdown();  // stops the method thread and publishes a last zero twist
+  ServoNode(const ServoNode&) = delete;
+  ServoNode& operator=(const ServoNode&) = delete;
+
+ private:
+  using SyncPolicy =
+      message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::Image, sensor_msgs::CameraInfo>;
+  void onFrame(const sensor_msgs::ImageConstPtr& colour, const sensor_msgs::ImageConstPtr& depth,
+               const sensor_msgs::CameraInfoConstPtr& info);
+  void onWatchdog(const ros::WallTimerEvent&);
+  void publish(const FrameResult& result);
+  bool trigger(std_srvs::Trigger::Response& res, const std::function<void()>& action, const std::string& what);
+
+  ros::NodeHandle nh_, pnh_;
+  ServoCore core_;
+  std::mutex mutex_;  // core_ and the publishers' ordering
+  ros::CallbackQueue frame_queue_;
+  ros::NodeHandle frames_nh_;
+  message_filters::Subscriber<sensor_msgs::Image> colour_sub_, depth_sub_;
+  message_filters::Subscriber<sensor_msgs::CameraInfo> info_sub_;
+  message_filters::Synchronizer<SyncPolicy> sync_;
+  ros::Subscriber colour_seen_, depth_seen_, info_seen_, desired_sub_;
+  ros::Publisher cmd_pub_, state_pub_, debug_pub_, roll_pub_, gripper_pub_;
+  std::vector<ros::ServiceServer> services_;
+  ros::WallTimer watchdog_;
+  double timeout_s_ = 0.5;
+  double gripper_close_value_ = 1.0;
+  std::atomic<double> colour_wall_{0}, depth_wall_{0}, info_wall_{0}, frame_wall_{0};
+  std::string frame_id_ = "camera_color_optical_frame";
+  bool faulted_ = false;
+  std::thread worker_;
+  std::atomic<bool> quit_{false};
+};
+
+}  // namespace artvs::ros_nodes

@@ -1,0 +1,1 @@
+artvs_module(live DEPS artvs_servoing)

@@ -1,0 +1,214 @@
+#include "artvs/live/live_servo.h"
+
+#include <cmath>
+#include <exception>
+
+#include "artvs/core/error.h"
+#include "artvs/core/timer.h"
+#include "artvs/live/depth_image.h"
+
+namespace artvs {
+
+const char* liveStateName(LiveState state) {
+  switch (state) {
+    case LiveState::Idle: return "idle";
+    case LiveState::Aligning: return "aligning";
+    case LiveState::Servoing: return "servoing";
+    case LiveState::Converged: return "converged";
+    case LiveState::Grasping: return "grasping";
+    case LiveState::Done: return "done";
+    case LiveState::Stopped: return "stopped";
+  }
+  return "?";
+}
+
+LiveServo::LiveServo(std::unique_ptr<ServoMethod> method, const LiveServoConfig& config)
+    : method_(std::move(method)), config_(config), filter_(config.limits), monitor_(config.stop) {
+  if (!method_) throw Error("LiveServo needs a method");
+  if (config.max_iterations < 1) throw Error("max_iterations must be >= 1");
+  if (!(config.roll_speed > 0) || !(config.nominal_period > 0))
+    throw Error("roll_speed and nominal_period must be > 0");
+}
+
+bool LiveServo::running() const {
+  return pending_start_ || report_.state == LiveState::Aligning || report_.state == LiveState::Servoing ||
+         report_.state == LiveState::Grasping;
+}
+
+void LiveServo::setDesired(const Frame& desired) {
+  if (desired.image.empty()) throw Error("the desired image is empty");
+  const bool was_running = running();
+  desired_ = desired;
+  if (was_running) stop("desired_replaced");
+}
+
+void LiveServo::start() {
+  if (!hasDesired()) throw Error("no desired image: set one before starting");
+  reset();
+  pending_start_ = true;
+}
+
+void LiveServo::stop(const std::string& reason) {
+  pending_start_ = false;
+  grasp_.reset();
+  report_.state = LiveState::Stopped;
+  report_.stop_reason = reason;
+}
+
+void LiveServo::reset() {
+  pending_start_ = false;
+  grasp_.reset();
+  control_.reset();
+  monitor_.reset();
+  report_ = LiveReport{};
+  ramp_pending_ = true;
+  have_last_t_ = false;
+  last_dt_ = last_wz_ = roll_done_ = roll_target_ = 0;
+}
+
+LiveOutput LiveServo::zero(const std::string& fault) {
+  LiveOutput out;
+  report_.fault = fault;
+  out.report = report_;
+  return out;
+}
+
+LiveOutput LiveServo::fault(const std::string& reason) {
+  ramp_pending_ = true;
+  return zero(reason);
+}
+
+LiveOutput LiveServo::step(const Frame& frame, const CameraIntrinsics& camera, double t) {
+  if (have_last_t_) last_dt_ = t - last_t_;
+  have_last_t_ = true;
+  last_t_ = t;
+  report_.fault.clear();
+  report_.method_s = 0;
+  try {
+    if (pending_start_) return beginRun(frame);
+    switch (report_.state) {
+      case LiveState::Aligning: return roll();
+      case LiveState::Servoing: return servo(frame, camera, t);
+      case LiveState::Grasping: return grasp(t);
+      default: return zero("");
+    }
+  } catch (const std::exception& e) {
+    // A method that throws on a live frame must not take the controller down: zero twist, say why, go on.
+    ramp_pending_ = true;
+    return zero(std::string("method_error: ") + e.what());
+  }
+}
+
+LiveOutput LiveServo::beginRun(const Frame& frame) {
+  pending_start_ = false;
+  method_->setDesired(desired_, config_.seed);
+  report_.state = LiveState::Servoing;
+  if (!config_.rotation_alignment) return zero("");
+  Stopwatch sw;
+  const std::optional<int> a = method_->alignRotation(frame);
+  report_.method_s = sw.seconds();
+  if (!a) return zero("");
+  report_.rotation_deg = *a;
+  // The camera rolls by -a; the shorter way round (270 -> +90).
+  double target = -*a;
+  while (target <= -180) target += 360;
+  while (target > 180) target -= 360;
+  roll_target_ = target * M_PI / 180.0;
+  roll_done_ = 0;
+  last_wz_ = 0;
+  if (config_.external_alignment) {
+    LiveOutput out = zero("");
+    out.has_command = false;
+    out.alignment_roll_rad = roll_target_;
+    return out;
+  }
+  if (std::abs(roll_target_) <= config_.roll_tolerance_rad) return zero("");
+  report_.state = LiveState::Aligning;
+  return roll();
+}
+
+LiveOutput LiveServo::roll() {
+  roll_done_ += last_wz_ * std::max(0.0, last_dt_);  // what the previous command rolled until this frame
+  // The speed that ends the roll at the next frame assumes the last frame interval repeats.
+  const double period = last_dt_ > 0 ? last_dt_ : config_.nominal_period;
+  const double remaining = roll_target_ - roll_done_;
+  LiveOutput out;
+  if (std::abs(remaining) <= config_.roll_tolerance_rad) {
+    report_.state = LiveState::Servoing;
+    last_wz_ = 0;
+    out.report = report_;
+    return out;  // zero for this frame; servoing starts with the next one
+  }
+  const double speed = std::min({config_.roll_speed, config_.limits.max_angular, std::abs(remaining) / period});
+  out.command[5] = std::copysign(speed, remaining);
+  last_wz_ = out.command[5];
+  out.report = report_;
+  return out;
+}
+
+LiveOutput LiveServo::servo(const Frame& frame, const CameraIntrinsics& camera, double t) {
+  if (!control_ || camera.fx != camera_.fx || camera.fy != camera_.fy || camera.cx != camera_.cx ||
+      camera.cy != camera_.cy || camera.width != camera_.width || camera.height != camera_.height) {
+    control_.emplace(camera, config_.ibvs);
+    camera_ = camera;
+  }
+  if (ramp_pending_) {
+    filter_.restartRamp(t);
+    ramp_pending_ = false;
+  }
+  Stopwatch sw;
+  MethodStep step = method_->match(frame);
+  const PointFeatures features = control_->features(step.matches, frame.depth);
+  const IbvsOutput law = control_->update(features);
+  report_.method_s = sw.seconds();
+  report_.iteration += 1;
+  report_.phase = step.phase;
+  report_.matches = static_cast<int>(step.matches.size());
+  report_.mean_px = meanPixelError(step.matches);
+
+  LiveOutput out;
+  std::string why;
+  if (law.valid) {
+    out.command = filter_.apply(law.command, t, &why);
+  } else {
+    why = law.reason.empty() ? "too_few_points" : law.reason;
+  }
+  report_.fault = why;
+  if (monitor_.tooManyFailures(law.valid && why.empty())) {
+    stop("no_matches");
+    out.command.setZero();
+  } else if (const auto settled = monitor_.settled(report_.iteration, law.valid, report_.mean_px, law.command)) {
+    report_.state = LiveState::Converged;
+    report_.converged = true;
+    report_.stop_reason = *settled;
+    if (config_.grasp.enabled) {
+      std::vector<Eigen::Vector2d> points;
+      for (const Correspondence& m : step.matches) points.push_back(m.current);
+      try {
+        grasp_.emplace(config_.grasp, medianDepthAt(frame.depth, points));
+        report_.state = LiveState::Grasping;
+        report_.grasp_descent_m = grasp_->descent();
+      } catch (const Error& e) {
+        report_.fault = std::string("grasp_refused: ") + e.what();
+      }
+    }
+  } else if (report_.iteration >= config_.max_iterations) {
+    stop("max_iterations");
+  }
+  out.matches = std::move(step.matches);
+  out.report = report_;
+  return out;
+}
+
+LiveOutput LiveServo::grasp(double t) {
+  const GraspSequence::Step s = grasp_->step(t);
+  LiveOutput out;
+  out.command = saturateTwist(s.command, config_.limits.max_linear, config_.limits.max_angular);
+  out.close_gripper = s.close_gripper;
+  report_.grasp_stage = s.stage;
+  if (s.done) report_.state = LiveState::Done;
+  out.report = report_;
+  return out;
+}
+
+}  // namespace artvs

@@ -1,0 +1,106 @@
+#pragma once
+// A servo run on a live camera (LIVE.md): the method and the IBVS law of the simulator, plus what a robot needs
+// around them: rotation alignment executed as a commanded roll, stop rules without ground truth, the safety filter
+// on every command, faults that end in a zero twist with a reason, and the grasp after convergence. Middleware-free:
+// the ROS node (ros/) feeds it frames and publishes what it returns; a ROS 2 node would do the same.
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "artvs/live/grasp.h"
+#include "artvs/live/twist_safety.h"
+#include "artvs/servoing/convergence.h"
+#include "artvs/servoing/ibvs.h"
+#include "artvs/servoing/servo_method.h"
+
+namespace artvs {
+
+struct LiveServoConfig {
+  IbvsParams ibvs;
+  TwistLimits limits;
+  StopRules stop;
+  int max_iterations = 1500;
+  bool rotation_alignment = true;  // when the method offers it
+  // false: the roll is commanded here, about the optical axis, before servoing starts (a robot). true: the caller
+  // executes it (LiveOutput::alignment_roll_rad) before the next frame, as the simulator's instant roll does.
+  bool external_alignment = false;
+  double roll_speed = 0.3;           // rad/s of the commanded alignment roll (the limits apply as well)
+  double roll_tolerance_rad = 1e-3;  // the roll is done when this close
+  double nominal_period = 1.0 / 15;  // s between frames assumed before two frames have been seen
+  GraspConfig grasp;
+  uint64_t seed = 0;  // the method's sampling generator, per run
+};
+
+enum class LiveState { Idle, Aligning, Servoing, Converged, Grasping, Done, Stopped };
+const char* liveStateName(LiveState state);  // "idle", "aligning", ...
+
+// What the state topic says after each frame or fault.
+struct LiveReport {
+  LiveState state = LiveState::Idle;
+  Phase phase = Phase::Coarse;
+  int iteration = 0;  // servo iterations so far in this run (alignment and grasp frames excluded)
+  int matches = 0;
+  double mean_px = 0;
+  bool converged = false;
+  std::string stop_reason;  // why the run ended: converged_pixels, velocity_settled, max_iterations, no_matches, ...
+  std::string fault;        // why the last command was zero although servoing ("" when it was not a fault)
+  int rotation_deg = -1;    // the alignment angle a chosen (-1: not aligned yet / method does not align)
+  double method_s = 0;      // the method's compute for this frame
+  double grasp_descent_m = 0;
+  std::string grasp_stage;
+};
+
+struct LiveOutput {
+  Twist command = Twist::Zero();  // camera optical frame; finite and within the limits
+  bool has_command = true;        // false: nothing to publish for this frame (external alignment handed over)
+  std::optional<double> alignment_roll_rad;  // external alignment: the roll about the optical axis to execute now
+  bool close_gripper = false;
+  Correspondences matches;  // of this iteration, for an overlay
+  LiveReport report;
+};
+
+class LiveServo {
+ public:
+  LiveServo(std::unique_ptr<ServoMethod> method, const LiveServoConfig& config);
+
+  // The goal view; Error when its image is empty. Replacing it during a run stops the run ("desired_replaced").
+  void setDesired(const Frame& desired);
+  bool hasDesired() const { return !desired_.image.empty(); }
+  // Starts a run on the next frame (Error without a desired image); a running run is restarted.
+  void start();
+  void stop(const std::string& reason);  // ends the run: zero commands from now on
+  void reset();                          // back to Idle
+
+  // One frame that passed frameProblem(), with its intrinsics and time stamp t (seconds).
+  LiveOutput step(const Frame& frame, const CameraIntrinsics& camera, double t);
+  // A fault seen outside the method (watchdog, bad input): zero command; the ramp-in restarts when frames return.
+  LiveOutput fault(const std::string& reason);
+
+  const LiveReport& report() const { return report_; }
+  const ServoMethod& method() const { return *method_; }
+  bool running() const;
+
+ private:
+  LiveOutput beginRun(const Frame& frame);
+  LiveOutput roll();
+  LiveOutput servo(const Frame& frame, const CameraIntrinsics& camera, double t);
+  LiveOutput grasp(double t);
+  LiveOutput zero(const std::string& fault);
+
+  std::unique_ptr<ServoMethod> method_;
+  LiveServoConfig config_;
+  CommandFilter filter_;
+  Frame desired_;
+  std::optional<IbvsController> control_;
+  CameraIntrinsics camera_;
+  ConvergenceMonitor monitor_;
+  std::optional<GraspSequence> grasp_;
+  LiveReport report_;
+  bool pending_start_ = false;
+  bool ramp_pending_ = true;  // restart the ramp at the next servo frame (run start, after a fault)
+  double roll_target_ = 0, roll_done_ = 0, last_t_ = 0, last_dt_ = 0, last_wz_ = 0;
+  bool have_last_t_ = false;
+  double last_depth_median_ = 0;
+};
+
+}  // namespace artvs

@@ -1,0 +1,455 @@
+// The ROS 1 layer against the real middleware: a private rosmaster per test (tests run one per process under
+// ctest), the nodes as child processes, this process as the robot, the camera or the observer.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <sstream>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <geometry_msgs/TwistStamped.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <std_msgs/Float64.h>
+#include <std_msgs/String.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <nlohmann/json.hpp>
+
+#include "artvs/benchmark/sim_runner.h"
+#include "artvs/benchmark/sim_settings.h"
+#include "ros_harness.h"
+#include "ros_io.h"
+
+namespace artvs {
+namespace {
+
+using testing::ChildProcess;
+using testing::RosWorld;
+using testing::waitFor;
+
+// Messages of one topic as they arrive (the spinner's threads write, the test reads).
+template <class M>
+class Inbox {
+ public:
+  Inbox(ros::NodeHandle& nh, const std::string& topic) {
+    sub_ = nh.subscribe<M>(topic, 100, [this](const typename M::ConstPtr& m) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      all_.push_back(*m);
+    });
+  }
+  std::vector<M> all() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return all_;
+  }
+  M last() {  // a default message when none arrived yet
+    std::lock_guard<std::mutex> lock(mutex_);
+    return all_.empty() ? M() : all_.back();
+  }
+  size_t size() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return all_.size();
+  }
+  void clear() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    all_.clear();
+  }
+
+ private:
+  ros::Subscriber sub_;
+  std::mutex mutex_;
+  std::vector<M> all_;
+};
+
+nlohmann::json parse(const std_msgs::String& s) { return nlohmann::json::parse(s.data); }
+
+bool isZero(const geometry_msgs::TwistStamped& t) { return ros_io::twistOf(t.twist).cwiseAbs().maxCoeff() == 0.0; }
+
+std::string binary(const std::string& name) { return std::string(ARTVS_BINARY_DIR) + "/bin/" + name; }
+
+void requireRos() {
+  if (!std::filesystem::exists("/usr/bin/rosmaster")) {
+    if (const char* ci = std::getenv("CI"); ci && std::string(ci) == "true")
+      FAIL() << "rosmaster missing (scripts/install-deps.sh installs python3-rosmaster)";
+    GTEST_SKIP() << "SKIPPED: /usr/bin/rosmaster is not installed (scripts/install-deps.sh installs it)";
+  }
+}
+
+const std::vector<std::string> kSimRemaps = {"cmd_vel:=/artvs_servo_node/cmd_vel",
+                                             "alignment_roll:=/artvs_servo_node/alignment_roll",
+                                             "servo_state:=/artvs_servo_node/state"};
+
+std::vector<std::string> concat(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+nlohmann::json readResult(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) return nullptr;
+  return nlohmann::json::parse(f);
+}
+
+// A lock-step trial over ROS; the sim camera node's result record.
+nlohmann::json runOverRos(RosWorld& world, const std::vector<std::string>& servo_args,
+                          const std::vector<std::string>& sim_args, double timeout_s) {
+  const std::string result = world.dir() + "/result.json";
+  ChildProcess& servo = world.start("artvs_servo_node", concat({"_autostart:=true"}, servo_args));
+  ChildProcess& sim =
+      world.start("artvs_sim_camera_node", concat(concat({"_result:=" + result}, sim_args), kSimRemaps));
+  const int rc = sim.wait(timeout_s);
+  servo.stop();
+  EXPECT_EQ(rc, 0) << "sim camera node did not end in time; logs in " << world.dir();
+  return readResult(result);
+}
+
+// (a) Lock-step over ROS ends like `artvs sim` on the same pose and clock (fixed, dt = 1/15 s): the alignment roll
+// applied instantly as the simulator does, no ramp-in and the simulator's per-component clip as the only limit.
+void expectSameAsArtvsSim(const std::string& method, const std::vector<int>& poses) {
+  for (const int index : poses) {
+    SimRunConfig config = simRunConfigFrom({{"method", method}, {"index", std::to_string(index)}});
+    const TrialResult expected = SimTrials(config).run(index);
+    RosWorld world("lockstep_" + method + std::to_string(index));
+    const nlohmann::json got =
+        runOverRos(world,
+                   {"_method:=" + method, "_index:=" + std::to_string(index), "_external_alignment:=true",
+                    "_limits/ramp_in_s:=0", "_limits/max_linear:=1.0", "_limits/max_angular:=1.0"},
+                   {"_index:=" + std::to_string(index), "_instant_alignment:=true"}, 600);
+    ASSERT_FALSE(got.is_null()) << "no result record in " << world.dir();
+    SCOPED_TRACE(method + " pose " + std::to_string(index) + ": " + got.dump());
+    EXPECT_EQ(got["converged"].get<bool>(), expected.converged);
+    EXPECT_NEAR(got["iterations"].get<int>(), expected.iterations, 3);
+    EXPECT_NEAR(got["et_cm"].get<double>(), expected.et_cm, 0.1 * expected.et_cm + 1e-6);
+    EXPECT_NEAR(got["er_deg"].get<double>(), expected.er_deg, 0.1 * expected.er_deg + 1e-6);
+    if (expected.ideal_rotation_deg >= 0) {
+      EXPECT_EQ(got["rotation_deg"].get<int>(), expected.rotation_deg);
+    }
+  }
+}
+
+TEST(RosSlow, LockStepOrbEndsLikeArtvsSim) {
+  requireRos();
+  expectSameAsArtvsSim("orb", {0, 5});
+}
+
+TEST(RosSlow, LockStepBuiltinArtvsEndsLikeArtvsSim) {
+  requireRos();
+  expectSameAsArtvsSim("artvs", {0, 5});
+}
+
+// (a) Free-running: frames at 15 Hz on the wall clock, twists integrated over wall time, the alignment roll
+// commanded by the servo node and executed as a twist, default limits and ramp-in.
+TEST(RosSlow, FreeRunningOrbConverges) {
+  requireRos();
+  RosWorld world("free");
+  const nlohmann::json got =
+      runOverRos(world, {"_method:=orb", "_index:=0"}, {"_index:=0", "_mode:=free", "_rate:=15", "_scale:=0.5"}, 600);
+  ASSERT_FALSE(got.is_null());
+  EXPECT_TRUE(got["converged"].get<bool>()) << got.dump();
+  EXPECT_LT(got["et_cm"].get<double>(), 1.0) << got.dump();
+}
+
+// (b) The camera stops: a zero twist within the timeout, and the state says why.
+TEST(Ros, WatchdogZeroesTheTwistWhenTheCameraStops) {
+  requireRos();
+  RosWorld world("watchdog");
+  Inbox<geometry_msgs::TwistStamped> twists(world.nh(), "/artvs_servo_node/cmd_vel");
+  Inbox<std_msgs::String> states(world.nh(), "/artvs_servo_node/state");
+  ChildProcess& servo = world.start("artvs_servo_node", {"_method:=orb", "_autostart:=true", "_timeout:=0.5"});
+  ChildProcess& sim = world.start("artvs_sim_camera_node",
+                                  concat({"_index:=0", "_mode:=free", "_rate:=15", "_scale:=0.25"}, kSimRemaps));
+  ASSERT_TRUE(waitFor(60,
+                      [&] {
+                        for (const auto& s : states.all())
+                          if (parse(s)["iteration"].get<int>() >= 5) return true;
+                        return false;
+                      }))
+      << "servoing did not start; logs in " << world.dir();
+  ASSERT_TRUE(waitFor(5, [&] { return !twists.all().empty() && !isZero(twists.last()); }));
+  sim.stop();
+  const auto stopped = std::chrono::steady_clock::now();
+  const size_t before = twists.size();
+  ASSERT_TRUE(waitFor(3, [&] {
+    const auto all = twists.all();
+    return all.size() > before && isZero(all.back());
+  })) << "no zero twist after the camera stopped";
+  const double latency = std::chrono::duration<double>(std::chrono::steady_clock::now() - stopped).count();
+  EXPECT_LT(latency, 0.5 + 0.3) << "zero twist later than the 0.5 s timeout (plus one watchdog period and slack)";
+  EXPECT_EQ(parse(states.last())["fault"].get<std::string>(), "no_fresh_frame");
+  EXPECT_TRUE(servo.running()) << "the servo node must survive a lost camera";
+}
+
+// (c) Bad input from a misbehaving camera driver: a diagnostic on the state topic and a zero twist each time.
+TEST(Ros, BadInputGivesADiagnosticAndAZeroTwist) {
+  requireRos();
+  RosWorld world("bad_input");
+  Inbox<geometry_msgs::TwistStamped> twists(world.nh(), "/artvs_servo_node/cmd_vel");
+  Inbox<std_msgs::String> states(world.nh(), "/artvs_servo_node/state");
+  ros::NodeHandle& nh = world.nh();
+  ros::Publisher colour = nh.advertise<sensor_msgs::Image>("/color/image_raw", 1);
+  ros::Publisher depth = nh.advertise<sensor_msgs::Image>("/depth/image_raw", 1);
+  ros::Publisher info = nh.advertise<sensor_msgs::CameraInfo>("/color/camera_info", 1);
+  ros::Publisher desired = nh.advertise<sensor_msgs::Image>("/desired/image", 1, true);
+  ChildProcess& servo = world.start("artvs_servo_node", {"_method:=orb", "_autostart:=true", "_timeout:=0.5"});
+  ASSERT_TRUE(waitFor(30, [&] { return colour.getNumSubscribers() > 0 && desired.getNumSubscribers() > 0; }));
+
+  const int w = 320, h = 240;
+  cv::Mat image(h, w, CV_8UC3);
+  cv::randu(image, 0, 255);
+  std_msgs::Header header;
+  header.frame_id = "camera_color_optical_frame";
+  const auto infoMsg = [&](int width, int height) {
+    sensor_msgs::CameraInfo m;
+    m.header = header;
+    m.width = static_cast<uint32_t>(width), m.height = static_cast<uint32_t>(height);
+    m.K = {300, 0, width / 2.0, 0, 300, height / 2.0, 0, 0, 1};
+    return m;
+  };
+  // One frame; the state and the twist it produced (the state carries the frame's stamp).
+  int stamp_s = 1000;
+  const auto send = [&](const sensor_msgs::Image& c, const sensor_msgs::Image& d, const sensor_msgs::CameraInfo& k) {
+    twists.clear();
+    states.clear();
+    const ros::Time stamp(++stamp_s, 0);
+    sensor_msgs::Image c2 = c, d2 = d;
+    sensor_msgs::CameraInfo k2 = k;
+    c2.header.stamp = d2.header.stamp = k2.header.stamp = stamp;
+    info.publish(k2);
+    depth.publish(d2);
+    colour.publish(c2);
+    std::string fault;
+    const bool ok = waitFor(10, [&] {
+      for (const auto& s : states.all()) {
+        const nlohmann::json j = parse(s);
+        if (j["stamp_ns"].get<uint64_t>() == stamp.toNSec()) fault = j["fault"].get<std::string>();
+      }
+      return !fault.empty() && !twists.all().empty();
+    });
+    EXPECT_TRUE(ok) << "no answer to a frame";
+    for (const auto& t : twists.all()) EXPECT_TRUE(isZero(t)) << "non-zero twist on bad input";
+    return fault;
+  };
+  const sensor_msgs::Image good_colour = ros_io::imageMessage(image, "bgr8", header);
+  const sensor_msgs::Image good_depth = ros_io::imageMessage(cv::Mat(h, w, CV_32F, cv::Scalar(0.5)), "32FC1", header);
+  const sensor_msgs::CameraInfo good_info = infoMsg(w, h);
+
+  // No desired image yet.
+  EXPECT_EQ(send(good_colour, good_depth, good_info), "no_desired_image");
+  // An empty desired image is refused with its reason.
+  states.clear();
+  desired.publish(sensor_msgs::Image());
+  ASSERT_TRUE(waitFor(5, [&] {
+    for (const auto& s : states.all())
+      if (parse(s)["fault"].get<std::string>().find("empty_desired_image") != std::string::npos) return true;
+    return false;
+  }));
+  desired.publish(good_colour);
+  ASSERT_TRUE(waitFor(5, [&] { return !states.all().empty() && parse(states.last())["has_desired"].get<bool>(); }));
+
+  sensor_msgs::Image rgb16 =
+      ros_io::imageMessage(cv::Mat(h, w, CV_16UC3, cv::Scalar(1000, 1000, 1000)), "rgb16", header);
+  EXPECT_EQ(send(rgb16, good_depth, good_info).rfind("bad_image", 0), 0u);
+  sensor_msgs::Image depth8 = ros_io::imageMessage(cv::Mat(h, w, CV_8U, cv::Scalar(5)), "mono8", header);
+  EXPECT_EQ(send(good_colour, depth8, good_info).rfind("bad_depth", 0), 0u);
+  sensor_msgs::Image small_depth =
+      ros_io::imageMessage(cv::Mat(h / 2, w / 2, CV_32F, cv::Scalar(0.5)), "32FC1", header);
+  EXPECT_EQ(send(good_colour, small_depth, good_info), "depth_size_mismatch");
+  sensor_msgs::Image nan_depth = ros_io::imageMessage(cv::Mat(h, w, CV_32F, cv::Scalar(std::nan(""))), "32FC1", header);
+  EXPECT_EQ(send(good_colour, nan_depth, good_info), "no_valid_depth");
+  sensor_msgs::Image zero_mm = ros_io::imageMessage(cv::Mat(h, w, CV_16U, cv::Scalar(0)), "16UC1", header);
+  EXPECT_EQ(send(good_colour, zero_mm, good_info), "no_valid_depth");
+  EXPECT_EQ(send(good_colour, good_depth, infoMsg(640, 480)), "camera_info_mismatch");
+  EXPECT_EQ(send(good_colour, good_depth, sensor_msgs::CameraInfo()).rfind("bad_camera_info", 0), 0u);
+
+  // Colour and depth but no camera_info: no frame can be synchronised; the watchdog says which input is missing.
+  ros::ServiceClient start = nh.serviceClient<std_srvs::Trigger>("/artvs_servo_node/start");
+  std_srvs::Trigger call;
+  ASSERT_TRUE(start.call(call));
+  EXPECT_TRUE(call.response.success) << call.response.message;
+  twists.clear();
+  states.clear();
+  for (int i = 0; i < 20; ++i) {
+    sensor_msgs::Image c2 = good_colour, d2 = good_depth;
+    c2.header.stamp = d2.header.stamp = ros::Time(++stamp_s, 0);
+    depth.publish(d2);
+    colour.publish(c2);
+    ros::WallDuration(0.1).sleep();
+  }
+  ASSERT_TRUE(waitFor(3, [&] {
+    for (const auto& s : states.all())
+      if (parse(s)["fault"].get<std::string>() == "no_camera_info") return true;
+    return false;
+  })) << "the watchdog did not name the missing camera_info";
+  for (const auto& t : twists.all()) EXPECT_TRUE(isZero(t));
+  EXPECT_FALSE(twists.all().empty());
+  EXPECT_TRUE(servo.running()) << "bad input must never take the node down";
+}
+
+// (d) The UR adapter: camera-frame twist -> base-frame tool-point twist through tf, with numbers worked by hand.
+TEST(Ros, UrAdapterChangesTheTwistFrameExactly) {
+  requireRos();
+  RosWorld world("ur_adapter");
+  tf2_ros::StaticTransformBroadcaster tf;
+  const auto transform = [](const std::string& parent, const std::string& child, double x, double y, double z,
+                            const Eigen::Quaterniond& q) {
+    geometry_msgs::TransformStamped t;
+    t.header.stamp = ros::Time::now();
+    t.header.frame_id = parent;
+    t.child_frame_id = child;
+    t.transform.translation.x = x, t.transform.translation.y = y, t.transform.translation.z = z;
+    t.transform.rotation.x = q.x(), t.transform.rotation.y = q.y(), t.transform.rotation.z = q.z();
+    t.transform.rotation.w = q.w();
+    return t;
+  };
+  // tool0 at (0.5, 0, 0.4) in base, axes of base; the camera 0.1 m along the tool's x, rotated 90 deg about z:
+  // camera axes in base: x_c = y_b, y_c = -x_b, z_c = z_b.
+  const Eigen::Quaterniond identity = Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond yaw90(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
+  tf.sendTransform(std::vector<geometry_msgs::TransformStamped>{transform("base", "tool0", 0.5, 0, 0.4, identity),
+                                                                transform("tool0", "camera", 0.1, 0, 0, yaw90)});
+  Inbox<geometry_msgs::Twist> out(world.nh(), "/twist_controller/command");
+  ros::Publisher in = world.nh().advertise<geometry_msgs::TwistStamped>("/cmd_vel", 1);
+  world.start("artvs_ur_twist_adapter", {"_timeout:=0.5"});
+  ASSERT_TRUE(waitFor(30, [&] { return in.getNumSubscribers() > 0; }));
+  ros::WallDuration(1.0).sleep();  // the adapter's tf listener receives the static transforms
+
+  std_msgs::Header h;
+  h.frame_id = "camera";
+  // A pure rotation about the camera's optical axis (w_c = (0, 0, 0.2)) plus v_c = (0.01, 0, 0) along x_c = y_b.
+  // Base frame: w = (0, 0, 0.2); the camera centre moves with R v_c = (0, 0.01, 0); the tool point sits at
+  // p_t - p_c = (-0.1, 0, 0) from the camera, so its velocity is (0, 0.01, 0) + w x (-0.1, 0, 0) = (0, -0.01, 0).
+  Twist v;
+  v << 0.01, 0, 0, 0, 0, 0.2;
+  ASSERT_TRUE(waitFor(5,
+                      [&] {
+                        h.stamp = ros::Time::now();
+                        in.publish(ros_io::twistMessage(v, h));
+                        ros::WallDuration(0.05).sleep();
+                        return out.size() > 0 && std::abs(out.last().angular.z) > 0;
+                      }))
+      << "no command from the adapter; logs in " << world.dir();
+  const geometry_msgs::Twist got = out.last();
+  EXPECT_NEAR(got.linear.x, 0.0, 1e-9);
+  EXPECT_NEAR(got.linear.y, -0.01, 1e-9);
+  EXPECT_NEAR(got.linear.z, 0.0, 1e-9);
+  EXPECT_NEAR(got.angular.x, 0.0, 1e-9);
+  EXPECT_NEAR(got.angular.y, 0.0, 1e-9);
+  EXPECT_NEAR(got.angular.z, 0.2, 1e-9);
+  // A rotation about the camera's x axis (= base y): w_b = (0, 0.1, 0); the tool point is offset (-0.1, 0, 0)
+  // from the camera: v = w x (-0.1, 0, 0) = (0, 0, 0.01).
+  Twist roll;
+  roll << 0, 0, 0, 0.1, 0, 0;
+  out.clear();
+  h.stamp = ros::Time::now();
+  in.publish(ros_io::twistMessage(roll, h));
+  ASSERT_TRUE(waitFor(5, [&] { return out.size() > 0; }));
+  const geometry_msgs::Twist r = out.last();
+  EXPECT_NEAR(r.angular.y, 0.1, 1e-9);
+  EXPECT_NEAR(r.angular.x, 0.0, 1e-9);
+  EXPECT_NEAR(r.linear.z, 0.01, 1e-9);
+  EXPECT_NEAR(r.linear.x, 0.0, 1e-9);
+  // Unknown frame: zero. Silence: zero after the timeout.
+  out.clear();
+  h.frame_id = "nowhere";
+  in.publish(ros_io::twistMessage(v, h));
+  ASSERT_TRUE(waitFor(5, [&] { return out.size() > 0; }));
+  EXPECT_EQ(ros_io::twistOf(out.last()).cwiseAbs().maxCoeff(), 0.0);
+  out.clear();
+  ASSERT_TRUE(waitFor(3, [&] { return out.size() > 0; })) << "no zero twist after the input went silent";
+  EXPECT_EQ(ros_io::twistOf(out.last()).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// (e) Grasp after convergence: the descent ends the configured offset before the target, then the gripper closes
+// and the arm lifts. Start 3 cm off the goal so that the servo converges quickly (lock-step, half resolution).
+TEST(RosSlow, GraspEndsAtTheExpectedHeight) {
+  requireRos();
+  RosWorld world("grasp");
+  ros::param::set("/artvs_sim_camera_node/offset_from_desired", std::vector<double>{0.02, -0.01, -0.02});
+  const double offset = 0.2, lift = 0.05;
+  Inbox<std_msgs::Float64> gripper(world.nh(), "/gripper/command");
+  const nlohmann::json got =
+      runOverRos(world,
+                 {"_method:=orb", "_grasp/enabled:=true", "_grasp/offset:=" + std::to_string(offset),
+                  "_grasp/lift:=" + std::to_string(lift), "_grasp/speed:=0.05", "_grasp/close_wait_s:=0.5",
+                  "_stop/early_stop_after:=30"},
+                 {"_scale:=0.5"}, 300);
+  ASSERT_FALSE(got.is_null());
+  SCOPED_TRACE(got.dump());
+  EXPECT_EQ(got["stop_reason"].get<std::string>(), "done");
+  EXPECT_TRUE(got["gripper_closed"].get<bool>());
+  // The camera looks straight down at the poster (0.6 m below the goal): at the close it is `offset` above it.
+  EXPECT_NEAR(got["depth_at_close_m"].get<double>(), offset, 0.005);
+  EXPECT_NEAR(got["final_depth_m"].get<double>(), offset + lift, 0.005);
+  EXPECT_EQ(gripper.size(), 1u);
+}
+
+// (f) A lock-step run recorded with rosbag and served again offline by the servo node gives the same twists.
+TEST(RosSlow, RecordedRunReplaysToTheSameTwists) {
+  requireRos();
+  if (!std::filesystem::exists("/usr/bin/rosbag")) GTEST_SKIP() << "SKIPPED: rosbag not installed";
+  RosWorld world("bag");
+  const std::string bag = world.dir() + "/run.bag";
+  ChildProcess& recorder =
+      world.start("/usr/bin/rosbag", {"record", "-O", bag, "/color/image_raw", "/depth/image_raw", "/color/camera_info",
+                                      "/desired/image", "/artvs_servo_node/cmd_vel"});
+  ASSERT_TRUE(waitFor(20, [&] { return std::filesystem::exists(bag + ".active"); })) << "rosbag did not start";
+  ros::WallDuration(1.0).sleep();  // its subscriptions reach the master
+  const std::vector<std::string> servo_args = {"_method:=orb", "_index:=3"};
+  const nlohmann::json got = runOverRos(world, servo_args, {"_index:=3", "_scale:=0.25", "_max_frames:=40"}, 300);
+  ASSERT_FALSE(got.is_null());
+  ros::WallDuration(1.0).sleep();
+  recorder.stop(10);
+  ASSERT_TRUE(std::filesystem::exists(bag)) << "no bag written";
+
+  const std::string replayed = world.dir() + "/replayed.jsonl";
+  ChildProcess replay(concat({binary("artvs_servo_node"), "--bag", bag, "--out", replayed, "_autostart:=true",
+                              "--colour", "/color/image_raw"},
+                             servo_args),
+                      world.dir() + "/replay.log");
+  ASSERT_EQ(replay.wait(120), 0) << "replay failed; log in " << world.dir();
+
+  // The recorded twists (rosbag's Python API would do; read them back with the node's own replay format instead:
+  // the bag's cmd_vel messages through `rostopic echo -b`).
+  const std::string echoed = world.dir() + "/recorded.txt";
+  ChildProcess echo({"/usr/bin/rostopic", "echo", "-b", bag, "-p", "/artvs_servo_node/cmd_vel"}, echoed);
+  ASSERT_EQ(echo.wait(120), 0);
+  std::map<uint64_t, std::vector<double>> recorded;  // by stamp: the frame each twist answers
+  std::ifstream rec(echoed);
+  std::string line;
+  while (std::getline(rec, line)) {
+    if (line.empty() || line[0] == '%') continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    // %time, seq, stamp (ns), frame_id, linear x y z, angular x y z
+    if (cells.size() != 10) continue;
+    std::vector<double> v;
+    for (size_t k = 4; k < 10; ++k) v.push_back(std::stod(cells[k]));
+    recorded[std::stoull(cells[2])] = v;
+  }
+  std::ifstream rep(replayed);
+  size_t replayed_count = 0;
+  int moving = 0;
+  while (std::getline(rep, line)) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    const auto v = j["twist"].get<std::vector<double>>();
+    const auto it = recorded.find(j["stamp_ns"].get<uint64_t>());
+    ASSERT_NE(it, recorded.end()) << "replayed a twist the live run did not send: " << line;
+    for (size_t k = 0; k < 6; ++k) EXPECT_NEAR(v[k], it->second[k], 1e-12) << line;
+    ++replayed_count;
+    moving += std::abs(v[0]) + std::abs(v[5]) > 0 ? 1 : 0;
+  }
+  // Every frame of the run was answered, live and replayed (the live run adds only zero twists of its own:
+  // the watchdog's after the camera stopped, and the shutdown's).
+  EXPECT_GE(replayed_count, 39u);
+  EXPECT_LE(recorded.size(), replayed_count + 2);
+  EXPECT_GT(moving, 20) << "the run should have moved the camera";
+}
+
+}  // namespace
+}  // namespace artvs
