@@ -30,20 +30,22 @@ bench: build
 # Unit tests under AddressSanitizer + UndefinedBehaviorSanitizer (what CI runs besides `make test`); test suites
 # named *Slow (long closed-loop runs) are left to the optimised build, and so are the integration tests of the
 # packaging and the scripts (Install: a consumer built without the sanitizer runtime cannot link the instrumented
-# libraries; Campaign: Slurm and shell around the same artvs sim the unit tests cover). -O1 -g1 (line tables, enough
+# libraries; Campaign: Slurm and shell around the same artvs sim the unit tests cover; Ros: node processes on
+# Debian's uninstrumented ROS libraries, whose exit-time allocations LeakSanitizer would report; src/artvs/live,
+# the loop those nodes wrap, runs here). -O1 -g1 (line tables, enough
 # for the sanitizers' stack traces): GCC 12 compiles Eigen-heavy files under UBSan 2-2.5x slower at -O2 -g.
 asan: deps
 	@test -f build-asan/build.ninja || cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DARTVS_SANITIZE=ON -DARTVS_BUILD_BENCH=OFF
 	@cmake --build build-asan -j $(JOBS)
-	@cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS) -E "Slow\.|^Install\.|^Campaign\."
+	@cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS) -E "Slow\.|^Install\.|^Campaign\.|^Ros\."
 
 # Layout (.clang-format) and static analysis (cppcheck) of the library and the CLI; CI runs it first. Findings are
 # fixed, or suppressed inline with the reason beside them.
 lint: deps
 	@git ls-files '*.cpp' '*.h' | xargs clang-format --dry-run --Werror
 	@cppcheck --quiet --error-exitcode=1 --inline-suppr --enable=warning,performance,portability --std=c++20 \
-	  --language=c++ -I src --suppress=missingIncludeSystem src apps
+	  --language=c++ -I src --suppress=missingIncludeSystem src apps ros/src
 
 fuzz: deps
 	@./scripts/run-fuzz.sh

@@ -103,11 +103,11 @@ void ServoCore::reset() {
   started_once_ = false;
 }
 
-std::string ServoCore::stateJson(const ros::Time& stamp) const {
+nlohmann::json ServoCore::stateJson(const ros::Time& stamp) const {
   nlohmann::json j = ros_io::stateJson(servo_->report(), stamp);
   j["has_desired"] = servo_->hasDesired();
   j["method"] = servo_->method().name();
-  return j.dump();
+  return j;
 }
 
 FrameResult ServoCore::fault(const std::string& reason, const ros::Time& stamp, const std::string& frame_id) {
@@ -117,7 +117,7 @@ FrameResult ServoCore::fault(const std::string& reason, const ros::Time& stamp, 
   header.stamp = stamp;
   header.frame_id = frame_id;
   r.twist = ros_io::twistMessage(out.command, header);
-  r.state_json = stateJson(stamp);
+  r.state = stateJson(stamp);
   return r;
 }
 
@@ -164,7 +164,8 @@ FrameResult ServoCore::process(const sensor_msgs::Image& colour, const sensor_ms
   }
   r.alignment_roll_rad = out.alignment_roll_rad;
   r.close_gripper = out.close_gripper;
-  r.state_json = stateJson(stamp);
+  r.state = stateJson(stamp);
+  r.state["convert_ms"] = convert_s * 1e3;
   r.matches = std::move(out.matches);
   r.image = image;
   r.convert_s = convert_s;
@@ -197,7 +198,9 @@ ServoNode::ServoNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
     try {
       core_.setDesired(*m);
       ROS_INFO("artvs_servo_node: desired image %ux%u received", m->width, m->height);
-      publish(FrameResult{std::nullopt, std::nullopt, false, core_.stateJson(ros::Time::now()), {}, {}, 0});
+      FrameResult r;
+      r.state = core_.stateJson(ros::Time::now());
+      publish(r);
     } catch (const Error& e) {
       ROS_ERROR("artvs_servo_node: desired image refused: %s", e.what());
       publish(core_.fault(e.what(), ros::Time::now(), frame_id_));
@@ -258,7 +261,7 @@ bool ServoNode::trigger(std_srvs::Trigger::Response& res, const std::function<vo
   }
   state_pub_.publish([&] {
     std_msgs::String s;
-    s.data = core_.stateJson(ros::Time::now());
+    s.data = core_.stateJson(ros::Time::now()).dump();
     return s;
   }());
   return true;
@@ -272,9 +275,15 @@ void ServoNode::onFrame(const sensor_msgs::ImageConstPtr& colour, const sensor_m
   if (!colour->header.frame_id.empty()) frame_id_ = colour->header.frame_id;
   FrameResult r = core_.process(*colour, *depth, *info);
   // A command computed for longer than the watchdog timeout acts on a stale view of the scene: not sent.
-  if (r.twist && ros::WallTime::now().toSec() - entry > timeout_s_)
-    r = core_.fault("stale_command", colour->header.stamp, frame_id_);
+  const double node_s = ros::WallTime::now().toSec() - entry;
+  if (r.twist && node_s > timeout_s_) r = core_.fault("stale_command", colour->header.stamp, frame_id_);
+  if (!r.state.is_null()) {
+    r.state["node_ms"] = node_s * 1e3;  // from the synchronised frame to its command, the method included
+    r.state["publish_ms_prev"] = last_publish_ms_;
+  }
+  const double before_publish = ros::WallTime::now().toSec();
   publish(r);
+  last_publish_ms_ = (ros::WallTime::now().toSec() - before_publish) * 1e3;
 }
 
 void ServoNode::onWatchdog(const ros::WallTimerEvent&) {
@@ -298,9 +307,9 @@ void ServoNode::publish(const FrameResult& r) {
     roll.data = *r.alignment_roll_rad;
     roll_pub_.publish(roll);
   }
-  if (!r.state_json.empty()) {
+  if (!r.state.is_null()) {
     std_msgs::String s;
-    s.data = r.state_json;
+    s.data = r.state.dump();
     state_pub_.publish(s);
   }
   if (r.twist) {

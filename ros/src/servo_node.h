@@ -28,7 +28,7 @@ struct FrameResult {
   std::optional<geometry_msgs::TwistStamped> twist;  // empty: nothing is published for this frame
   std::optional<double> alignment_roll_rad;
   bool close_gripper = false;
-  std::string state_json;
+  nlohmann::json state;  // the state topic's JSON; null: nothing to say
   Correspondences matches;
   cv::Mat image;         // the current colour image, for the overlay
   double convert_s = 0;  // message -> cv::Mat and the frame checks
@@ -53,7 +53,7 @@ class ServoCore {
   bool running() const { return servo_->running(); }
   bool hasDesired() const { return servo_->hasDesired(); }
   const cv::Mat& desiredImage() const { return desired_image_; }
-  std::string stateJson(const ros::Time& stamp) const;
+  nlohmann::json stateJson(const ros::Time& stamp) const;
 
  private:
   std::unique_ptr<LiveServo> servo_;
@@ -98,6 +98,7 @@ class ServoNode {
   std::atomic<double> colour_wall_{0}, depth_wall_{0}, info_wall_{0}, frame_wall_{0};
   std::string frame_id_ = "camera_color_optical_frame";
   bool faulted_ = false;
+  double last_publish_ms_ = 0;  // serialising and sending the previous frame's twist and state
   std::thread worker_;
   std::atomic<bool> quit_{false};
 };

@@ -229,6 +229,15 @@ class SimCameraNode {
     const double er = artvs::rotationErrorDeg(wMc_, trials_->desiredPose());
     iterations_ = static_cast<int>(number(state, "iteration", iterations_));
     const std::string s = text(state, "state");
+    if (s == "grasping" || s == "done") {
+      // The servo converged and the grasp moves the camera on purpose: the trial is judged where servoing ended.
+      if (!servo_end_) servo_end_ = ServoEnd{et, er, text(state, "stop_reason")};
+      if (s == "done") {
+        grasp_done_ = true;
+        return servo_end_->reason;
+      }
+      return frames_ >= c_.max_frames ? "max_frames" : "";
+    }
     if (et > t.divergence_factor * et0_) return "diverged";
     pose_settled_ = (et < 0.1 && er < 0.1 && s == "servoing") ? pose_settled_ + 1 : 0;
     if (iterations_ >= t.early_stop_after && pose_settled_ >= t.pose_settled_iterations) return "converged_pose";
@@ -307,8 +316,8 @@ class SimCameraNode {
   }
 
   int finish(const std::string& end) {
-    const double et = artvs::translationErrorCm(wMc_, trials_->desiredPose());
-    const double er = artvs::rotationErrorDeg(wMc_, trials_->desiredPose());
+    const double et = servo_end_ ? servo_end_->et : artvs::translationErrorCm(wMc_, trials_->desiredPose());
+    const double er = servo_end_ ? servo_end_->er : artvs::rotationErrorDeg(wMc_, trials_->desiredPose());
     const bool converged = end != "diverged" && end != "no_matches" && end != "servo_timeout" && end != "interrupted" &&
                            artvs::judgeConverged(et, er, et0_, er0_);
     nlohmann::json r = {{"index", index_},
@@ -326,6 +335,7 @@ class SimCameraNode {
                         {"rotation_deg", rotation_deg_},
                         {"ideal_rotation_deg", artvs::idealRotationDeg(initial_, trials_->desiredPose())},
                         {"gripper_closed", gripper_closed_},
+                        {"grasp_done", grasp_done_},
                         {"depth_at_close_m", std::isfinite(depth_at_close_) ? depth_at_close_ : -1.0},
                         {"final_depth_m", centreDepth()},
                         {"wall_s", ros::WallTime::now().toSec() - wall_start_}};
@@ -361,6 +371,12 @@ class SimCameraNode {
   nlohmann::json latest_state_;
   int frames_ = 0, iterations_ = 0, pose_settled_ = 0, rotation_deg_ = -1;
   double depth_at_close_ = NAN;
+  struct ServoEnd {
+    double et, er;
+    std::string reason;
+  };
+  std::optional<ServoEnd> servo_end_;  // where servoing ended when a grasp followed
+  bool grasp_done_ = false;
 };
 
 }  // namespace

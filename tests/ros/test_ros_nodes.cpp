@@ -96,8 +96,9 @@ nlohmann::json readResult(const std::string& path) {
 
 // A lock-step trial over ROS; the sim camera node's result record.
 nlohmann::json runOverRos(RosWorld& world, const std::vector<std::string>& servo_args,
-                          const std::vector<std::string>& sim_args, double timeout_s) {
-  const std::string result = world.dir() + "/result.json";
+                          const std::vector<std::string>& sim_args, double timeout_s,
+                          const std::string& name = "result") {
+  const std::string result = world.dir() + "/" + name + ".json";
   ChildProcess& servo = world.start("artvs_servo_node", concat({"_autostart:=true"}, servo_args));
   ChildProcess& sim =
       world.start("artvs_sim_camera_node", concat(concat({"_result:=" + result}, sim_args), kSimRemaps));
@@ -110,15 +111,15 @@ nlohmann::json runOverRos(RosWorld& world, const std::vector<std::string>& servo
 // (a) Lock-step over ROS ends like `artvs sim` on the same pose and clock (fixed, dt = 1/15 s): the alignment roll
 // applied instantly as the simulator does, no ramp-in and the simulator's per-component clip as the only limit.
 void expectSameAsArtvsSim(const std::string& method, const std::vector<int>& poses) {
+  RosWorld world("lockstep_" + method);  // one master per test process (ros::init runs once per process)
   for (const int index : poses) {
     SimRunConfig config = simRunConfigFrom({{"method", method}, {"index", std::to_string(index)}});
     const TrialResult expected = SimTrials(config).run(index);
-    RosWorld world("lockstep_" + method + std::to_string(index));
-    const nlohmann::json got =
-        runOverRos(world,
-                   {"_method:=" + method, "_index:=" + std::to_string(index), "_external_alignment:=true",
-                    "_limits/ramp_in_s:=0", "_limits/max_linear:=1.0", "_limits/max_angular:=1.0"},
-                   {"_index:=" + std::to_string(index), "_instant_alignment:=true"}, 600);
+    const nlohmann::json got = runOverRos(
+        world,
+        {"_method:=" + method, "_index:=" + std::to_string(index), "_external_alignment:=true", "_limits/ramp_in_s:=0",
+         "_limits/max_linear:=1.0", "_limits/max_angular:=1.0"},
+        {"_index:=" + std::to_string(index), "_instant_alignment:=true"}, 600, "pose" + std::to_string(index));
     ASSERT_FALSE(got.is_null()) << "no result record in " << world.dir();
     SCOPED_TRACE(method + " pose " + std::to_string(index) + ": " + got.dump());
     EXPECT_EQ(got["converged"].get<bool>(), expected.converged);
@@ -379,7 +380,8 @@ TEST(RosSlow, GraspEndsAtTheExpectedHeight) {
                  {"_scale:=0.5"}, 300);
   ASSERT_FALSE(got.is_null());
   SCOPED_TRACE(got.dump());
-  EXPECT_EQ(got["stop_reason"].get<std::string>(), "done");
+  EXPECT_TRUE(got["converged"].get<bool>());
+  EXPECT_TRUE(got["grasp_done"].get<bool>());
   EXPECT_TRUE(got["gripper_closed"].get<bool>());
   // The camera looks straight down at the poster (0.6 m below the goal): at the close it is `offset` above it.
   EXPECT_NEAR(got["depth_at_close_m"].get<double>(), offset, 0.005);
