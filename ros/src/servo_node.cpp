@@ -111,7 +111,7 @@ nlohmann::json ServoCore::stateJson(const ros::Time& stamp) const {
 }
 
 FrameResult ServoCore::fault(const std::string& reason, const ros::Time& stamp, const std::string& frame_id) {
-  const LiveOutput out = servo_->fault(reason);
+  const LiveOutput out = servo_->fault(reason, stamp.toSec());
   FrameResult r;
   std_msgs::Header header;
   header.stamp = stamp;

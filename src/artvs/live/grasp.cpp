@@ -16,6 +16,14 @@ GraspSequence::GraspSequence(const GraspConfig& config, double median_depth_m) :
     throw Error("grasp: descent of " + std::to_string(descent_) + " m exceeds max_descent");
 }
 
+void GraspSequence::halt(double t) {
+  if (started_ && std::isfinite(t) && t > last_t_) {
+    travelled_ += std::abs(last_vz_) * (t - last_t_);
+    last_t_ = t;
+  }
+  last_vz_ = 0;
+}
+
 GraspSequence::Step GraspSequence::step(double t) {
   if (started_) {
     last_dt_ = std::max(0.0, t - last_t_);

@@ -30,6 +30,8 @@ class GraspSequence {
   };
   // The command until the next frame; t is the frame's time in seconds (any monotonic clock).
   Step step(double t);
+  // A zero command was sent at time t (a fault): the last step's motion ran until t and stopped there.
+  void halt(double t);
   double descent() const { return descent_; }
 
  private:

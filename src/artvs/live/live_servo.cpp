@@ -73,7 +73,14 @@ LiveOutput LiveServo::zero(const std::string& fault) {
   return out;
 }
 
-LiveOutput LiveServo::fault(const std::string& reason) {
+LiveOutput LiveServo::fault(const std::string& reason, double t) {
+  // The robot is told zero now: the roll or grasp command of the last frame ran until t, and no longer.
+  if (have_last_t_ && std::isfinite(t) && t > last_t_) {
+    roll_done_ += last_wz_ * (t - last_t_);
+    last_t_ = t;
+  }
+  last_wz_ = 0;
+  if (grasp_) grasp_->halt(t);
   ramp_pending_ = true;
   return zero(reason);
 }

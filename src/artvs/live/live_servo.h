@@ -74,7 +74,9 @@ class LiveServo {
   // One frame that passed frameProblem(), with its intrinsics and time stamp t (seconds).
   LiveOutput step(const Frame& frame, const CameraIntrinsics& camera, double t);
   // A fault seen outside the method (watchdog, bad input): zero command; the ramp-in restarts when frames return.
-  LiveOutput fault(const std::string& reason);
+  // t: when the zero is sent, on the frames' clock; a roll or grasp step commanded before counts as executed until
+  // then (not further: the arm stops, and the grasp must not descend more than it measured).
+  LiveOutput fault(const std::string& reason, double t);
 
   const LiveReport& report() const { return report_; }
   const ServoMethod& method() const { return *method_; }
