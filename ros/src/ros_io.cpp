@@ -13,23 +13,26 @@ namespace artvs::ros_io {
 
 namespace enc = sensor_msgs::image_encodings;
 
-cv::Mat colourImage(const sensor_msgs::Image& msg) {
+cv::Mat colourImage(const sensor_msgs::Image& msg, const boost::shared_ptr<void const>& owner) {
   const std::string& e = msg.encoding;
   if (e != enc::BGR8 && e != enc::RGB8 && e != enc::BGRA8 && e != enc::RGBA8 && e != enc::MONO8)
     throw Error("colour image encoding '" + e + "' is not bgr8, rgb8, bgra8, rgba8 or mono8");
   if (msg.width == 0 || msg.height == 0 || msg.data.empty()) throw Error("colour image is empty");
   try {
+    // 1440 x 1080 is 4.7 MB per frame: shared when it needs no conversion (the node's overhead budget is 3 ms).
+    if (owner && e == enc::BGR8) return cv_bridge::toCvShare(msg, owner)->image;
     return cv_bridge::toCvCopy(msg, enc::BGR8)->image;
   } catch (const cv_bridge::Exception& ex) {
     throw Error(std::string("colour image: ") + ex.what());
   }
 }
 
-cv::Mat depthImage(const sensor_msgs::Image& msg) {
+cv::Mat depthImage(const sensor_msgs::Image& msg, const boost::shared_ptr<void const>& owner) {
   if (msg.encoding != enc::TYPE_16UC1 && msg.encoding != enc::TYPE_32FC1 && msg.encoding != enc::MONO16)
     throw Error("depth encoding '" + msg.encoding + "' is not 16UC1 (mm) or 32FC1 (m)");
   if (msg.width == 0 || msg.height == 0 || msg.data.empty()) throw Error("depth image is empty");
   try {
+    if (owner && msg.encoding == enc::TYPE_32FC1) return cv_bridge::toCvShare(msg, owner)->image;
     return depthToMetres(cv_bridge::toCvCopy(msg)->image);
   } catch (const cv_bridge::Exception& ex) {
     throw Error(std::string("depth image: ") + ex.what());

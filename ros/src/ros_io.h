@@ -17,9 +17,12 @@
 namespace artvs::ros_io {
 
 // Colour image -> 8-bit BGR (bgr8, rgb8, bgra8, rgba8, mono8 are accepted). Error naming the encoding otherwise.
-cv::Mat colourImage(const sensor_msgs::Image& msg);
+// With `owner` (the message's shared pointer) a bgr8 image is not copied: the Mat points into the message, which
+// the caller keeps alive as long as the Mat.
+cv::Mat colourImage(const sensor_msgs::Image& msg, const boost::shared_ptr<void const>& owner = {});
 // Depth image (REP 118: 16UC1 millimetres or 32FC1 metres) -> CV_32F metres. Error naming the encoding otherwise.
-cv::Mat depthImage(const sensor_msgs::Image& msg);
+// With `owner`, 32FC1 is not copied (as above).
+cv::Mat depthImage(const sensor_msgs::Image& msg, const boost::shared_ptr<void const>& owner = {});
 // Pinhole intrinsics from K (the rectified image's P would differ only for a rectified stereo pair). Error when K
 // is zero or the size is missing.
 CameraIntrinsics intrinsics(const sensor_msgs::CameraInfo& msg);

@@ -121,8 +121,10 @@ FrameResult ServoCore::fault(const std::string& reason, const ros::Time& stamp, 
   return r;
 }
 
-FrameResult ServoCore::process(const sensor_msgs::Image& colour, const sensor_msgs::Image& depth,
-                               const sensor_msgs::CameraInfo& info) {
+FrameResult ServoCore::process(const sensor_msgs::ImageConstPtr& colour_msg,
+                               const sensor_msgs::ImageConstPtr& depth_msg,
+                               const sensor_msgs::CameraInfoConstPtr& info_msg) {
+  const sensor_msgs::Image& colour = *colour_msg;
   const ros::Time stamp = colour.header.stamp;
   const std::string& frame_id = colour.header.frame_id;
   // A frame not newer than the last one served (a resend, or out of order) is never servoed on twice.
@@ -133,23 +135,24 @@ FrameResult ServoCore::process(const sensor_msgs::Image& colour, const sensor_ms
   cv::Mat image, depth_m;
   CameraIntrinsics camera;
   try {
-    image = ros_io::colourImage(colour);
+    image = ros_io::colourImage(colour, colour_msg);
   } catch (const Error& e) {
     return fault(std::string("bad_image: ") + e.what(), stamp, frame_id);
   }
   try {
-    depth_m = ros_io::depthImage(depth);
+    depth_m = ros_io::depthImage(*depth_msg, depth_msg);
   } catch (const Error& e) {
     return fault(std::string("bad_depth: ") + e.what(), stamp, frame_id);
   }
   try {
-    camera = ros_io::intrinsics(info);
+    camera = ros_io::intrinsics(*info_msg);
   } catch (const Error& e) {
     return fault(std::string("bad_camera_info: ") + e.what(), stamp, frame_id);
   }
   if (const std::string problem = frameProblem(image, depth_m, camera); !problem.empty())
     return fault(problem, stamp, frame_id);
   last_image_ = image;
+  last_colour_ = colour_msg;
   if (!servo_->hasDesired()) return fault("no_desired_image", stamp, frame_id);
   const double convert_s = sw.seconds();
   if (autostart_ && !started_once_) start();
@@ -273,7 +276,7 @@ void ServoNode::onFrame(const sensor_msgs::ImageConstPtr& colour, const sensor_m
   frame_wall_ = entry;
   std::lock_guard<std::mutex> lock(mutex_);
   if (!colour->header.frame_id.empty()) frame_id_ = colour->header.frame_id;
-  FrameResult r = core_.process(*colour, *depth, *info);
+  FrameResult r = core_.process(colour, depth, info);
   // A command computed for longer than the watchdog timeout acts on a stale view of the scene: not sent.
   const double node_s = ros::WallTime::now().toSec() - entry;
   if (r.twist && node_s > timeout_s_) r = core_.fault("stale_command", colour->header.stamp, frame_id_);

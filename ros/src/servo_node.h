@@ -38,8 +38,8 @@ struct FrameResult {
 class ServoCore {
  public:
   explicit ServoCore(const ros_io::ParamLookup& param);  // reads the parameters (docs/ros.md); Error when bad
-  FrameResult process(const sensor_msgs::Image& colour, const sensor_msgs::Image& depth,
-                      const sensor_msgs::CameraInfo& info);
+  FrameResult process(const sensor_msgs::ImageConstPtr& colour, const sensor_msgs::ImageConstPtr& depth,
+                      const sensor_msgs::CameraInfoConstPtr& info);
   FrameResult fault(const std::string& reason, const ros::Time& stamp, const std::string& frame_id);
   // Desired view: from a file, a message or the last good frame. Error with the reason when unusable.
   void setDesiredFromFile(const std::string& path);
@@ -61,6 +61,7 @@ class ServoCore {
   bool started_once_ = false;
   double max_stamp_age_ = 0;
   cv::Mat desired_image_, last_image_;
+  sensor_msgs::ImageConstPtr last_colour_;  // owns last_image_'s pixels when they were not copied
   ros::Time last_stamp_;
 };
 

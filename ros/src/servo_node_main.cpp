@@ -78,7 +78,7 @@ int replay(int argc, char** argv) {
     }
     Pending& p = pending[stamp];
     if (!p.colour || !p.depth || !p.info) continue;
-    const FrameResult r = core.process(*p.colour, *p.depth, *p.info);
+    const FrameResult r = core.process(p.colour, p.depth, p.info);
     pending.erase(pending.begin(), std::next(pending.find(stamp)));
     ++frames;
     if (!r.twist) continue;

@@ -82,6 +82,8 @@ RosMaster::RosMaster(const std::string& work_dir) {
 RosMaster::~RosMaster() { process_->stop(); }
 
 RosWorld::RosWorld(const std::string& name) {
+  // roscpp reads the master's address once per process: one world per process (ctest runs each test alone).
+  if (ros::isInitialized()) throw std::runtime_error("one RosWorld per process: run a single test per process");
   dir_ = std::filesystem::temp_directory_path() / ("artvs_ros_" + name + "_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir_);
   std::filesystem::create_directories(dir_);

@@ -405,7 +405,9 @@ TEST(RosSlow, RecordedRunReplaysToTheSameTwists) {
   ASSERT_FALSE(got.is_null());
   ros::WallDuration(1.0).sleep();
   recorder.stop(10);
-  ASSERT_TRUE(std::filesystem::exists(bag)) << "no bag written";
+  // rosbag's recorder (a child of the rosbag script) closes the bag after the script has exited.
+  ASSERT_TRUE(waitFor(30, [&] { return std::filesystem::exists(bag) && !std::filesystem::exists(bag + ".active"); }))
+      << "no bag written";
 
   const std::string replayed = world.dir() + "/replayed.jsonl";
   ChildProcess replay(concat({binary("artvs_servo_node"), "--bag", bag, "--out", replayed, "_autostart:=true",
