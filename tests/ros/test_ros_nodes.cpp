@@ -40,6 +40,7 @@ class Inbox {
     sub_ = nh.subscribe<M>(topic, 100, [this](const typename M::ConstPtr& m) {
       std::lock_guard<std::mutex> lock(mutex_);
       all_.push_back(*m);
+      arrivals_.push_back(std::chrono::steady_clock::now());
     });
   }
   std::vector<M> all() {
@@ -54,15 +55,21 @@ class Inbox {
     std::lock_guard<std::mutex> lock(mutex_);
     return all_.size();
   }
+  std::vector<std::chrono::steady_clock::time_point> arrivals() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return arrivals_;
+  }
   void clear() {
     std::lock_guard<std::mutex> lock(mutex_);
     all_.clear();
+    arrivals_.clear();
   }
 
  private:
   ros::Subscriber sub_;
   std::mutex mutex_;
   std::vector<M> all_;
+  std::vector<std::chrono::steady_clock::time_point> arrivals_;
 };
 
 nlohmann::json parse(const std_msgs::String& s) { return nlohmann::json::parse(s.data); }
@@ -171,15 +178,21 @@ TEST(Ros, WatchdogZeroesTheTwistWhenTheCameraStops) {
                       }))
       << "servoing did not start; logs in " << world.dir();
   ASSERT_TRUE(waitFor(5, [&] { return !twists.all().empty() && !isZero(twists.last()); }));
-  sim.stop();
-  const auto stopped = std::chrono::steady_clock::now();
   const size_t before = twists.size();
+  sim.stop();  // may take a while under load: the watchdog can fire before the process has gone
+  size_t first_zero = 0;
   ASSERT_TRUE(waitFor(3, [&] {
     const auto all = twists.all();
-    return all.size() > before && isZero(all.back());
+    for (size_t i = before; i < all.size(); ++i)
+      if (first_zero == 0 && isZero(all[i])) first_zero = i;
+    return first_zero > 0 && isZero(all.back());
   })) << "no zero twist after the camera stopped";
-  const double latency = std::chrono::duration<double>(std::chrono::steady_clock::now() - stopped).count();
-  EXPECT_LT(latency, 0.5 + 0.3) << "zero twist later than the 0.5 s timeout (plus one watchdog period and slack)";
+  // From the last command computed on a frame to the watchdog's zero: the timeout (0.5 s), one watchdog period
+  // (0.1 s) and scheduling slack.
+  const auto arrivals = twists.arrivals();
+  const double latency = std::chrono::duration<double>(arrivals[first_zero] - arrivals[first_zero - 1]).count();
+  EXPECT_LT(latency, 0.5 + 0.5) << "zero twist later than the timeout allows";
+  EXPECT_GE(latency, 0.5 - 0.05) << "the watchdog fired before its timeout";
   EXPECT_EQ(parse(states.last())["fault"].get<std::string>(), "no_fresh_frame");
   EXPECT_TRUE(servo.running()) << "the servo node must survive a lost camera";
 }
