@@ -171,7 +171,6 @@ FrameResult ServoCore::process(const sensor_msgs::ImageConstPtr& colour_msg,
   r.state["convert_ms"] = convert_s * 1e3;
   r.matches = std::move(out.matches);
   r.image = image;
-  r.convert_s = convert_s;
   return r;
 }
 
@@ -197,17 +196,19 @@ ServoNode::ServoNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
       "color/camera_info", 1,
       [this](const sensor_msgs::CameraInfoConstPtr&) { info_wall_ = ros::WallTime::now().toSec(); });
   desired_sub_ = nh_.subscribe<sensor_msgs::Image>("desired/image", 1, [this](const sensor_msgs::ImageConstPtr& m) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> core(core_mutex_);
+    FrameResult r;
     try {
       core_.setDesired(*m);
       ROS_INFO("artvs_servo_node: desired image %ux%u received", m->width, m->height);
-      FrameResult r;
       r.state = core_.stateJson(ros::Time::now());
-      publish(r);
     } catch (const Error& e) {
       ROS_ERROR("artvs_servo_node: desired image refused: %s", e.what());
-      publish(core_.fault(e.what(), ros::Time::now(), frame_id_));
+      r = core_.fault(e.what(), ros::Time::now(), frame_id_);
     }
+    running_ = core_.running();
+    std::lock_guard<std::mutex> lock(publish_mutex_);
+    publish(r);
   });
 
   const auto service = [this](const std::string& name, std::function<void()> action) {
@@ -217,10 +218,19 @@ ServoNode::ServoNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
         }));
   };
   service("start", [this] { core_.start(); });
-  service("stop", [this] {
-    core_.stop("stopped_by_user");
-    publish(core_.fault("stopped_by_user", ros::Time::now(), frame_id_));
-  });
+  // ~stop: the zero twist leaves now, before the method has returned; the run is stopped when it has.
+  services_.push_back(pnh_.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+      "stop", [this](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+        raise("stopped_by_user");
+        return trigger(
+            res,
+            [this] {
+              core_.stop("stopped_by_user");
+              std::lock_guard<std::mutex> lock(publish_mutex_);
+              pending_fault_.clear();
+            },
+            "stop");
+      }));
   service("reset", [this] { core_.reset(); });
   service("capture_desired", [this] { core_.captureDesired(); });
   service("load_desired",
@@ -247,13 +257,15 @@ void ServoNode::shutdown() {
   quit_ = true;
   if (worker_.joinable()) worker_.join();
   // The last word to the robot is a zero twist.
-  std::lock_guard<std::mutex> lock(mutex_);
-  publish(core_.fault("node_shutdown", ros::Time::now(), frame_id_));
+  std::lock_guard<std::mutex> core(core_mutex_);
+  const FrameResult r = core_.fault("node_shutdown", ros::Time::now(), frame_id_);
+  std::lock_guard<std::mutex> lock(publish_mutex_);
+  publish(r);
 }
 
 bool ServoNode::trigger(std_srvs::Trigger::Response& res, const std::function<void()>& action,
                         const std::string& what) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::mutex> core(core_mutex_);
   try {
     action();
     res.success = true;
@@ -262,11 +274,11 @@ bool ServoNode::trigger(std_srvs::Trigger::Response& res, const std::function<vo
     res.success = false;
     res.message = what + ": " + e.what();
   }
-  state_pub_.publish([&] {
-    std_msgs::String s;
-    s.data = core_.stateJson(ros::Time::now()).dump();
-    return s;
-  }());
+  running_ = core_.running();
+  FrameResult r;
+  r.state = core_.stateJson(ros::Time::now());
+  std::lock_guard<std::mutex> lock(publish_mutex_);
+  publish(r);
   return true;
 }
 
@@ -274,12 +286,20 @@ void ServoNode::onFrame(const sensor_msgs::ImageConstPtr& colour, const sensor_m
                         const sensor_msgs::CameraInfoConstPtr& info) {
   const double entry = ros::WallTime::now().toSec();
   frame_wall_ = entry;
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (!colour->header.frame_id.empty()) frame_id_ = colour->header.frame_id;
+  std::lock_guard<std::mutex> core(core_mutex_);
   FrameResult r = core_.process(colour, depth, info);
-  // A command computed for longer than the watchdog timeout acts on a stale view of the scene: not sent.
   const double node_s = ros::WallTime::now().toSec() - entry;
-  if (r.twist && node_s > timeout_s_) r = core_.fault("stale_command", colour->header.stamp, frame_id_);
+  std::lock_guard<std::mutex> lock(publish_mutex_);
+  if (!colour->header.frame_id.empty()) frame_id_ = colour->header.frame_id;
+  if (!pending_fault_.empty()) {
+    // A stop or the watchdog spoke while the method computed: its zero is out; this command must not follow it.
+    r = core_.fault(pending_fault_, colour->header.stamp, frame_id_);
+    pending_fault_.clear();
+  } else if (r.twist && node_s > timeout_s_) {
+    // A command computed for longer than the watchdog timeout acts on a stale view of the scene: not sent.
+    r = core_.fault("stale_command", colour->header.stamp, frame_id_);
+  }
+  running_ = core_.running();
   if (!r.state.is_null()) {
     r.state["node_ms"] = node_s * 1e3;  // from the synchronised frame to its command, the method included
     r.state["publish_ms_prev"] = last_publish_ms_;
@@ -289,19 +309,47 @@ void ServoNode::onFrame(const sensor_msgs::ImageConstPtr& colour, const sensor_m
   last_publish_ms_ = (ros::WallTime::now().toSec() - before_publish) * 1e3;
 }
 
-void ServoNode::onWatchdog(const ros::WallTimerEvent&) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  const double now = ros::WallTime::now().toSec();
-  if (!core_.running() || now - frame_wall_ <= timeout_s_) {
-    faulted_ = false;
+void ServoNode::raise(const std::string& reason) {
+  std::unique_lock<std::mutex> core(core_mutex_, std::try_to_lock);
+  if (core.owns_lock()) {  // the method is not computing: the run takes the fault at once
+    const FrameResult r = core_.fault(reason, ros::Time::now(), frame_id_);
+    std::lock_guard<std::mutex> lock(publish_mutex_);
+    publish(r);
     return;
   }
-  if (faulted_) return;  // one zero twist per fault
+  std::lock_guard<std::mutex> lock(publish_mutex_);
+  publishZeroNow(reason);
+  pending_fault_ = reason;
+}
+
+void ServoNode::onWatchdog(const ros::WallTimerEvent&) {
+  const double now = ros::WallTime::now().toSec();
+  {
+    std::lock_guard<std::mutex> lock(publish_mutex_);
+    if (!running_ || now - frame_wall_ <= timeout_s_) {
+      faulted_ = false;
+      return;
+    }
+    if (faulted_) return;  // one zero twist per fault
+    faulted_ = true;
+  }
   std::string reason = "no_fresh_frame";
   if (now - info_wall_ > timeout_s_) reason = "no_camera_info";
   if (now - colour_wall_ > timeout_s_ || now - depth_wall_ > timeout_s_) reason = "no_fresh_frame";
-  publish(core_.fault(reason, ros::Time::now(), frame_id_));
-  faulted_ = true;
+  raise(reason);
+}
+
+void ServoNode::publishZeroNow(const std::string& reason) {
+  std_msgs::Header h;
+  h.stamp = ros::Time::now();
+  h.frame_id = frame_id_;
+  FrameResult r;
+  r.twist = ros_io::twistMessage(Twist::Zero(), h);
+  r.state = last_state_.is_null() ? nlohmann::json::object() : last_state_;
+  r.state["fault"] = reason;
+  r.state["stamp"] = h.stamp.toSec();
+  r.state["stamp_ns"] = h.stamp.toNSec();
+  publish(r);
 }
 
 void ServoNode::publish(const FrameResult& r) {
@@ -314,16 +362,15 @@ void ServoNode::publish(const FrameResult& r) {
     std_msgs::String s;
     s.data = r.state.dump();
     state_pub_.publish(s);
+    last_state_ = r.state;
   }
-  if (r.twist) {
-    cmd_pub_.publish(*r.twist);
-    faulted_ = false;
-  }
+  if (r.twist) cmd_pub_.publish(*r.twist);
   if (r.close_gripper) {
     std_msgs::Float64 g;
     g.data = gripper_close_value_;
     gripper_pub_.publish(g);
   }
+  // Only a method frame has matches, and its caller holds core_mutex_: reading the desired image is safe.
   if (!r.matches.empty() && debug_pub_.getNumSubscribers() > 0 && !core_.desiredImage().empty()) {
     std_msgs::Header h;
     h.stamp = r.twist ? r.twist->header.stamp : ros::Time::now();

@@ -1,7 +1,7 @@
 #pragma once
 // artvs_servo_node: the library's LiveServo behind ROS 1 topics (docs/ros.md). Colour, aligned depth and
 // camera_info are synchronised by approximate time on queues of one (the newest frame only); the method runs on its
-// own thread so that the watchdog and the services answer while it computes.
+// own thread, so that the watchdog and ~stop send their zero twist at once, while it computes.
 #include <atomic>
 #include <memory>
 #include <mutex>
@@ -30,8 +30,7 @@ struct FrameResult {
   bool close_gripper = false;
   nlohmann::json state;  // the state topic's JSON; null: nothing to say
   Correspondences matches;
-  cv::Mat image;         // the current colour image, for the overlay
-  double convert_s = 0;  // message -> cv::Mat and the frame checks
+  cv::Mat image;  // the current colour image, for the overlay
 };
 
 // The node's logic without its ROS plumbing, shared by the live node and `_bag:=` replay.
@@ -49,9 +48,7 @@ class ServoCore {
   void start();
   void stop(const std::string& reason);
   void reset();
-  bool autostart() const { return autostart_; }
   bool running() const { return servo_->running(); }
-  bool hasDesired() const { return servo_->hasDesired(); }
   const cv::Mat& desiredImage() const { return desired_image_; }
   nlohmann::json stateJson(const ros::Time& stamp) const;
 
@@ -79,12 +76,17 @@ class ServoNode {
   void onFrame(const sensor_msgs::ImageConstPtr& colour, const sensor_msgs::ImageConstPtr& depth,
                const sensor_msgs::CameraInfoConstPtr& info);
   void onWatchdog(const ros::WallTimerEvent&);
-  void publish(const FrameResult& result);
+  void publish(const FrameResult& result);         // with publish_mutex_ held
+  void publishZeroNow(const std::string& reason);  // with publish_mutex_ held; touches no core_ state
+  void raise(const std::string& reason);           // a fault from outside the method thread
   bool trigger(std_srvs::Trigger::Response& res, const std::function<void()>& action, const std::string& what);
 
   ros::NodeHandle nh_, pnh_;
   ServoCore core_;
-  std::mutex mutex_;  // core_ and the publishers' ordering
+  // Two locks, so that a stop or a watchdog zero never waits for the method: core_mutex_ guards core_ (the method
+  // thread holds it while it computes); publish_mutex_ guards the publishers and the fields below it. Order: core,
+  // then publish; the watchdog only try-locks core.
+  std::mutex core_mutex_, publish_mutex_;
   ros::CallbackQueue frame_queue_;
   ros::NodeHandle frames_nh_;
   message_filters::Subscriber<sensor_msgs::Image> colour_sub_, depth_sub_;
@@ -99,6 +101,9 @@ class ServoNode {
   std::atomic<double> colour_wall_{0}, depth_wall_{0}, info_wall_{0}, frame_wall_{0};
   std::string frame_id_ = "camera_color_optical_frame";
   bool faulted_ = false;
+  nlohmann::json last_state_;  // the state last published, for a zero sent while the method computes
+  std::string pending_fault_;  // a fault raised while the method computed: applied to the run when it returns
+  std::atomic<bool> running_{false};
   double last_publish_ms_ = 0;  // serialising and sending the previous frame's twist and state
   std::thread worker_;
   std::atomic<bool> quit_{false};

@@ -36,6 +36,7 @@ struct SimNodeConfig {
   double scale = 1;       // image size relative to 1440 x 1080
   bool depth_mm = false;  // 16UC1 millimetres instead of 32FC1 metres
   bool instant_alignment = false;
+  bool judge = true;  // false: a plain camera that runs until max_frames, whatever the servo does
   int max_frames = 5000;
   double command_timeout = 0.5;  // free mode: an older twist is not executed any more
   double resend_after = 2.0;     // lockstep: a frame without answer is sent again after this
@@ -78,6 +79,7 @@ class SimCameraNode {
     c_.scale = param(p, "scale", c_.scale);
     c_.depth_mm = param(p, "depth_encoding", std::string("32FC1")) == "16UC1";
     c_.instant_alignment = param(p, "instant_alignment", c_.instant_alignment);
+    c_.judge = param(p, "judge", c_.judge);
     c_.max_frames = param(p, "max_frames", c_.max_frames);
     c_.command_timeout = param(p, "command_timeout", c_.command_timeout);
     c_.resend_after = param(p, "resend_after", c_.resend_after);
@@ -142,7 +144,9 @@ class SimCameraNode {
     try {
       nlohmann::json j = nlohmann::json::parse(m->data);
       if (flag(j, "has_desired")) servo_ready_ = true;
-      if (const long stamp = number(j, "stamp_ns", -1); stamp >= 0) states_[static_cast<uint64_t>(stamp)] = j;
+      // Lock-step judges each frame by its own state; free-running only the latest (nothing to keep).
+      if (const long stamp = number(j, "stamp_ns", -1); c_.lockstep && stamp >= 0)
+        states_[static_cast<uint64_t>(stamp)] = j;
       latest_state_ = j;
     } catch (const std::exception&) {
       ROS_WARN("artvs_sim_camera_node: unreadable servo state");
@@ -229,6 +233,7 @@ class SimCameraNode {
     const double er = artvs::rotationErrorDeg(wMc_, trials_->desiredPose());
     iterations_ = static_cast<int>(number(state, "iteration", iterations_));
     const std::string s = text(state, "state");
+    if (!c_.judge) return frames_ >= c_.max_frames ? "max_frames" : "";
     if (s == "grasping" || s == "done") {
       // The servo converged and the grasp moves the camera on purpose: the trial is judged where servoing ended.
       if (!servo_end_) servo_end_ = ServoEnd{et, er, text(state, "stop_reason")};

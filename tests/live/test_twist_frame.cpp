@@ -5,6 +5,7 @@
 
 #include "artvs/core/random.h"
 #include "artvs/live/twist_frame.h"
+#include "live/twist_literal.h"
 
 #ifdef ARTVS_HAVE_VISP
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -15,11 +16,7 @@ using namespace artvs;
 
 namespace {
 
-Twist twist(double vx, double vy, double vz, double wx, double wy, double wz) {
-  Twist v;
-  v << vx, vy, vz, wx, wy, wz;
-  return v;
-}
+using artvs::testing::twist;
 
 // c in b: rotated 90 degrees about z (x_c -> y_b, y_c -> -x_b), origin at p = (1, 0, 0).
 Pose quarterTurnAtX() {

@@ -7,6 +7,7 @@
 #include "artvs/core/error.h"
 #include "artvs/core/random.h"
 #include "artvs/live/twist_safety.h"
+#include "live/twist_literal.h"
 
 #ifdef ARTVS_HAVE_VISP
 #include <visp3/robot/vpRobot.h>
@@ -16,11 +17,7 @@ using namespace artvs;
 
 namespace {
 
-Twist twist(double vx, double vy, double vz, double wx, double wy, double wz) {
-  Twist v;
-  v << vx, vy, vz, wx, wy, wz;
-  return v;
-}
+using artvs::testing::twist;
 
 TwistLimits limits(double ramp_in_s) {
   TwistLimits l;

@@ -22,6 +22,7 @@
 
 #include "artvs/benchmark/sim_runner.h"
 #include "artvs/benchmark/sim_settings.h"
+#include "artvs/core/geometry.h"
 #include "ros_harness.h"
 #include "ros_io.h"
 
@@ -149,8 +150,9 @@ TEST(RosSlow, LockStepBuiltinArtvsEndsLikeArtvsSim) {
   expectSameAsArtvsSim("artvs", {0, 5});
 }
 
-// (a) Free-running: frames at 15 Hz on the wall clock, twists integrated over wall time, the alignment roll
-// commanded by the servo node and executed as a twist, default limits and ramp-in.
+// (a) Free-running: frames at 15 Hz on the wall clock, twists integrated over wall time, the default limits and
+// ramp-in (ORB: built-in ART-VS's first iterations on this pose command up to 0.8 m/s, which the default 0.1 m/s
+// limit slows to no convergence within minutes).
 TEST(RosSlow, FreeRunningOrbConverges) {
   requireRos();
   RosWorld world("free");
@@ -159,6 +161,30 @@ TEST(RosSlow, FreeRunningOrbConverges) {
   ASSERT_FALSE(got.is_null());
   EXPECT_TRUE(got["converged"].get<bool>()) << got.dump();
   EXPECT_LT(got["et_cm"].get<double>(), 1.0) << got.dump();
+}
+
+// The alignment roll on a robot: commanded by the servo node as twists about the optical axis and executed by the
+// (simulated) robot, it ends where artvs sim's instant roll puts the camera. Lock-step, stopped right after the roll.
+TEST(Ros, CommandedAlignmentRollEndsWhereTheInstantRollWould) {
+  requireRos();
+  RosWorld world("roll");
+  Inbox<std_msgs::String> states(world.nh(), "/artvs_servo_node/state");
+  // Frame 0 aligns and starts the roll; a quarter turn at 0.3 rad/s and 15 Hz is 79 commands; frame 79 ends it.
+  const nlohmann::json got =
+      runOverRos(world, {"_method:=artvs", "_index:=5"}, {"_index:=5", "_scale:=0.5", "_max_frames:=80"}, 120);
+  ASSERT_FALSE(got.is_null());
+  int rotation = -1, aligning = 0;
+  for (const auto& m : states.all()) {
+    const nlohmann::json j = parse(m);
+    rotation = std::max(rotation, j["rotation_deg"].get<int>());
+    aligning += j["state"].get<std::string>() == "aligning" ? 1 : 0;
+  }
+  ASSERT_EQ(rotation, got["ideal_rotation_deg"].get<int>()) << got.dump();
+  EXPECT_EQ(aligning, 79);
+  const SimTrials trials(simRunConfigFrom({{"method", "oracle"}}));
+  const Pose rolled = rollAboutOpticalAxis(trials.setup(5).initial_wMc, -rotation * M_PI / 180);
+  EXPECT_NEAR(got["er_deg"].get<double>(), rotationErrorDeg(rolled, trials.desiredPose()), 1e-6) << got.dump();
+  EXPECT_NEAR(got["et_cm"].get<double>(), got["et0_cm"].get<double>(), 1e-9) << "a roll about the optical axis";
 }
 
 // (b) The camera stops: a zero twist within the timeout, and the state says why.
@@ -195,6 +221,65 @@ TEST(Ros, WatchdogZeroesTheTwistWhenTheCameraStops) {
   EXPECT_GE(latency, 0.5 - 0.05) << "the watchdog fired before its timeout";
   EXPECT_EQ(parse(states.last())["fault"].get<std::string>(), "no_fresh_frame");
   EXPECT_TRUE(servo.running()) << "the servo node must survive a lost camera";
+}
+
+// ~stop while the method computes: the zero twist leaves at once (it does not wait for the method to return), and
+// the command being computed is never sent after it. Built-in ART-VS at 1440 x 1080 computes for tens of ms a
+// frame in its tiled phase; a stop that waited for it would land, on average, half a computation late.
+TEST(Ros, StopAnswersWithAZeroTwistWhileTheMethodComputes) {
+  requireRos();
+  RosWorld world("stop");
+  Inbox<geometry_msgs::TwistStamped> twists(world.nh(), "/artvs_servo_node/cmd_vel");
+  Inbox<std_msgs::String> states(world.nh(), "/artvs_servo_node/state");
+  world.start("artvs_servo_node", {"_method:=artvs", "_phase:=tiled", "_rotation_alignment:=false", "_timeout:=2.0"});
+  world.start("artvs_sim_camera_node", concat({"_index:=0", "_mode:=free", "_rate:=15", "_judge:=false"}, kSimRemaps));
+  ros::ServiceClient start = world.nh().serviceClient<std_srvs::Trigger>("/artvs_servo_node/start");
+  ros::ServiceClient stop = world.nh().serviceClient<std_srvs::Trigger>("/artvs_servo_node/stop");
+  ASSERT_TRUE(start.waitForExistence(ros::Duration(30)));
+  ASSERT_TRUE(waitFor(60, [&] {  // the servo node holds the desired image and frames arrive
+    for (const auto& s : states.all())
+      if (parse(s)["has_desired"].get<bool>()) return true;
+    return false;
+  }));
+  std::vector<double> method_ms, stop_ms;
+  for (int cycle = 0; cycle < 5; ++cycle) {
+    std_srvs::Trigger call;
+    ASSERT_TRUE(start.call(call) && call.response.success) << call.response.message;
+    states.clear();
+    ASSERT_TRUE(waitFor(30,
+                        [&] {
+                          for (const auto& s : states.all())
+                            if (parse(s)["iteration"].get<int>() >= 3) return true;
+                          return false;
+                        }))
+        << "no servo iterations; logs in " << world.dir();
+    for (const auto& s : states.all())
+      if (parse(s)["iteration"].get<int>() > 0) method_ms.push_back(parse(s)["method_ms"].get<double>());
+    // Stop at a moment unrelated to the frame clock.
+    ros::WallDuration(0.013 * (cycle + 1)).sleep();
+    const size_t before = twists.size();
+    const auto asked = std::chrono::steady_clock::now();
+    ASSERT_TRUE(stop.call(call) && call.response.success) << call.response.message;
+    size_t zero = 0;
+    ASSERT_TRUE(waitFor(5, [&] {
+      const auto all = twists.all();
+      for (size_t i = before; i < all.size() && zero == 0; ++i)
+        if (isZero(all[i])) zero = i;
+      return zero > 0;
+    }));
+    stop_ms.push_back(std::chrono::duration<double, std::milli>(twists.arrivals()[zero] - asked).count());
+    ros::WallDuration(0.5).sleep();  // whatever the method was computing must not follow the zero
+    const auto all = twists.all();
+    for (size_t i = zero; i < all.size(); ++i)
+      EXPECT_TRUE(isZero(all[i])) << "a command after ~stop (cycle " << cycle << ")";
+  }
+  std::sort(method_ms.begin(), method_ms.end());
+  const double method_median = method_ms[method_ms.size() / 2];
+  for (const double ms : stop_ms)
+    EXPECT_LT(ms, 0.3 * method_median) << "stop waited for the method (median method " << method_median << " ms)";
+  std::printf("stop -> zero twist: ");
+  for (const double ms : stop_ms) std::printf("%.1f ", ms);
+  std::printf("ms; method median %.1f ms\n", method_median);
 }
 
 // (c) Bad input from a misbehaving camera driver: a diagnostic on the state topic and a zero twist each time.

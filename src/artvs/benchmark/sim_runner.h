@@ -79,7 +79,6 @@ class SimTrials {
   const Frame& desired() const { return desired_; }
   const Pose& desiredPose() const { return desired_wMc_; }
   const CameraIntrinsics& camera() const { return camera_; }
-  int poseCount() const { return static_cast<int>(poses_.size()); }
   // The trial's JSONL record, under the run's label (the method's name when unset), with the peak RSS so far.
   nlohmann::json record(const TrialResult& result) const;
   const SimRunConfig& config() const { return config_; }

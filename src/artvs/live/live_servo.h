@@ -102,7 +102,6 @@ class LiveServo {
   bool ramp_pending_ = true;  // restart the ramp at the next servo frame (run start, after a fault)
   double roll_target_ = 0, roll_done_ = 0, last_t_ = 0, last_dt_ = 0, last_wz_ = 0;
   bool have_last_t_ = false;
-  double last_depth_median_ = 0;
 };
 
 }  // namespace artvs
