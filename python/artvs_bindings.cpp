@@ -270,7 +270,7 @@ const std::set<std::string>& methodKeys() {
   static const std::set<std::string> keys = {
       "method", "backbone", "tiled_backbone", "precision",     "pos_interp",  "threads",         "matches",
       "ratio",  "tau",      "grid",           "align_matches", "min_matches", "preserve_aspect", "phase",
-      "size",   "binning",  "align_score"};
+      "size",   "binning",  "align_score",    "align_spacing", "align_refine", "align_size", "match_filter", "filter_tolerance"};
   return keys;
 }
 
@@ -366,13 +366,13 @@ class PyMethod {
 
   py::object alignRotation(const py::object& image, const py::object& depth, const py::object& ground_truth) {
     const Frame f = frameFrom(image, depth, ground_truth);
-    std::optional<int> a;
+    std::optional<RotationAlignment> a;
     {
       const py::gil_scoped_release release;
       const MethodLock lock(mutex_, backbones_);
       a = method_->alignRotation(f);
     }
-    return a ? py::object(py::int_(*a)) : py::object(py::none());
+    return a ? py::object(py::float_(a->angle)) : py::object(py::none());
   }
 
   PyStep match(const py::object& image, const py::object& depth, const py::object& ground_truth) {
@@ -757,8 +757,9 @@ PYBIND11_MODULE(artvs, m) {
            "wMc): the oracle only.")
       .def("align_rotation", &PyMethod::alignRotation, py::arg("image"), py::arg("depth") = py::none(),
            py::arg("ground_truth") = py::none(),
-           "The angle a in {0, 90, 180, 270} deg to rotate the current image by to look like the desired one (roll "
-           "the camera by -a about its optical axis); None when the method does not align.")
+           "The angle a in degrees (the paper's presets: one of 0, 90, 180, 270) to rotate the current image by to "
+           "look like the desired one (roll the camera by -a about its optical axis); None when the method does not "
+           "align.")
       .def("match", &PyMethod::match, py::arg("image"), py::arg("depth") = py::none(),
            py::arg("ground_truth") = py::none(), "Correspondences for one servo iteration (a MethodStep).");
 

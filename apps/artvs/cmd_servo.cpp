@@ -105,8 +105,8 @@ void addServoCommand(CLI::App& app) {
     if (o->align) {
       const auto a = method->alignRotation(frame);
       if (a)
-        std::cout << "rotation alignment: rotate the image by " << *a << " deg, i.e. roll the camera by " << -*a
-                  << " deg about its optical axis\n";
+        std::cout << "rotation alignment: rotate the image by " << a->angle << " deg, i.e. roll the camera by "
+                  << -a->angle << " deg about its optical axis\n";
       else std::cout << "rotation alignment: not used by " << o->method << "\n";
     }
     const MethodStep step = method->match(frame);

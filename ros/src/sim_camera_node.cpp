@@ -222,7 +222,8 @@ class SimCameraNode {
   void applyRoll() {
     if (!pending_roll_) return;
     if (c_.instant_alignment) wMc_ = artvs::rollAboutOpticalAxis(wMc_, *pending_roll_);
-    rotation_deg_ = static_cast<int>(std::lround(-*pending_roll_ * 180 / M_PI + 360)) % 360;
+    // The angle a the servo node chose (it rolls by -a), to a micro-degree: the roll went through a float message.
+    rotation_deg_ = std::fmod(std::round((-*pending_roll_ * 180 / M_PI + 360) * 1e6) / 1e6, 360.0);
     pending_roll_.reset();
   }
 
@@ -374,7 +375,8 @@ class SimCameraNode {
   std::optional<double> pending_roll_;
   std::map<uint64_t, nlohmann::json> states_;
   nlohmann::json latest_state_;
-  int frames_ = 0, iterations_ = 0, pose_settled_ = 0, rotation_deg_ = -1;
+  int frames_ = 0, iterations_ = 0, pose_settled_ = 0;
+  double rotation_deg_ = -1;
   double depth_at_close_ = NAN;
   struct ServoEnd {
     double et, er;

@@ -35,9 +35,12 @@ class FakeMethod : public ServoMethod {
     ++b_->set_desired_calls;
     b_->seed = seed;
   }
-  std::optional<int> alignRotation(const Frame& /*current*/) override {
+  std::optional<RotationAlignment> alignRotation(const Frame& /*current*/) override {
     ++b_->align_calls;
-    return b_->rotation;
+    if (!b_->rotation) return std::nullopt;
+    RotationAlignment a;
+    a.angle = *b_->rotation;
+    return a;
   }
   MethodStep match(const Frame& /*current*/) override {
     ++b_->match_calls;

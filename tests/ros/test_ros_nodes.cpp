@@ -135,7 +135,7 @@ void expectSameAsArtvsSim(const std::string& method, const std::vector<int>& pos
     EXPECT_NEAR(got["et_cm"].get<double>(), expected.et_cm, 0.1 * expected.et_cm + 1e-6);
     EXPECT_NEAR(got["er_deg"].get<double>(), expected.er_deg, 0.1 * expected.er_deg + 1e-6);
     if (expected.ideal_rotation_deg >= 0) {
-      EXPECT_EQ(got["rotation_deg"].get<int>(), expected.rotation_deg);
+      EXPECT_NEAR(got["rotation_deg"].get<double>(), expected.rotation_deg, 1e-6);
     }
   }
 }
@@ -173,13 +173,14 @@ TEST(Ros, CommandedAlignmentRollEndsWhereTheInstantRollWould) {
   const nlohmann::json got =
       runOverRos(world, {"_method:=artvs", "_index:=5"}, {"_index:=5", "_scale:=0.5", "_max_frames:=80"}, 120);
   ASSERT_FALSE(got.is_null());
-  int rotation = -1, aligning = 0;
+  double rotation = -1;
+  int aligning = 0;
   for (const auto& m : states.all()) {
     const nlohmann::json j = parse(m);
-    rotation = std::max(rotation, j["rotation_deg"].get<int>());
+    rotation = std::max(rotation, j["rotation_deg"].get<double>());
     aligning += j["state"].get<std::string>() == "aligning" ? 1 : 0;
   }
-  ASSERT_EQ(rotation, got["ideal_rotation_deg"].get<int>()) << got.dump();
+  ASSERT_NEAR(rotation, got["ideal_rotation_deg"].get<int>(), 1e-6) << got.dump();
   EXPECT_EQ(aligning, 79);
   const SimTrials trials(simRunConfigFrom({{"method", "oracle"}}));
   const Pose rolled = rollAboutOpticalAxis(trials.setup(5).initial_wMc, -rotation * M_PI / 180);

@@ -1,10 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "artvs/backbone/builtin_backbone.h"
+#include "artvs/core/error.h"
+#include "artvs/core/geometry.h"
 #include "artvs/servoing/rotation_alignment.h"
 #include "artvs/servoing/vit_methods.h"
 
@@ -34,23 +38,38 @@ TEST(RotateImage, NinetyDegreesIsClockwiseOnScreen) {
   const cv::Mat rw = rotateImage(wide, 90);
   EXPECT_EQ(rw.size(), wide.size());
   EXPECT_EQ(rw.at<cv::Vec3b>(0, 0), cv::Vec3b(255, 255, 255));  // uncovered corners are white
-  EXPECT_ANY_THROW(rotateImage(img, 45));
+  EXPECT_ANY_THROW(rotateImage(img, NAN));
+}
+
+TEST(RotateImage, AnyAngleTurnsAboutTheCentre) {
+  cv::Mat img(101, 101, CV_8UC3, cv::Scalar::all(0));
+  cv::circle(img, cv::Point(90, 50), 3, cv::Scalar(0, 0, 200), cv::FILLED);  // on the x axis through the centre
+  const cv::Mat r = rotateImage(img, 30);
+  // 40 px right of the centre, turned 30 degrees from x towards y: (50 + 40 cos 30, 50 + 40 sin 30).
+  const cv::Vec3b at = r.at<cv::Vec3b>(static_cast<int>(std::lround(50 + 40 * 0.5)),
+                                       static_cast<int>(std::lround(50 + 40 * std::sqrt(3.0) / 2)));
+  EXPECT_GT(at[2], 150);
+  EXPECT_EQ(r.at<cv::Vec3b>(50, 90)[2], 0);
+  EXPECT_EQ(r.at<cv::Vec3b>(0, 0), cv::Vec3b(255, 255, 255));  // a corner turned out of view: white
 }
 
 TEST(RotationAlignment, UndoesRollsOfEachQuarterTurnWithBuiltinBackbone) {
   const cv::Mat photo = squarePhotoOrEmpty();
   if (photo.empty()) GTEST_SKIP() << "visp-images-data not installed";
   std::shared_ptr<Backbone> backbone = makeBuiltinBackbone();
-  for (const AlignmentScore mode : {AlignmentScore::SelectedPairs, AlignmentScore::AllBestBuddies}) {
+  for (const AlignmentScore mode :
+       {AlignmentScore::SelectedPairs, AlignmentScore::AllBestBuddies, AlignmentScore::Consistent}) {
     VitMethodParams p;
     p.align_score = mode;
     ArtVsMethod method(backbone, p);
     method.setDesired(Frame{photo, cv::Mat(), std::nullopt}, 11);
     for (const int roll : {0, 90, 180, 270}) {
       // The current view is the desired one rotated by `roll`; rotating it by a = -roll restores it.
-      const std::optional<int> a = method.alignRotation(Frame{rotateImage(photo, roll), cv::Mat(), std::nullopt});
+      const auto a = method.alignRotation(Frame{rotateImage(photo, roll), cv::Mat(), std::nullopt});
       ASSERT_TRUE(a.has_value());
-      EXPECT_EQ(*a, (360 - roll) % 360) << "roll " << roll << " mode " << static_cast<int>(mode);
+      EXPECT_EQ(a->angle, (360 - roll) % 360) << "roll " << roll << " mode " << alignmentScoreName(mode);
+      EXPECT_EQ(a->candidates.size(), 4u);
+      EXPECT_EQ(a->spacing, 90);
     }
   }
 }
@@ -61,7 +80,8 @@ TEST(RotationAlignment, ScoresAllFourAnglesInOneBatch) {
   auto backbone = makeBuiltinBackbone();
   const FeatureGrid desired = backbone->extract(photo);
   Rng rng(1);
-  const RotationAlignment r = alignRotation(*backbone, desired, rotateImage(photo, 90), {{256, 256}}, rng);
+  const RotationAlignment r =
+      alignRotation(*backbone, desired, photo.size(), rotateImage(photo, 90), {{256, 256}}, rng);
   ASSERT_EQ(r.candidates.size(), 4u);
   EXPECT_EQ(r.angle, 270);
   for (const auto& c : r.candidates) {
@@ -89,8 +109,58 @@ TEST(RotationAlignment, UndoesCameraRollsOnRenderedPosterViews) {
     // rolls back by -a).
     Pose rolled = goal;
     rolled.linear() = goal.linear() * Eigen::AngleAxisd(roll * EIGEN_PI / 180.0, Eigen::Vector3d::UnitZ()).matrix();
-    const std::optional<int> a = method.alignRotation(Frame{renderer.render(rolled).image, cv::Mat(), std::nullopt});
+    const auto a = method.alignRotation(Frame{renderer.render(rolled).image, cv::Mat(), std::nullopt});
     ASSERT_TRUE(a.has_value());
-    EXPECT_EQ(*a, roll) << "camera roll " << roll;
+    EXPECT_EQ(a->angle, roll) << "camera roll " << roll;
   }
+}
+
+// The finer alignment (OURS): 30-degree candidates scored by consistent matches at 512 x 512, refined by the
+// matches' similarity transform, recovers rolls far from a quarter turn; the paper's four angles cannot.
+TEST(RotationAlignment, FineAlignmentRecoversA37DegreeRoll) {
+  if (!std::filesystem::exists(defaultPosterPath())) GTEST_SKIP() << "default poster not installed";
+  const Renderer renderer(loadPosterScene(), simulationCamera());
+  const Pose goal = desiredCameraPose();
+  std::shared_ptr<Backbone> backbone = makeBuiltinBackbone();
+  VitMethodParams fine;
+  fine.align_spacing = 30;
+  fine.align_score = AlignmentScore::Consistent;
+  fine.align_refine = true;
+  fine.align_size = 512;
+  ArtVsMethod method(backbone, fine), paper(backbone);
+  const Frame desired{renderer.render(goal).image, cv::Mat(), std::nullopt};
+  method.setDesired(desired, 5);
+  paper.setDesired(desired, 5);
+  for (const double roll : {37.0, -37.0, 143.0, 217.0}) {
+    const Pose rolled = rollAboutOpticalAxis(goal, roll * EIGEN_PI / 180.0);
+    const Frame current{renderer.render(rolled).image, cv::Mat(), std::nullopt};
+    const auto a = method.alignRotation(current);
+    ASSERT_TRUE(a.has_value());
+    ASSERT_EQ(a->candidates.size(), 12u);
+    for (size_t i = 0; i < a->candidates.size(); ++i) EXPECT_EQ(a->candidates[i].angle, 30.0 * i);
+    const double wanted = std::fmod(roll + 360, 360);  // a = the camera roll (the caller rolls back by -a)
+    const double off = std::remainder(a->angle - wanted, 360.0);
+    EXPECT_LE(std::abs(off), a->spacing / 2) << "roll " << roll << ": chose " << a->angle;
+    EXPECT_LE(std::abs(off), 3.0) << "roll " << roll << ": the refinement should land within a few degrees";
+    EXPECT_NE(a->refinement, 0.0);
+    // The quarter turns leave at least 37 degrees.
+    const auto q = paper.alignRotation(current);
+    EXPECT_GE(std::abs(std::remainder(q->angle - wanted, 360.0)), 36.9) << "roll " << roll;
+  }
+}
+
+TEST(RotationAlignment, RejectsASpacingThatDoesNotDivide360) {
+  for (const double bad : {0.0, -30.0, 7.0, 400.0, std::nan("")}) {
+    RotationAlignmentParams p;
+    p.spacing_deg = bad;
+    EXPECT_THROW(validate(p), Error) << bad;
+    VitMethodParams v;
+    v.align_spacing = bad;
+    EXPECT_THROW(validate(v), Error) << bad;
+  }
+  VitMethodParams v;
+  v.align_size = 500;  // not a multiple of the built-in patch size 16
+  EXPECT_THROW(ArtVsMethod(makeBuiltinBackbone(), v), Error);
+  v.align_size = -16;
+  EXPECT_THROW(validate(v), Error);
 }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "artvs/core/error.h"
 #include "artvs/core/geometry.h"
 #include "artvs/simulation/oracle_method.h"
@@ -154,6 +156,33 @@ TEST(Trial, IdealRotationIsTheMultipleOf90ClosestToTheDesiredPose) {
                                  rollAboutOpticalAxis(desired, 100 * M_PI / 180), 3, cfg);
   EXPECT_EQ(r.ideal_rotation_deg, 90);
   EXPECT_EQ(r.rotation_deg, 90);
+  // And the roll left after it: rolled by 100, back by 90, 10 degrees remain (to undo by rolling -10).
+  ASSERT_TRUE(r.alignment.has_value());
+  EXPECT_NEAR(r.residual_roll_deg, -10, 1e-9);
+  EXPECT_EQ(r.alignment->candidates.size(), 4u);
+  EXPECT_TRUE(alignmentRight(r.residual_roll_deg, r.alignment->spacing));
+}
+
+TEST(Trial, ResidualRollIsTheTwistAboutTheOpticalAxis) {
+  const Pose desired = world().desired_wMc;
+  for (const double roll : {-170.0, -37.0, 0.0, 12.5, 90.0, 179.0}) {
+    const Pose rolled = rollAboutOpticalAxis(desired, roll * M_PI / 180.0);
+    EXPECT_NEAR(residualRollDeg(rolled, desired), -roll, 1e-9) << roll;
+    // A tilt about the camera x axis (a swing) leaves the twist as it was.
+    Pose tilted = rolled;
+    tilted.linear() = tilted.linear() * Eigen::AngleAxisd(25 * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    EXPECT_NEAR(residualRollDeg(tilted, desired), -roll, 1e-9) << roll;
+  }
+  // Consistent with the quarter-turn ideal: the nearest multiple of 90 to -residual.
+  for (int deg = -172; deg < 180; deg += 10) {
+    const Pose rolled = rollAboutOpticalAxis(desired, deg * M_PI / 180.0);
+    const int nearest = ((static_cast<int>(std::lround(deg / 90.0)) * 90) % 360 + 360) % 360;
+    EXPECT_EQ(idealRotationDeg(rolled, desired), nearest) << deg;
+  }
+  EXPECT_TRUE(alignmentRight(15, 30));
+  EXPECT_TRUE(alignmentRight(-15, 30));
+  EXPECT_FALSE(alignmentRight(15.5, 30));
+  EXPECT_FALSE(alignmentRight(-46, 90));
 }
 
 TEST(Trial, SameSeedSameTrial) {

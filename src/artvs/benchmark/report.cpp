@@ -125,9 +125,12 @@ std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records) {
         switch_sum += sw;
       }
       r.peak_rss_mb = std::max(r.peak_rss_mb, j->value("peak_rss_mb", 0.0));
-      if (const int ideal = idealRotationOf(*j); ideal >= 0) {
+      if (j->contains("residual_roll_deg") && j->contains("align_spacing_deg")) {
         ++r.alignment_judged;
-        r.aligned += j->value("rotation_deg", -1) == ideal ? 1 : 0;
+        r.aligned += alignmentRight((*j)["residual_roll_deg"].get<double>(), (*j)["align_spacing_deg"].get<double>());
+      } else if (const int ideal = idealRotationOf(*j); ideal >= 0) {  // records from before residual_roll_deg
+        ++r.alignment_judged;
+        r.aligned += j->value("rotation_deg", -1.0) == ideal ? 1 : 0;
       }
     }
     const auto [lo, hi] = wilsonInterval(r.converged, r.trials);

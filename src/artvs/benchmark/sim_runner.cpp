@@ -76,6 +76,15 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
   j["er_deg"] = r.er_deg;
   j["rotation_deg"] = r.rotation_deg;
   if (r.ideal_rotation_deg >= 0) j["ideal_rotation_deg"] = r.ideal_rotation_deg;
+  if (r.alignment) {
+    j["residual_roll_deg"] = r.residual_roll_deg;
+    j["align_spacing_deg"] = r.alignment->spacing;
+    j["align_refinement_deg"] = r.alignment->refinement;
+    nlohmann::json candidates = nlohmann::json::array();
+    for (const RotationCandidate& k : r.alignment->candidates)
+      candidates.push_back({{"angle", k.angle}, {"score", k.score}, {"buddies", k.buddies}, {"refined", k.refined}});
+    j["align_candidates"] = std::move(candidates);
+  }
   j["switch_iteration"] = r.switch_iteration;
   j["skipped_iterations"] = r.skipped_iterations;
   j["compute_s"] = r.compute_s;
@@ -88,6 +97,11 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
     j["backbone"] = c.method.backbone;
     if (c.method.method == "artvs") j["tiled_backbone"] = tiledBackboneFor(c.method);
     j["tau"] = c.method.vit.tau;
+    j["align_score"] = alignmentScoreName(c.method.vit.align_score);
+    j["align_refine"] = c.method.vit.align_refine;
+    j["align_spacing"] = c.method.vit.align_spacing;
+    j["align_size"] = c.method.vit.align_size;
+    j["match_filter"] = matchFilterName(c.method.vit.match_filter);
     j["grid"] = c.method.vit.grid;
   }
   return j;

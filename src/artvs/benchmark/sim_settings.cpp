@@ -42,7 +42,12 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"grid", "ART-VS tile grid n (0: from the image size)"},
       {"size", "ViT-VS single-pass input WxH or S (default: backbone native)"},
       {"binning", "3x3 descriptor binning (true/false)"},
-      {"align_score", "rotation alignment score: selected | all"},
+      {"align_score", "rotation alignment score: selected | all | consistent"},
+      {"align_spacing", "rotation alignment candidate spacing in degrees (90: the paper's four angles)"},
+      {"align_refine", "refine the alignment angle from the matches' similarity transform (true/false)"},
+      {"align_size", "rotation alignment's input side S (S x S; 0: the single-pass input)"},
+      {"match_filter", "ViT methods: filter the single pass's best buddies: none | homography (RANSAC)"},
+      {"filter_tolerance", "match_filter's RANSAC tolerance in single-pass patches"},
       {"shard", "I/N: run the I-th of N interleaved parts"},
       {"out", "JSONL output file (appends)"},
       {"resume", "skip trials already in the output file under the same label and seed (true/false)"},
@@ -165,8 +170,18 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "align_score") {
       if (v == "selected") c.method.vit.align_score = AlignmentScore::SelectedPairs;
       else if (v == "all") c.method.vit.align_score = AlignmentScore::AllBestBuddies;
-      else throw Error("setting 'align_score': expected selected or all, got '" + v + "'");
-    } else if (key == "shard") {
+      else if (v == "consistent") c.method.vit.align_score = AlignmentScore::Consistent;
+      else throw Error("setting 'align_score': expected selected, all or consistent, got '" + v + "'");
+    } else if (key == "align_spacing") c.method.vit.align_spacing = toDouble(key, v);
+    else if (key == "align_refine") c.method.vit.align_refine = toBool(key, v);
+    else if (key == "align_size") c.method.vit.align_size = static_cast<int>(toInt(key, v));
+    else if (key == "filter_tolerance") c.method.vit.filter_tolerance = toDouble(key, v);
+    else if (key == "match_filter") {
+      if (v == "none") c.method.vit.match_filter = MatchFilter::None;
+      else if (v == "homography") c.method.vit.match_filter = MatchFilter::Homography;
+      else throw Error("setting 'match_filter': expected none or homography, got '" + v + "'");
+    }
+    else if (key == "shard") {
       const auto slash = v.find('/');
       if (slash == std::string::npos) throw Error("setting 'shard': expected I/N, got '" + v + "'");
       c.shard_index = static_cast<int>(toInt(key, v.substr(0, slash)));

@@ -112,12 +112,12 @@ LiveOutput LiveServo::beginRun(const Frame& frame) {
   report_.state = LiveState::Servoing;
   if (!config_.rotation_alignment) return zero("");
   Stopwatch sw;
-  const std::optional<int> a = method_->alignRotation(frame);
+  const std::optional<RotationAlignment> a = method_->alignRotation(frame);
   report_.method_s = sw.seconds();
   if (!a) return zero("");
-  report_.rotation_deg = *a;
+  report_.rotation_deg = a->angle;
   // The camera rolls by -a; the shorter way round (270 -> +90).
-  double target = -*a;
+  double target = -a->angle;
   while (target <= -180) target += 360;
   while (target > 180) target -= 360;
   roll_target_ = target * M_PI / 180.0;

@@ -1,7 +1,9 @@
 #include "artvs/servoing/rotation_alignment.h"
 
+#include <cmath>
 #include <numeric>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "artvs/core/error.h"
@@ -9,12 +11,54 @@
 
 namespace artvs {
 
-cv::Mat rotateImage(const cv::Mat& image, int angle_deg) {
-  if (angle_deg % 90 != 0) throw Error("rotateImage: angle must be a multiple of 90 degrees");
-  const int a = ((angle_deg % 360) + 360) % 360;
+namespace {
+
+double wrapDegrees(double a) {  // to [0, 360)
+  a = std::fmod(a, 360.0);
+  return a < 0 ? a + 360.0 : (a >= 360.0 ? 0.0 : a);
+}
+
+// The best buddies' patch centres in original-image pixels, and the similarity (RANSAC, one patch of tolerance)
+// taking the current ones onto the desired ones.
+struct SimilarityFit {
+  cv::Mat transform;  // 2 x 3, empty when no fit was found
+  std::vector<uchar> inliers;
+};
+
+SimilarityFit fitSimilarity(const PatchMatches& buddies, const PatchGeometry& desired, const PatchGeometry& current) {
+  SimilarityFit fit;
+  fit.inliers.assign(buddies.size(), 0);
+  if (buddies.size() < 3) return fit;
+  std::vector<cv::Point2f> from, to;
+  for (const PatchMatch& m : buddies) {
+    const Eigen::Vector2d c = current.pixel(m.current), d = desired.pixel(m.desired);
+    from.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()));
+    to.emplace_back(static_cast<float>(d.x()), static_cast<float>(d.y()));
+  }
+  const double patch_px = 0.5 * (desired.scale.x() + desired.scale.y()) * desired.patch_size;
+  // OpenCV's RANSAC draws from a fixed seed: the fit is deterministic.
+  fit.transform = cv::estimateAffinePartial2D(from, to, fit.inliers, cv::RANSAC, patch_px, 2000, 0.995, 10);
+  if (fit.transform.empty()) fit.inliers.assign(buddies.size(), 0);
+  return fit;
+}
+
+}  // namespace
+
+const char* alignmentScoreName(AlignmentScore score) {
+  switch (score) {
+    case AlignmentScore::SelectedPairs: return "selected";
+    case AlignmentScore::AllBestBuddies: return "all";
+    case AlignmentScore::Consistent: return "consistent";
+  }
+  return "?";
+}
+
+cv::Mat rotateImage(const cv::Mat& image, double angle_deg) {
+  if (!std::isfinite(angle_deg)) throw Error("rotateImage: the angle is not finite");
+  const double a = wrapDegrees(angle_deg);
   if (a == 0) return image.clone();
-  // Centre of the pixel grid, so that a square image maps exactly onto itself. OpenCV's positive angle is
-  // counter-clockwise on screen, ours clockwise: hence -a.
+  // Centre of the pixel grid, so that a square image maps exactly onto itself by quarter turns. OpenCV's positive
+  // angle is counter-clockwise on screen, ours clockwise: hence -a.
   const cv::Point2f centre(static_cast<float>(image.cols - 1) / 2.0f, static_cast<float>(image.rows - 1) / 2.0f);
   const cv::Mat m = cv::getRotationMatrix2D(centre, -a, 1.0);
   cv::Mat out;
@@ -22,27 +66,74 @@ cv::Mat rotateImage(const cv::Mat& image, int angle_deg) {
   return out;
 }
 
-RotationAlignment alignRotation(Backbone& backbone, const FeatureGrid& desired, const cv::Mat& current,
-                                const RotationAlignmentParams& params, Rng& rng) {
-  static constexpr int kAngles[] = {0, 90, 180, 270};
+void validate(const RotationAlignmentParams& params) {
+  const double n = 360.0 / params.spacing_deg;
+  if (!(params.spacing_deg > 0) || params.spacing_deg > 360 || std::abs(n - std::round(n)) > 1e-9)
+    throw Error("setting 'align_spacing': 360 must be a whole multiple of it (90, 45, 30, 15, ...), got " +
+                std::to_string(params.spacing_deg));
+  if (params.k < 1) throw Error("setting 'align_matches' must be at least 1");
+}
+
+RotationAlignment alignRotation(Backbone& backbone, const FeatureGrid& desired, cv::Size desired_size,
+                                const cv::Mat& current, const RotationAlignmentParams& params, Rng& rng) {
+  validate(params);
+  const int count = static_cast<int>(std::lround(360.0 / params.spacing_deg));
+  std::vector<double> angles;
   std::vector<cv::Mat> rotated;
-  for (const int a : kAngles) rotated.push_back(rotateImage(current, a));
+  for (int i = 0; i < count; ++i) {
+    angles.push_back(i * params.spacing_deg);
+    rotated.push_back(rotateImage(current, angles.back()));
+  }
   const std::vector<FeatureGrid> grids = backbone.extract(rotated, params.input);
   if (grids.size() != rotated.size()) throw Error("alignRotation: the backbone returned a wrong number of grids");
 
+  const int ps = backbone.patchSize();
+  const PatchGeometry desired_geometry = PatchGeometry::forInput(desired.cols, ps, params.input.width,
+                                                                 params.input.height, desired_size.width,
+                                                                 desired_size.height);
   RotationAlignment out;
+  out.spacing = params.spacing_deg;
+  size_t best = 0;
+  cv::Mat best_transform;
   for (size_t i = 0; i < grids.size(); ++i) {
     const PatchMatches buddies = bestBuddies(patchSimilarity(desired, grids[i], params.binning));
-    const PatchMatches scored =
-        params.score == AlignmentScore::SelectedPairs ? sampleMatches(buddies, params.k, rng) : buddies;
-    RotationCandidate c{kAngles[i], -1.0, static_cast<int>(buddies.size())};
-    if (!scored.empty())
-      c.score = std::accumulate(scored.begin(), scored.end(), 0.0,
-                                [](double s, const PatchMatch& m) { return s + m.cosine; }) /
-                static_cast<double>(scored.size());
-    if (out.candidates.empty() || c.score > out.candidates[static_cast<size_t>(out.angle / 90)].score)
-      out.angle = c.angle;
+    RotationCandidate c{angles[i], -1.0, static_cast<int>(buddies.size()), angles[i]};
+    SimilarityFit fit;
+    if (params.score == AlignmentScore::Consistent || params.refine)
+      fit = fitSimilarity(buddies, desired_geometry,
+                          PatchGeometry::forInput(grids[i].cols, ps, params.input.width, params.input.height,
+                                                  current.cols, current.rows));
+    if (params.score == AlignmentScore::Consistent) {
+      double sum = 0;
+      for (size_t j = 0; j < buddies.size(); ++j) sum += fit.inliers[j] ? buddies[j].cosine : 0.0;
+      if (!buddies.empty()) c.score = sum / static_cast<double>(desired.rows * desired.cols);
+    } else {
+      const PatchMatches scored =
+          params.score == AlignmentScore::SelectedPairs ? sampleMatches(buddies, params.k, rng) : buddies;
+      if (!scored.empty())
+        c.score = std::accumulate(scored.begin(), scored.end(), 0.0,
+                                  [](double s, const PatchMatch& m) { return s + m.cosine; }) /
+                  static_cast<double>(scored.size());
+    }
+    if (params.refine && !fit.transform.empty()) {
+      const double phi = std::atan2(fit.transform.at<double>(1, 0), fit.transform.at<double>(0, 0)) * 180.0 / M_PI;
+      if (std::abs(phi) < params.spacing_deg) c.refined = wrapDegrees(angles[i] + phi);
+    }
+    if (out.candidates.empty() || c.score > out.candidates[best].score) {
+      best = i;
+      best_transform = fit.transform;
+    }
     out.candidates.push_back(c);
+  }
+  out.angle = angles[best];
+  if (params.refine && !best_transform.empty()) {
+    // The similarity maps (rotated) current pixels onto desired ones; its angle, measured from x towards y, is what
+    // the rotated image still lacks.
+    const double phi = std::atan2(best_transform.at<double>(1, 0), best_transform.at<double>(0, 0)) * 180.0 / M_PI;
+    if (std::abs(phi) < params.spacing_deg) {
+      out.refinement = phi;
+      out.angle = wrapDegrees(out.angle + phi);
+    }
   }
   return out;
 }

@@ -33,6 +33,24 @@ struct MethodStep {
 
 const char* phaseName(Phase phase);  // "coarse", "tiled"
 
+// One candidate angle of in-plane rotation alignment and its score.
+struct RotationCandidate {
+  double angle = 0;   // degrees the current image was rotated by (from image x towards image y)
+  double score = -1;  // -1 when the angle gave no best buddy
+  int buddies = 0;
+  double refined = 0;  // refinement on: the angle plus its similarity fit's rotation (the angle when none fits)
+};
+
+// What rotation alignment chose (METHOD.md section 4): rotate the current image by `angle` degrees about its centre
+// (from image x towards image y) to make it look most like the desired image; the camera then rolls by -angle
+// about its optical axis.
+struct RotationAlignment {
+  double angle = 0;     // in [0, 360): the best candidate's angle, plus the refinement when refinement is on
+  double spacing = 90;  // between neighbouring candidates; a choice within half of it of the truth is right
+  double refinement = 0;                      // degrees added to the best candidate by the refinement
+  std::vector<RotationCandidate> candidates;  // in angle order
+};
+
 // What a method is, for logs, records and user interfaces (no casts to the concrete type needed).
 struct MethodDescription {
   std::string name;                    // "artvs", "orb", ...
@@ -48,10 +66,11 @@ class ServoMethod {
   // Called once per run with the desired (goal) frame; resets all per-run state. Every random draw of the run
   // (correspondence sampling) comes from a generator seeded with `seed`.
   virtual void setDesired(const Frame& desired, uint64_t seed) = 0;
-  // In-plane rotation alignment (METHOD.md section 4): the angle a in {0, 90, 180, 270} degrees by which the current
-  // image must be rotated (about its centre, measured from image x towards image y) to look most like the desired
-  // image; the caller then rolls the camera by -a about its optical axis. nullopt: the method skips this step.
-  virtual std::optional<int> alignRotation(const Frame& /*current*/) { return std::nullopt; }
+  // In-plane rotation alignment (METHOD.md section 4): the angle a (the paper: one of 0, 90, 180, 270 degrees) by
+  // which the current image must be rotated (about its centre, measured from image x towards image y) to look most
+  // like the desired image; the caller then rolls the camera by -a about its optical axis. nullopt: the method
+  // skips this step.
+  virtual std::optional<RotationAlignment> alignRotation(const Frame& /*current*/) { return std::nullopt; }
   // Correspondences for one servo iteration.
   virtual MethodStep match(const Frame& current) = 0;
   // Bytes of scratch memory the method keeps between iterations (its backbones' included).

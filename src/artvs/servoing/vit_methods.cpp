@@ -6,6 +6,7 @@
 #include "artvs/core/error.h"
 #include "artvs/core/timer.h"
 #include "artvs/matching/best_buddies.h"
+#include "artvs/matching/geometric_filter.h"
 
 namespace artvs {
 
@@ -16,7 +17,14 @@ void validate(const VitMethodParams& p) {
   if (p.align_matches <= 0) throw Error("ViT method: align_matches must be positive");
   if (!(p.tau > 0 && p.tau < 1)) throw Error("ViT method: tau must lie in (0, 1)");
   if (p.grid < 0) throw Error("ViT method: grid must be 0 (paper eq. 5) or positive");
+  if (!(p.filter_tolerance > 0)) throw Error("ViT method: filter_tolerance must be positive");
+  if (p.align_size < 0) throw Error("ViT method: align_size must be 0 (the single-pass input) or positive");
   if (p.min_matches < 1) throw Error("ViT method: min_matches must be at least 1");
+  validate(alignmentParams(p, {}));
+}
+
+RotationAlignmentParams alignmentParams(const VitMethodParams& p, cv::Size input) {
+  return {input, p.align_matches, p.binning, p.align_score, p.align_spacing, p.align_refine};
 }
 
 namespace {
@@ -26,6 +34,8 @@ void checkParams(const VitMethodParams& p, const Backbone& b) {
   const int ps = b.patchSize();
   if (p.size.width % ps != 0 || p.size.height % ps != 0)
     throw Error("ViT method: size must be positive multiples of the patch size " + std::to_string(ps));
+  if (p.align_size % ps != 0)
+    throw Error("ViT method: align_size must be a multiple of the patch size " + std::to_string(ps));
 }
 
 std::shared_ptr<Backbone> requireBackbone(std::shared_ptr<Backbone> b) {
@@ -64,19 +74,36 @@ MethodStep singlePassStep(Backbone& backbone, const FeatureGrid& desired, cv::Si
   step.candidates = static_cast<int>(buddies.size());
   if (step.candidates >= p.min_matches) {
     const int ps = backbone.patchSize();
-    step.matches = toCorrespondences(
-        sampleMatches(buddies, p.matches, rng),
-        PatchGeometry::forInput(desired.cols, ps, input.width, input.height, desired_size.width, desired_size.height),
-        PatchGeometry::forInput(grid.cols, ps, input.width, input.height, current.cols, current.rows));
+    const PatchGeometry desired_geometry =
+        PatchGeometry::forInput(desired.cols, ps, input.width, input.height, desired_size.width, desired_size.height);
+    const PatchGeometry current_geometry =
+        PatchGeometry::forInput(grid.cols, ps, input.width, input.height, current.cols, current.rows);
+    PatchMatches kept = buddies;
+    if (p.match_filter == MatchFilter::Homography) {
+      const double patch_px = 0.5 * (desired_geometry.scale.x() + desired_geometry.scale.y()) * ps;
+      const std::vector<bool> inlier =
+          homographyInliers(toCorrespondences(buddies, desired_geometry, current_geometry), p.filter_tolerance * patch_px);
+      kept.clear();
+      for (size_t i = 0; i < buddies.size(); ++i)
+        if (inlier[i]) kept.push_back(buddies[i]);
+    }
+    if (static_cast<int>(kept.size()) >= p.min_matches)
+      step.matches = toCorrespondences(sampleMatches(kept, p.matches, rng), desired_geometry, current_geometry);
   }
   step.match_s = clock.seconds();
   return step;
 }
 
-int alignWith(Backbone& backbone, const FeatureGrid& desired, const cv::Mat& current, cv::Size input,
-              const VitMethodParams& p, Rng& rng) {
+// Rotation alignment at the single-pass input (the reference) or at align_size, for which the desired image's
+// features are taken here (alignment runs once per run).
+RotationAlignment alignWith(Backbone& backbone, const FeatureGrid& desired, const cv::Mat& desired_image,
+                            const cv::Mat& current, cv::Size input, const VitMethodParams& p, Rng& rng) {
   checkImage(current, "current");
-  return alignRotation(backbone, desired, current, {input, p.align_matches, p.binning, p.align_score}, rng).angle;
+  const cv::Size align_input = p.align_size > 0 ? cv::Size(p.align_size, p.align_size) : input;
+  const FeatureGrid desired_at_input =
+      align_input == input ? desired : backbone.extract(std::vector<cv::Mat>{desired_image}, align_input).front();
+  return alignRotation(backbone, desired_at_input, desired_image.size(), current, alignmentParams(p, align_input),
+                       rng);
 }
 
 }  // namespace
@@ -94,12 +121,13 @@ void VitVsMethod::setDesired(const Frame& desired, uint64_t seed) {
   rng_ = Rng(seed);
   desired_size_ = desired.image.size();
   input_ = singlePassInput(params_, *backbone_, desired_size_);
+  desired_image_ = desired.image.clone();
   desired_ = backbone_->extract(std::vector<cv::Mat>{desired.image}, input_).front();
 }
 
-std::optional<int> VitVsMethod::alignRotation(const Frame& current) {
+std::optional<RotationAlignment> VitVsMethod::alignRotation(const Frame& current) {
   if (desired_.empty()) throw Error("vitvs: alignRotation before setDesired");
-  return alignWith(*backbone_, desired_, current.image, input_, params_, rng_);
+  return alignWith(*backbone_, desired_, desired_image_, current.image, input_, params_, rng_);
 }
 
 MethodStep VitVsMethod::match(const Frame& current) {
@@ -138,10 +166,10 @@ void ArtVsMethod::setDesired(const Frame& desired, uint64_t seed) {
   e0_.reset();
 }
 
-std::optional<int> ArtVsMethod::alignRotation(const Frame& current) {
+std::optional<RotationAlignment> ArtVsMethod::alignRotation(const Frame& current) {
   if (desired_coarse_.empty()) throw Error("artvs: alignRotation before setDesired");
   if (phase_ == Phase::Coarse) e0_.reset();
-  return alignWith(*backbone_, desired_coarse_, current.image, input_, params_, rng_);
+  return alignWith(*backbone_, desired_coarse_, desired_image_, current.image, input_, params_, rng_);
 }
 
 MethodStep ArtVsMethod::match(const Frame& current) {

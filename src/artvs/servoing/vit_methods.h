@@ -7,6 +7,7 @@
 #include "artvs/backbone/backbone.h"
 #include "artvs/core/random.h"
 #include "artvs/features/dense_descriptors.h"
+#include "artvs/matching/geometric_filter.h"
 #include "artvs/matching/tiling.h"
 #include "artvs/servoing/rotation_alignment.h"
 #include "artvs/servoing/servo_method.h"
@@ -20,6 +21,12 @@ struct VitMethodParams {
   cv::Size size{0, 0};
   int matches = 24;        // K: correspondences per iteration
   int align_matches = 48;  // pairs per angle in rotation alignment
+  double align_spacing = 90;  // rotation alignment's candidate spacing in degrees (90: the paper's four angles)
+  bool align_refine = false;  // refine the chosen angle continuously (rotation_alignment.h)
+  // The coarse single pass's best buddies, filtered before the K are drawn (geometric_filter.h); none: the paper.
+  MatchFilter match_filter = MatchFilter::None;
+  double filter_tolerance = 1.0;  // in patches of the single pass (their size in original-image pixels)
+  int align_size = 0;  // rotation alignment's input side (a multiple of the patch size); 0: the single-pass input
   double tau = 0.20;       // ART-VS switches to tiles once e_t / e_0 < tau
   int grid = 0;            // ART-VS tiles per side; 0: paper eq. 5
   Binning binning = Binning::LogHierarchy1;
@@ -33,6 +40,8 @@ struct VitMethodParams {
 
 // The checks every ViT method applies (the ones that need no backbone); an Error naming the key.
 void validate(const VitMethodParams& params);
+// The rotation alignment settings of a method for a network input of `input`.
+RotationAlignmentParams alignmentParams(const VitMethodParams& params, cv::Size input);
 
 // ViT-VS: single pass at params.size, global best buddies, K random pairs per iteration.
 class VitVsMethod : public ServoMethod {
@@ -42,7 +51,7 @@ class VitVsMethod : public ServoMethod {
   MethodDescription describe() const override { return {name(), {backbone_->name()}, Phase::Coarse}; }
   size_t workspaceBytes() const override { return similarity_.bytes() + backbone_->workspaceBytes(); }
   void setDesired(const Frame& desired, uint64_t seed) override;
-  std::optional<int> alignRotation(const Frame& current) override;
+  std::optional<RotationAlignment> alignRotation(const Frame& current) override;
   MethodStep match(const Frame& current) override;
 
  private:
@@ -50,6 +59,7 @@ class VitVsMethod : public ServoMethod {
   VitMethodParams params_;
   Rng rng_{0};
   cv::Size desired_size_, input_;
+  cv::Mat desired_image_;  // for alignment at align_size
   FeatureGrid desired_;
   SimilarityWorkspace similarity_;  // the single pass's similarity matrices, kept across iterations
 };
@@ -68,7 +78,7 @@ class ArtVsMethod : public ServoMethod {
   }
   void setDesired(const Frame& desired, uint64_t seed) override;
   // Also restarts the e_0 measurement while still coarse: e_0 is taken after alignment.
-  std::optional<int> alignRotation(const Frame& current) override;
+  std::optional<RotationAlignment> alignRotation(const Frame& current) override;
   MethodStep match(const Frame& current) override;
 
   Phase phase() const { return phase_; }

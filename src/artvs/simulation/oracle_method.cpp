@@ -36,11 +36,11 @@ std::vector<std::pair<bool, Eigen::Vector2d>> OracleMethod::project(const Pose& 
   return out;
 }
 
-std::optional<int> OracleMethod::alignRotation(const Frame& current) {
+std::optional<RotationAlignment> OracleMethod::alignRotation(const Frame& current) {
   if (!current.ground_truth_wMc) throw Error("oracle method needs the ground-truth pose of the current frame");
   const auto cur = project(*current.ground_truth_wMc), des = project(desired_wMc_);
   const Eigen::Vector2d centre(camera_.cx, camera_.cy);
-  int best = 0;
+  RotationAlignment out;
   double best_err = std::numeric_limits<double>::infinity();
   for (int a = 0; a < 360; a += 90) {
     // Rotating the image by a (from x towards y) maps p to c + R(a) (p - c).
@@ -53,12 +53,13 @@ std::optional<int> OracleMethod::alignRotation(const Frame& current) {
       ++n;
     }
     const double err = n ? sum / n : std::numeric_limits<double>::infinity();
+    out.candidates.push_back({static_cast<double>(a), n ? -err : -1.0, n});  // score: minus the mean pixel error
     if (err < best_err) {
       best_err = err;
-      best = a;
+      out.angle = a;
     }
   }
-  return best;
+  return out;
 }
 
 MethodStep OracleMethod::match(const Frame& current) {

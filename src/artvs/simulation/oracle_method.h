@@ -14,7 +14,7 @@ class OracleMethod final : public ServoMethod {
   std::string name() const override { return "oracle"; }
   void setDesired(const Frame& desired, uint64_t seed) override;
   // The multiple of 90 degrees that minimises the mean pixel error of the ground-truth points.
-  std::optional<int> alignRotation(const Frame& current) override;
+  std::optional<RotationAlignment> alignRotation(const Frame& current) override;
   MethodStep match(const Frame& current) override;
 
  private:

@@ -46,6 +46,18 @@ int idealRotationDeg(const Pose& initial_wMc, const Pose& desired_wMc) {
   return best;
 }
 
+double residualRollDeg(const Pose& wMc, const Pose& desired_wMc) {
+  const Eigen::Quaterniond q(wMc.rotation().transpose() * desired_wMc.rotation());
+  double deg = 2.0 * std::atan2(q.z(), q.w()) * 180.0 / M_PI;  // the twist about z; q and -q give the same wrap
+  while (deg > 180) deg -= 360;
+  while (deg <= -180) deg += 360;
+  return deg;
+}
+
+bool alignmentRight(double residual_roll_deg, double spacing_deg) {
+  return std::abs(residual_roll_deg) <= spacing_deg / 2 + 1e-9;
+}
+
 TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc,
                      const Renderer& current_renderer, const Pose& initial_wMc, uint64_t seed,
                      const TrialConfig& config) {
@@ -61,10 +73,12 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
   // In-plane rotation alignment (METHOD.md section 4): in simulation an instantaneous roll by -a.
   if (config.rotation_alignment) {
     Stopwatch sw;
-    if (const auto a = method.alignRotation(renderFrame(current_renderer, wMc))) {
-      res.rotation_deg = *a;
+    if (auto a = method.alignRotation(renderFrame(current_renderer, wMc))) {
+      res.rotation_deg = a->angle;
       res.ideal_rotation_deg = idealRotationDeg(wMc, desired_wMc);
-      wMc = rollAboutOpticalAxis(wMc, -*a * M_PI / 180.0);
+      wMc = rollAboutOpticalAxis(wMc, -a->angle * M_PI / 180.0);
+      res.residual_roll_deg = residualRollDeg(wMc, desired_wMc);
+      res.alignment = std::move(a);
     }
     res.align_s = sw.seconds();
   }

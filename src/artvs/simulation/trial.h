@@ -2,6 +2,7 @@
 // One simulated servoing trial (SIMULATION.md "Time" and "Ending a trial and judging it"): render -> method ->
 // IBVS law -> integrate the camera pose -> judge, until convergence, divergence or the iteration cap.
 // A trial is a value: build it, run it, discard it; nothing carries over to the next one.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,8 +55,10 @@ struct TrialResult {
   int iterations = 0;
   double et0_cm = 0, er0_deg = 0;  // of the sampled pose, before rotation alignment
   double et_cm = 0, er_deg = 0;    // final
-  int rotation_deg = 0;            // chosen alignment angle a (the camera rolled by -a)
-  int ideal_rotation_deg = -1;     // the right a (idealRotationDeg); -1 when the method does not align
+  double rotation_deg = 0;         // chosen alignment angle a (the camera rolled by -a)
+  int ideal_rotation_deg = -1;     // the right quarter turn a (idealRotationDeg); -1 when the method does not align
+  std::optional<RotationAlignment> alignment;  // the method's candidates, scores and spacing, when it aligned
+  double residual_roll_deg = 0;    // after the roll by -a (residualRollDeg); meaningful when `alignment` is set
   int switch_iteration = -1;       // first tiled iteration, -1 if never
   int skipped_iterations = 0;      // iterations with a zero command (too few matches)
   double compute_s = 0;            // method + control time over all iterations (rendering excluded)
@@ -73,6 +76,14 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
 // The ground truth for rotation alignment: the a in {0, 90, 180, 270} for which the camera rolled by -a about
 // its optical axis is closest (geodesic rotation error) to the desired pose.
 int idealRotationDeg(const Pose& initial_wMc, const Pose& desired_wMc);
+
+// The roll about the optical axis (degrees, in (-180, 180], positive like rollAboutOpticalAxis) that takes wMc
+// closest to desired_wMc: the twist about z of the rotation between them (swing-twist decomposition). After a
+// right alignment it is the residual roll; before alignment its negative is the continuous ideal angle a.
+double residualRollDeg(const Pose& wMc, const Pose& desired_wMc);
+
+// Rotation alignment's verdict: the residual roll lies within half the candidate spacing.
+bool alignmentRight(double residual_roll_deg, double spacing_deg);
 
 // How far (px) a match's desired point may lie from the ground truth and still count as correct.
 inline constexpr double kCorrectMatchPx = 3.0;
