@@ -10,3 +10,5 @@ poster: ../shared/benchmark/hollywood/poster.png
 backbone: dinov2-small
 grid: 7
 tau: 0.2
+# Rotation alignment: the paper's four quarter turns scored by the mean cosine of 48 sampled pairs.
+alignment: paper

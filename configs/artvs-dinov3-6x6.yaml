@@ -9,3 +9,5 @@ poster: ../shared/benchmark/hollywood/poster.png
 backbone: dinov3-vits16
 grid: 6
 tau: 0.2
+# Rotation alignment: the paper's four quarter turns scored by the mean cosine of 48 sampled pairs.
+alignment: paper

@@ -9,3 +9,5 @@ poster: ../shared/benchmark/hollywood/poster.png
 backbone: dinov2-small
 size: 308
 pos_interp: official
+# Rotation alignment: the paper's four quarter turns scored by the mean cosine of 48 sampled pairs.
+alignment: paper

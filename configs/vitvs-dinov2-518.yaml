@@ -8,3 +8,5 @@ perturb: false
 poster: ../shared/benchmark/hollywood/poster.png
 backbone: dinov2-small
 size: 518
+# Rotation alignment: the paper's four quarter turns scored by the mean cosine of 48 sampled pairs.
+alignment: paper

@@ -10,3 +10,5 @@ poster: ../shared/benchmark/hollywood/poster.png
 backbone: dinov3-vits16
 size: 1440x1072
 max_iterations: 500
+# Rotation alignment: the paper's four quarter turns scored by the mean cosine of 48 sampled pairs.
+alignment: paper

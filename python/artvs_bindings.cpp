@@ -270,7 +270,8 @@ const std::set<std::string>& methodKeys() {
   static const std::set<std::string> keys = {
       "method", "backbone", "tiled_backbone", "precision",     "pos_interp",  "threads",         "matches",
       "ratio",  "tau",      "grid",           "align_matches", "min_matches", "preserve_aspect", "phase",
-      "size",   "binning",  "align_score",    "align_spacing", "align_refine", "align_size", "match_filter", "filter_tolerance"};
+      "size",   "binning",  "align_score",    "align_spacing", "align_refine", "align_size", "match_filter", "filter_tolerance",
+      "alignment"};
   return keys;
 }
 

@@ -61,7 +61,7 @@ void addServoCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("servo", "One servo step on your own images: matches, twist and an overlay");
   struct Options {
     std::string desired, current, depth, intrinsics, method = "artvs", backbone = "builtin", tiled_backbone,
-                                                     phase = "coarse", out;
+                                                     phase = "coarse", out, alignment;
     BackboneFlags backbone_flags;
     double gain = 0.1;
     int matches = 24;
@@ -83,6 +83,10 @@ void addServoCommand(CLI::App& app) {
   cmd->add_option("--matches", o->matches, "correspondences K");
   cmd->add_option("--seed", o->seed, "sampling seed");
   cmd->add_flag("--align", o->align, "also report the in-plane rotation alignment angle");
+  cmd->add_option("--alignment", o->alignment,
+                  "rotation alignment settings: paper | fine (default: fine for the built-in backbones, paper for "
+                  "checkpoints)")
+      ->check(CLI::IsMember({"paper", "fine"}));
   cmd->add_option("--out", o->out, "overlay PNG: desired | current with the correspondences");
   cmd->callback([o] {
     if (o->method == "oracle") throw Error("the oracle needs ground truth: use artvs sim");
@@ -92,6 +96,7 @@ void addServoCommand(CLI::App& app) {
     MethodConfig mc;
     mc.method = o->method;
     mc.backbone = o->backbone;
+    applyAlignmentPreset(o->alignment.empty() ? defaultAlignmentPreset(mc.backbone) : o->alignment, mc.vit);
     mc.tiled_backbone = o->tiled_backbone;
     mc.vit.matches = mc.classical.matches = o->matches;
     if (o->phase == "tiled") {

@@ -20,7 +20,7 @@ def servo_text(artvs, method_name, desired, current, depth, camera, seed, phase)
     if a is None:
         lines.append(f"rotation alignment: not used by {method_name}")
     else:
-        lines.append(f"rotation alignment: rotate the image by {a} deg, i.e. roll the camera by {-a} deg about its "
+        lines.append(f"rotation alignment: rotate the image by {a:g} deg, i.e. roll the camera by {-a:g} deg about its "
                      "optical axis")
     step = method.match(current, depth)
     out = artvs.IbvsController(camera, gain=0.1).update(step.matches, depth)

@@ -105,6 +105,44 @@ TEST(SimSettings, NewMethodKeysReachTheParameterStructs) {
   EXPECT_DOUBLE_EQ(c.method.classical.ratio, 0.7);
 }
 
+TEST(SimSettings, AlignmentBundleDefaultsByBackboneAndSingleKeysAdjustIt) {
+  // The built-in backbones default to the fine alignment, checkpoints to the paper's quarter turns.
+  for (const char* builtin : {"builtin", "builtin-centred"}) {
+    const VitMethodParams v = simRunConfigFrom({{"method", "artvs"}, {"backbone", builtin}}).method.vit;
+    EXPECT_EQ(v.align_spacing, 30) << builtin;
+    EXPECT_EQ(v.align_score, AlignmentScore::Consistent) << builtin;
+    EXPECT_TRUE(v.align_refine) << builtin;
+    EXPECT_EQ(v.align_size, 512) << builtin;
+  }
+  EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}}).method.vit.align_spacing, 30);  // builtin is the default
+  const VitMethodParams dino = simRunConfigFrom({{"method", "artvs"}, {"backbone", "/weights/dinov2"}}).method.vit;
+  EXPECT_EQ(dino.align_spacing, 90);
+  EXPECT_EQ(dino.align_score, AlignmentScore::SelectedPairs);
+  EXPECT_FALSE(dino.align_refine);
+  EXPECT_EQ(dino.align_size, 0);
+  const VitMethodParams paper = simRunConfigFrom({{"method", "artvs"}, {"alignment", "paper"}}).method.vit;
+  EXPECT_EQ(paper.align_spacing, 90);
+  EXPECT_EQ(paper.align_score, AlignmentScore::SelectedPairs);
+  // Single keys apply over the bundle, whatever their order in the map.
+  const VitMethodParams mixed = simRunConfigFrom({{"method", "artvs"},
+                                                  {"alignment", "fine"},
+                                                  {"align_spacing", "45"},
+                                                  {"align_score", "all"},
+                                                  {"match_filter", "homography"},
+                                                  {"filter_tolerance", "0.5"}})
+                                    .method.vit;
+  EXPECT_EQ(mixed.align_spacing, 45);
+  EXPECT_EQ(mixed.align_score, AlignmentScore::AllBestBuddies);
+  EXPECT_TRUE(mixed.align_refine);
+  EXPECT_EQ(mixed.match_filter, MatchFilter::Homography);
+  EXPECT_DOUBLE_EQ(mixed.filter_tolerance, 0.5);
+  EXPECT_THROW(simRunConfigFrom({{"alignment", "finest"}}), Error);
+  EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"align_spacing", "7"}}), Error);
+  EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"align_size", "-16"}}), Error);
+  EXPECT_THROW(simRunConfigFrom({{"match_filter", "fundamental"}}), Error);
+  EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"filter_tolerance", "0"}}), Error);
+}
+
 TEST(SimSettings, YamlPresetRejectsUnknownKeys) {
   const auto good = writeFile("good.yaml", "method: orb\nclock: fps:22.4\nperturb: true\n");
   const SimRunConfig c = simRunConfigFrom(loadSimSettingsYaml(good));

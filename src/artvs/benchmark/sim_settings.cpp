@@ -42,6 +42,9 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"grid", "ART-VS tile grid n (0: from the image size)"},
       {"size", "ViT-VS single-pass input WxH or S (default: backbone native)"},
       {"binning", "3x3 descriptor binning (true/false)"},
+      {"alignment",
+       "rotation alignment settings: paper (quarter turns) | fine (30-degree candidates, consistent score, refined, "
+       "512 x 512); default fine for the built-in backbones, paper for checkpoints"},
       {"align_score", "rotation alignment score: selected | all | consistent"},
       {"align_spacing", "rotation alignment candidate spacing in degrees (90: the paper's four angles)"},
       {"align_refine", "refine the alignment angle from the matches' similarity transform (true/false)"},
@@ -118,7 +121,15 @@ SimSettings loadSimSettingsYaml(const std::string& path) {
 
 SimRunConfig simRunConfigFrom(const SimSettings& settings) {
   SimRunConfig c;
+  // The alignment bundle first (its default depends on the backbone), so that single align_* keys adjust it.
+  const auto named = [&](const char* key, const std::string& fallback) {
+    const auto it = settings.find(key);
+    return it == settings.end() ? fallback : it->second;
+  };
+  applyAlignmentPreset(named("alignment", defaultAlignmentPreset(named("backbone", c.method.backbone))),
+                       c.method.vit);
   for (const auto& [key, v] : settings) {
+    if (key == "alignment") continue;
     if (key == "method") c.method.method = v;
     else if (key == "label") c.label = v;
     else if (key == "backbone") c.method.backbone = v;

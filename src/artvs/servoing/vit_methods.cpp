@@ -23,6 +23,26 @@ void validate(const VitMethodParams& p) {
   validate(alignmentParams(p, {}));
 }
 
+void applyAlignmentPreset(const std::string& name, VitMethodParams& p) {
+  if (name == "paper") {
+    p.align_spacing = 90;
+    p.align_score = AlignmentScore::SelectedPairs;
+    p.align_refine = false;
+    p.align_size = 0;
+  } else if (name == "fine") {
+    p.align_spacing = 30;
+    p.align_score = AlignmentScore::Consistent;
+    p.align_refine = true;
+    p.align_size = 512;
+  } else {
+    throw Error("setting 'alignment': expected paper or fine, got '" + name + "'");
+  }
+}
+
+std::string defaultAlignmentPreset(const std::string& backbone) {
+  return backbone == "builtin" || backbone == "builtin-centred" ? "fine" : "paper";
+}
+
 RotationAlignmentParams alignmentParams(const VitMethodParams& p, cv::Size input) {
   return {input, p.align_matches, p.binning, p.align_score, p.align_spacing, p.align_refine};
 }

@@ -3,6 +3,7 @@
 // ART-VS (coarse single pass until e_t / e_0 < tau, then tiled refinement with tile-local matching).
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "artvs/backbone/backbone.h"
 #include "artvs/core/random.h"
@@ -40,6 +41,14 @@ struct VitMethodParams {
 
 // The checks every ViT method applies (the ones that need no backbone); an Error naming the key.
 void validate(const VitMethodParams& params);
+// Named rotation alignment settings (preset key `alignment`): "paper" (the four quarter turns, mean cosine of the
+// K sampled pairs, no refinement, at the single-pass input) or "fine" (OURS: 30-degree candidates, the consistent
+// score, refined, at 512 x 512; README "Rotation alignment"). Any other name is an Error.
+void applyAlignmentPreset(const std::string& name, VitMethodParams& params);
+// The preset the settings layer (presets, CLI, Python, ROS) applies when none is named: "fine" for the built-in
+// backbones, where it wins on the benchmark, "paper" for ViT checkpoints (the paper's method).
+std::string defaultAlignmentPreset(const std::string& backbone);
+
 // The rotation alignment settings of a method for a network input of `input`.
 RotationAlignmentParams alignmentParams(const VitMethodParams& params, cv::Size input);
 
