@@ -271,7 +271,7 @@ const std::set<std::string>& methodKeys() {
       "method", "backbone", "tiled_backbone", "precision",     "pos_interp",  "threads",         "matches",
       "ratio",  "tau",      "grid",           "align_matches", "min_matches", "preserve_aspect", "phase",
       "size",   "binning",  "align_score",    "align_spacing", "align_refine", "align_size", "match_filter", "filter_tolerance",
-      "alignment"};
+      "alignment", "refine_matches"};
   return keys;
 }
 

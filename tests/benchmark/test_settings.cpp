@@ -136,6 +136,10 @@ TEST(SimSettings, AlignmentBundleDefaultsByBackboneAndSingleKeysAdjustIt) {
   EXPECT_TRUE(mixed.align_refine);
   EXPECT_EQ(mixed.match_filter, MatchFilter::Homography);
   EXPECT_DOUBLE_EQ(mixed.filter_tolerance, 0.5);
+  // Subpixel refinement of the tiled matches: on for the built-in backbones unless a key turns it off.
+  EXPECT_TRUE(simRunConfigFrom({{"method", "artvs"}}).method.vit.refine_matches);
+  EXPECT_FALSE(simRunConfigFrom({{"method", "artvs"}, {"refine_matches", "false"}}).method.vit.refine_matches);
+  EXPECT_FALSE(simRunConfigFrom({{"method", "artvs"}, {"backbone", "/weights/dinov2"}}).method.vit.refine_matches);
   EXPECT_THROW(simRunConfigFrom({{"alignment", "finest"}}), Error);
   EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"align_spacing", "7"}}), Error);
   EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"align_size", "-16"}}), Error);

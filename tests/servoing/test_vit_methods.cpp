@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "artvs/core/error.h"
@@ -237,4 +238,45 @@ TEST(ArtVsMethod, TiledPhaseUsesItsOwnBackboneWhenGiven) {
     int nativeSize() const override { return 224; }
   };
   EXPECT_THROW(ArtVsMethod(coarse, exactParams(), std::make_shared<OtherNative>()), Error);
+}
+
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "artvs/backbone/builtin_backbone.h"
+
+// refine_matches (OURS): near the goal the tiled phase pairs patch centres, so a view moved by a few pixels gives
+// (mostly) zero errors; refined, every pair measures the true shift.
+TEST(ArtVsMethod, RefinedTiledMatchesMeasureASubpatchShift) {
+  const char* path = "/usr/share/visp-images-data/ViSP-images/Klimt/Klimt.png";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "visp-images-data not installed";
+  cv::Mat desired;
+  cv::resize(cv::imread(path, cv::IMREAD_COLOR), desired, cv::Size(960, 720), 0, 0, cv::INTER_AREA);
+  const double dx = 5.4, dy = -3.2;
+  cv::Mat current;
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, dx, 0, 1, dy);
+  cv::warpAffine(desired, current, shift, desired.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+  std::shared_ptr<Backbone> backbone = makeBuiltinBackbone();
+  const auto medianShift = [&](bool refine) {
+    VitMethodParams p;
+    p.phase = Phase::Tiled;
+    p.refine_matches = refine;
+    ArtVsMethod m(backbone, p);
+    m.setDesired(frame(desired), 3);
+    const MethodStep step = m.match(frame(current));
+    EXPECT_GE(step.matches.size(), 16u);
+    std::vector<double> x, y;
+    for (const Correspondence& c : step.matches) {
+      x.push_back(c.current.x() - c.desired.x());
+      y.push_back(c.current.y() - c.desired.y());
+    }
+    std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
+    std::nth_element(y.begin(), y.begin() + y.size() / 2, y.end());
+    return Eigen::Vector2d(x[x.size() / 2], y[y.size() / 2]);
+  };
+  const Eigen::Vector2d refined = medianShift(true), plain = medianShift(false);
+  EXPECT_LT((refined - Eigen::Vector2d(dx, dy)).norm(), 0.3) << refined.transpose();
+  EXPECT_GT((plain - Eigen::Vector2d(dx, dy)).norm(), 2.0) << plain.transpose() << " (patch centres)";
 }

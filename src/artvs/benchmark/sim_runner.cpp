@@ -102,6 +102,7 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
     j["align_spacing"] = c.method.vit.align_spacing;
     j["align_size"] = c.method.vit.align_size;
     j["match_filter"] = matchFilterName(c.method.vit.match_filter);
+    j["refine_matches"] = c.method.vit.refine_matches;
     j["grid"] = c.method.vit.grid;
   }
   return j;

@@ -51,6 +51,9 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"align_size", "rotation alignment's input side S (S x S; 0: the single-pass input)"},
       {"match_filter", "ViT methods: filter the single pass's best buddies: none | homography (RANSAC)"},
       {"filter_tolerance", "match_filter's RANSAC tolerance in single-pass patches"},
+      {"refine_matches",
+       "ART-VS tiled phase: refine each match to subpixel by normalised cross-correlation (true/false; default true "
+       "for the built-in backbones, false for checkpoints)"},
       {"shard", "I/N: run the I-th of N interleaved parts"},
       {"out", "JSONL output file (appends)"},
       {"resume", "skip trials already in the output file under the same label and seed (true/false)"},
@@ -126,8 +129,10 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     const auto it = settings.find(key);
     return it == settings.end() ? fallback : it->second;
   };
-  applyAlignmentPreset(named("alignment", defaultAlignmentPreset(named("backbone", c.method.backbone))),
-                       c.method.vit);
+  const std::string backbone = named("backbone", c.method.backbone);
+  applyAlignmentPreset(named("alignment", defaultAlignmentPreset(backbone)), c.method.vit);
+  // The built-in backbone's tiled matches are refined to subpixel unless a key says otherwise (README, results).
+  c.method.vit.refine_matches = isBuiltinBackbone(backbone);
   for (const auto& [key, v] : settings) {
     if (key == "alignment") continue;
     if (key == "method") c.method.method = v;
@@ -187,6 +192,7 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "align_refine") c.method.vit.align_refine = toBool(key, v);
     else if (key == "align_size") c.method.vit.align_size = static_cast<int>(toInt(key, v));
     else if (key == "filter_tolerance") c.method.vit.filter_tolerance = toDouble(key, v);
+    else if (key == "refine_matches") c.method.vit.refine_matches = toBool(key, v);
     else if (key == "match_filter") {
       if (v == "none") c.method.vit.match_filter = MatchFilter::None;
       else if (v == "homography") c.method.vit.match_filter = MatchFilter::Homography;

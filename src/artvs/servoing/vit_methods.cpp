@@ -7,6 +7,7 @@
 #include "artvs/core/timer.h"
 #include "artvs/matching/best_buddies.h"
 #include "artvs/matching/geometric_filter.h"
+#include "artvs/matching/subpixel_refinement.h"
 
 namespace artvs {
 
@@ -39,9 +40,9 @@ void applyAlignmentPreset(const std::string& name, VitMethodParams& p) {
   }
 }
 
-std::string defaultAlignmentPreset(const std::string& backbone) {
-  return backbone == "builtin" || backbone == "builtin-centred" ? "fine" : "paper";
-}
+bool isBuiltinBackbone(const std::string& backbone) { return backbone == "builtin" || backbone == "builtin-centred"; }
+
+std::string defaultAlignmentPreset(const std::string& backbone) { return isBuiltinBackbone(backbone) ? "fine" : "paper"; }
 
 RotationAlignmentParams alignmentParams(const VitMethodParams& p, cv::Size input) {
   return {input, p.align_matches, p.binning, p.align_score, p.align_spacing, p.align_refine};
@@ -229,6 +230,7 @@ MethodStep ArtVsMethod::matchTiled(const cv::Mat& current) {
   TiledMatching m = matchTiles(desired_tile_features_, tiles, desired_tiles_, current_tiles,
                                tiled_backbone_->patchSize(), params_.matches, params_.binning, rng_);
   step.candidates = m.candidates;
+  if (params_.refine_matches) m.matches = refineMatches(desired_image_, current, m.matches);
   if (static_cast<int>(m.matches.size()) >= params_.min_matches) step.matches = std::move(m.matches);
   step.match_s = clock.seconds();
   return step;

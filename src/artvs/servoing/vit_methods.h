@@ -27,6 +27,9 @@ struct VitMethodParams {
   // The coarse single pass's best buddies, filtered before the K are drawn (geometric_filter.h); none: the paper.
   MatchFilter match_filter = MatchFilter::None;
   double filter_tolerance = 1.0;  // in patches of the single pass (their size in original-image pixels)
+  // ART-VS's tiled phase: move each current point to its best normalised cross-correlation with the desired
+  // image around the desired point, to a fraction of a pixel (subpixel_refinement.h); off: the paper.
+  bool refine_matches = false;
   int align_size = 0;  // rotation alignment's input side (a multiple of the patch size); 0: the single-pass input
   double tau = 0.20;       // ART-VS switches to tiles once e_t / e_0 < tau
   int grid = 0;            // ART-VS tiles per side; 0: paper eq. 5
@@ -48,6 +51,8 @@ void applyAlignmentPreset(const std::string& name, VitMethodParams& params);
 // The preset the settings layer (presets, CLI, Python, ROS) applies when none is named: "fine" for the built-in
 // backbones, where it wins on the benchmark, "paper" for ViT checkpoints (the paper's method).
 std::string defaultAlignmentPreset(const std::string& backbone);
+// "builtin" or "builtin-centred": the training-free backbones, which get the settings layer's own defaults.
+bool isBuiltinBackbone(const std::string& backbone);
 
 // The rotation alignment settings of a method for a network input of `input`.
 RotationAlignmentParams alignmentParams(const VitMethodParams& params, cv::Size input);
