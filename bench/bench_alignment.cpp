@@ -1,6 +1,6 @@
-// What the rotation alignment options and the coarse match filter cost with the built-in backbone (issue 25):
-// alignment runs once per run, so it is set against one servo iteration; the filter runs every coarse iteration,
-// so it is set against the coarse iteration without it (the target: at most +10 %). One rendered benchmark pose of
+// What the rotation alignment options, the coarse match filter and the tiled match refinement cost with the built-in backbone (issue 25):
+// alignment runs once per run, so it is set against one servo iteration; the filter and the refinement run every
+// coarse or tiled iteration, so each is set against the same iteration without it (the target: at most +10 %). One rendered benchmark pose of
 // the default poster, single-threaded, every case timed in this run (ratios, not absolute times, are the figures).
 // Usage: bench_alignment [--repeats N]
 #include <algorithm>
@@ -52,11 +52,12 @@ int main(int argc, char** argv) {
   std::shared_ptr<Backbone> coarse = openBackbone("builtin", one_thread);
   std::shared_ptr<Backbone> tiles = openBackbone("builtin-centred", one_thread);
 
-  const auto method = [&](const std::string& alignment, MatchFilter filter, Phase phase) {
+  const auto method = [&](const std::string& alignment, MatchFilter filter, Phase phase, bool refine = false) {
     VitMethodParams p;
     applyAlignmentPreset(alignment, p);
     p.match_filter = filter;
     p.phase = phase;
+    p.refine_matches = refine;
     auto m = std::make_unique<ArtVsMethod>(coarse, p, tiles);
     m->setDesired(desired, 1);
     return m;
@@ -65,13 +66,16 @@ int main(int argc, char** argv) {
   auto fine = method("fine", MatchFilter::None, Phase::Coarse);
   auto filtered = method("paper", MatchFilter::Homography, Phase::Coarse);
   auto tiled = method("paper", MatchFilter::None, Phase::Tiled);
+  auto refined = method("paper", MatchFilter::None, Phase::Tiled, true);
   tiled->match(current);  // caches the desired tiles
+  refined->match(current);
 
   const double align_paper = medianSeconds(repeats, [&] { paper->alignRotation(current); });
   const double align_fine = medianSeconds(repeats, [&] { fine->alignRotation(current); });
   const double coarse_plain = medianSeconds(3 * repeats, [&] { paper->match(current); });
   const double coarse_filtered = medianSeconds(3 * repeats, [&] { filtered->match(current); });
   const double tiled_step = medianSeconds(repeats, [&] { tiled->match(current); });
+  const double tiled_refined = medianSeconds(repeats, [&] { refined->match(current); });
 
   std::printf("built-in backbone, one thread, pose 0 of the default poster, medians of %d runs\n", repeats);
   std::printf("alignment paper (4 x 90 deg at 256):              %8.1f ms  (once per run)\n", 1e3 * align_paper);
@@ -80,7 +84,9 @@ int main(int argc, char** argv) {
   std::printf("coarse iteration, method only:                    %8.2f ms\n", 1e3 * coarse_plain);
   std::printf("coarse iteration with match_filter homography:    %8.2f ms  = %.3f x without\n", 1e3 * coarse_filtered,
               coarse_filtered / coarse_plain);
-  std::printf("tiled iteration (6 x 6), method only:             %8.2f ms  (no new step in it)\n", 1e3 * tiled_step);
+  std::printf("tiled iteration (6 x 6), method only:             %8.2f ms\n", 1e3 * tiled_step);
+  std::printf("tiled iteration with refine_matches:              %8.2f ms  = %.3f x without\n", 1e3 * tiled_refined,
+              tiled_refined / tiled_step);
   std::printf("fine alignment in coarse iterations:              %8.1f\n", align_fine / coarse_plain);
   return 0;
 }
