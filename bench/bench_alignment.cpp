@@ -1,7 +1,8 @@
-// What the rotation alignment options, the coarse match filter and the tiled match refinement cost with the built-in backbone (issue 25):
-// alignment runs once per run, so it is set against one servo iteration; the filter and the refinement run every
-// coarse or tiled iteration, so each is set against the same iteration without it (the target: at most +10 %). One rendered benchmark pose of
-// the default poster, single-threaded, every case timed in this run (ratios, not absolute times, are the figures).
+// What the rotation alignment options, the coarse match filter and the tiled match refinement cost with the
+// built-in backbone (issue 25). Alignment runs once per run, so it is set against one servo iteration; the filter
+// and the refinement run every coarse or tiled iteration, so each is set against the same iteration without it
+// (the target: at most +10 %). One rendered benchmark pose of the default poster, single-threaded, every case timed
+// in this run (ratios, not absolute times, are the figures).
 // Usage: bench_alignment [--repeats N]
 #include <algorithm>
 #include <cstdio>

@@ -268,10 +268,11 @@ SimSettings settingsFrom(const py::object& settings, const py::kwargs& extra = {
 // The preset keys that configure a method (the rest belong to the control law or the simulation run).
 const std::set<std::string>& methodKeys() {
   static const std::set<std::string> keys = {
-      "method", "backbone", "tiled_backbone", "precision",     "pos_interp",  "threads",         "matches",
-      "ratio",  "tau",      "grid",           "align_matches", "min_matches", "preserve_aspect", "phase",
-      "size",   "binning",  "align_score",    "align_spacing", "align_refine", "align_size", "match_filter", "filter_tolerance",
-      "alignment", "refine_matches"};
+      "method",        "backbone",         "tiled_backbone",  "precision",     "pos_interp",
+      "threads",       "matches",          "ratio",           "tau",           "grid",
+      "align_matches", "min_matches",      "preserve_aspect", "phase",         "size",
+      "binning",       "align_score",      "align_spacing",   "align_refine",  "align_size",
+      "match_filter",  "filter_tolerance", "alignment",       "refine_matches"};
   return keys;
 }
 

@@ -51,7 +51,14 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
   echo
   report "Classical baselines, Hollywood poster, paper-FPS clocks" results/classical/*.hollywood.s*.jsonl
   report "Classical baselines, default poster (Solvay), paper-FPS clocks" results/classical/*.solvay.s*.jsonl
-  report "ART-VS (built-in default: plain coarse phase, centred tiles) vs single-pass ViT-VS (256), built-in backbone, Hollywood poster, fixed clock" \
+  report "Issue 25: ART-VS with the built-in backbone now (fine rotation alignment, subpixel tiled matches) against the paper's alignment, Hollywood poster, every 5th pose, fixed clock" \
+    results/vit/artvs.builtin-tiledcentred.{clean,perturbed}.fixed.s5.jsonl \
+    results/vit/artvs.builtin-fine.{clean,perturbed}.fixed.s5.jsonl \
+    results/vit/artvs.builtin-fine-refined.{clean,perturbed}.fixed.s5.jsonl \
+    results/vit/vitvs.builtin-fine.{clean,perturbed}.fixed.s5.jsonl
+  report "Issue 25 development: rotation alignment alone (one iteration) on the default poster (Solvay), every 5th pose; Aligned = residual roll within half the candidate spacing" \
+    results/alignment/solvay.s5.jsonl
+  report "ART-VS (built-in, paper alignment: the default before issue 25; plain coarse phase, centred tiles) vs single-pass ViT-VS (256), built-in backbone, Hollywood poster, fixed clock" \
     results/vit/artvs.builtin-tiledcentred.{clean,perturbed}.fixed.s5.jsonl results/vit/vitvs.builtin.{clean,perturbed}.fixed.s5.jsonl
   report "The same at the paper's FPS for each row (ART-VS 16.4 / 11.9, ViT-VS-308 15.1 / 14.4)" \
     results/vit/artvs.builtin-tiledcentred.{clean,perturbed}.fps-*.s5.jsonl results/vit/vitvs.builtin.{clean,perturbed}.fps-*.s5.jsonl

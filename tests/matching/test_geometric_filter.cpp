@@ -39,8 +39,8 @@ TEST(HomographyFilter, FlagsTheMatchesThatDisagreeWithTheDominantHomography) {
 
 TEST(HomographyFilter, KeepsEverythingWhenItCannotJudge) {
   Correspondences few(7);
-  for (int i = 0; i < 7; ++i) few[static_cast<size_t>(i)].current = few[static_cast<size_t>(i)].desired =
-                                   Eigen::Vector2d(i * 10.0, i * i * 3.0);
+  for (int i = 0; i < 7; ++i)
+    few[static_cast<size_t>(i)].current = few[static_cast<size_t>(i)].desired = Eigen::Vector2d(i * 10.0, i * i * 3.0);
   for (const bool k : homographyInliers(few, 5)) EXPECT_TRUE(k);
   EXPECT_TRUE(homographyInliers({}, 5).empty());
   Correspondences degenerate(12);  // every point the same: no homography

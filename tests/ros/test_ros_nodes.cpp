@@ -170,9 +170,8 @@ TEST(Ros, CommandedAlignmentRollEndsWhereTheInstantRollWould) {
   RosWorld world("roll");
   Inbox<std_msgs::String> states(world.nh(), "/artvs_servo_node/state");
   // Frame 0 aligns and starts the roll; a quarter turn at 0.3 rad/s and 15 Hz is 79 commands; frame 79 ends it.
-  const nlohmann::json got =
-      runOverRos(world, {"_method:=artvs", "_alignment:=paper", "_index:=5"},
-                 {"_index:=5", "_scale:=0.5", "_max_frames:=80"}, 120);
+  const nlohmann::json got = runOverRos(world, {"_method:=artvs", "_alignment:=paper", "_index:=5"},
+                                        {"_index:=5", "_scale:=0.5", "_max_frames:=80"}, 120);
   ASSERT_FALSE(got.is_null());
   double rotation = -1;
   int aligning = 0;

@@ -197,8 +197,7 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
       if (v == "none") c.method.vit.match_filter = MatchFilter::None;
       else if (v == "homography") c.method.vit.match_filter = MatchFilter::Homography;
       else throw Error("setting 'match_filter': expected none or homography, got '" + v + "'");
-    }
-    else if (key == "shard") {
+    } else if (key == "shard") {
       const auto slash = v.find('/');
       if (slash == std::string::npos) throw Error("setting 'shard': expected I/N, got '" + v + "'");
       c.shard_index = static_cast<int>(toInt(key, v.substr(0, slash)));

@@ -42,10 +42,10 @@ struct LiveReport {
   int matches = 0;
   double mean_px = 0;
   bool converged = false;
-  std::string stop_reason;  // why the run ended: converged_pixels, velocity_settled, max_iterations, no_matches, ...
-  std::string fault;        // why the last command was zero although servoing ("" when it was not a fault)
+  std::string stop_reason;   // why the run ended: converged_pixels, velocity_settled, max_iterations, no_matches, ...
+  std::string fault;         // why the last command was zero although servoing ("" when it was not a fault)
   double rotation_deg = -1;  // the alignment angle a chosen (-1: not aligned yet / method does not align)
-  double method_s = 0;      // the method's compute for this frame
+  double method_s = 0;       // the method's compute for this frame
   double grasp_descent_m = 0;
   std::string grasp_stage;
 };

@@ -12,9 +12,9 @@
 namespace artvs {
 
 struct MatchRefinementParams {
-  int half_window = 12;   // template (2 h + 1)^2 around the desired point, original-image pixels
-  int search_px = 16;     // the current point moves at most this far in x and in y
-  double min_ncc = 0.6;   // below: the pair is dropped (the windows do not look alike: a wrong best buddy)
+  int half_window = 12;  // template (2 h + 1)^2 around the desired point, original-image pixels
+  int search_px = 16;    // the current point moves at most this far in x and in y
+  double min_ncc = 0.6;  // below: the pair is dropped (the windows do not look alike: a wrong best buddy)
 };
 
 // Refined copies of `matches` (same order, dropped ones left out). Pairs whose template or search window leaves its

@@ -88,9 +88,8 @@ RotationAlignment alignRotation(Backbone& backbone, const FeatureGrid& desired, 
   if (grids.size() != rotated.size()) throw Error("alignRotation: the backbone returned a wrong number of grids");
 
   const int ps = backbone.patchSize();
-  const PatchGeometry desired_geometry = PatchGeometry::forInput(desired.cols, ps, params.input.width,
-                                                                 params.input.height, desired_size.width,
-                                                                 desired_size.height);
+  const PatchGeometry desired_geometry = PatchGeometry::forInput(
+      desired.cols, ps, params.input.width, params.input.height, desired_size.width, desired_size.height);
   RotationAlignment out;
   out.spacing = params.spacing_deg;
   size_t best = 0;

@@ -45,9 +45,9 @@ struct RotationCandidate {
 // (from image x towards image y) to make it look most like the desired image; the camera then rolls by -angle
 // about its optical axis.
 struct RotationAlignment {
-  double angle = 0;     // in [0, 360): the best candidate's angle, plus the refinement when refinement is on
-  double spacing = 90;  // between neighbouring candidates; a choice within half of it of the truth is right
-  double refinement = 0;                      // degrees added to the best candidate by the refinement
+  double angle = 0;       // in [0, 360): the best candidate's angle, plus the refinement when refinement is on
+  double spacing = 90;    // between neighbouring candidates; a choice within half of it of the truth is right
+  double refinement = 0;  // degrees added to the best candidate by the refinement
   std::vector<RotationCandidate> candidates;  // in angle order
 };
 

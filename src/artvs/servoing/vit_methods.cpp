@@ -42,7 +42,9 @@ void applyAlignmentPreset(const std::string& name, VitMethodParams& p) {
 
 bool isBuiltinBackbone(const std::string& backbone) { return backbone == "builtin" || backbone == "builtin-centred"; }
 
-std::string defaultAlignmentPreset(const std::string& backbone) { return isBuiltinBackbone(backbone) ? "fine" : "paper"; }
+std::string defaultAlignmentPreset(const std::string& backbone) {
+  return isBuiltinBackbone(backbone) ? "fine" : "paper";
+}
 
 RotationAlignmentParams alignmentParams(const VitMethodParams& p, cv::Size input) {
   return {input, p.align_matches, p.binning, p.align_score, p.align_spacing, p.align_refine};
@@ -102,8 +104,8 @@ MethodStep singlePassStep(Backbone& backbone, const FeatureGrid& desired, cv::Si
     PatchMatches kept = buddies;
     if (p.match_filter == MatchFilter::Homography) {
       const double patch_px = 0.5 * (desired_geometry.scale.x() + desired_geometry.scale.y()) * ps;
-      const std::vector<bool> inlier =
-          homographyInliers(toCorrespondences(buddies, desired_geometry, current_geometry), p.filter_tolerance * patch_px);
+      const std::vector<bool> inlier = homographyInliers(toCorrespondences(buddies, desired_geometry, current_geometry),
+                                                         p.filter_tolerance * patch_px);
       kept.clear();
       for (size_t i = 0; i < buddies.size(); ++i)
         if (inlier[i]) kept.push_back(buddies[i]);
@@ -123,8 +125,7 @@ RotationAlignment alignWith(Backbone& backbone, const FeatureGrid& desired, cons
   const cv::Size align_input = p.align_size > 0 ? cv::Size(p.align_size, p.align_size) : input;
   const FeatureGrid desired_at_input =
       align_input == input ? desired : backbone.extract(std::vector<cv::Mat>{desired_image}, align_input).front();
-  return alignRotation(backbone, desired_at_input, desired_image.size(), current, alignmentParams(p, align_input),
-                       rng);
+  return alignRotation(backbone, desired_at_input, desired_image.size(), current, alignmentParams(p, align_input), rng);
 }
 
 }  // namespace

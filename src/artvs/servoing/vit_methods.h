@@ -20,8 +20,8 @@ struct VitMethodParams {
   // Single-pass input (ViT-VS; ART-VS's coarse phase), sides multiples of the patch size, e.g. 308 x 308,
   // 518 x 518 or 1440 x 1072. 0 x 0: the backbone's native S x S.
   cv::Size size{0, 0};
-  int matches = 24;        // K: correspondences per iteration
-  int align_matches = 48;  // pairs per angle in rotation alignment
+  int matches = 24;           // K: correspondences per iteration
+  int align_matches = 48;     // pairs per angle in rotation alignment
   double align_spacing = 90;  // rotation alignment's candidate spacing in degrees (90: the paper's four angles)
   bool align_refine = false;  // refine the chosen angle continuously (rotation_alignment.h)
   // The coarse single pass's best buddies, filtered before the K are drawn (geometric_filter.h); none: the paper.
@@ -31,8 +31,8 @@ struct VitMethodParams {
   // image around the desired point, to a fraction of a pixel (subpixel_refinement.h); off: the paper.
   bool refine_matches = false;
   int align_size = 0;  // rotation alignment's input side (a multiple of the patch size); 0: the single-pass input
-  double tau = 0.20;       // ART-VS switches to tiles once e_t / e_0 < tau
-  int grid = 0;            // ART-VS tiles per side; 0: paper eq. 5
+  double tau = 0.20;   // ART-VS switches to tiles once e_t / e_0 < tau
+  int grid = 0;        // ART-VS tiles per side; 0: paper eq. 5
   Binning binning = Binning::LogHierarchy1;
   AlignmentScore align_score = AlignmentScore::SelectedPairs;
   // Off (the reference): the 4:3 image is squashed to S x S and tiled n x n. On: the native input keeps the image

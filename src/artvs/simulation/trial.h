@@ -58,10 +58,10 @@ struct TrialResult {
   double rotation_deg = 0;         // chosen alignment angle a (the camera rolled by -a)
   int ideal_rotation_deg = -1;     // the right quarter turn a (idealRotationDeg); -1 when the method does not align
   std::optional<RotationAlignment> alignment;  // the method's candidates, scores and spacing, when it aligned
-  double residual_roll_deg = 0;    // after the roll by -a (residualRollDeg); meaningful when `alignment` is set
-  int switch_iteration = -1;       // first tiled iteration, -1 if never
-  int skipped_iterations = 0;      // iterations with a zero command (too few matches)
-  double compute_s = 0;            // method + control time over all iterations (rendering excluded)
+  double residual_roll_deg = 0;  // after the roll by -a (residualRollDeg); meaningful when `alignment` is set
+  int switch_iteration = -1;     // first tiled iteration, -1 if never
+  int skipped_iterations = 0;    // iterations with a zero command (too few matches)
+  double compute_s = 0;          // method + control time over all iterations (rendering excluded)
   double detect_s = 0, match_s = 0, control_s = 0;
   double align_s = 0;
   std::vector<IterationTrace> trace;
