@@ -58,6 +58,8 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
     results/vit/vitvs.builtin-fine.{clean,perturbed}.fixed.s5.jsonl
   report "Issue 25 development: rotation alignment alone (one iteration) on the default poster (Solvay), every 5th pose; Aligned = residual roll within half the candidate spacing" \
     results/alignment/solvay.s5.jsonl
+  report "Issue 25: the chosen alignment settings alone (one iteration) on Hollywood, every 5th pose" \
+    results/alignment/hollywood.s5.jsonl
   report "ART-VS (built-in, paper alignment: the default before issue 25; plain coarse phase, centred tiles) vs single-pass ViT-VS (256), built-in backbone, Hollywood poster, fixed clock" \
     results/vit/artvs.builtin-tiledcentred.{clean,perturbed}.fixed.s5.jsonl results/vit/vitvs.builtin.{clean,perturbed}.fixed.s5.jsonl
   report "The same at the paper's FPS for each row (ART-VS 16.4 / 11.9, ViT-VS-308 15.1 / 14.4)" \
