@@ -217,8 +217,9 @@ TEST(Cli, CRadioCheckpointFolderServesAsBackbone) {
   EXPECT_NE(bad.code, 0);
 }
 
-// The committed records replay: three trials of results/ (ORB unperturbed and perturbed on the default poster,
-// ART-VS with the built-in backbone on the Hollywood poster, through both phases) run again alone give the same
+// The committed records replay: four trials of results/ (ORB unperturbed and perturbed on the default poster,
+// ART-VS with the built-in backbone on the Hollywood poster, through both phases, with the paper's alignment and
+// with the issue 25 defaults) run again alone give the same
 // record. Timings and peak memory are the machine's; floating-point fields agree to 1e-9 relative (the records were
 // made on an AVX-512 machine, whose fused operations differ in the last bits), everything else exactly.
 TEST(ReplaySlow, CommittedTrialsGiveTheirRecords) {
@@ -235,8 +236,13 @@ TEST(ReplaySlow, CommittedTrialsGiveTheirRecords) {
        false},
       {"results/vit/artvs.builtin-tiledcentred.clean.fixed.s5.jsonl",
        "--method artvs --backbone builtin --tiled-backbone builtin-centred --label artvs-builtin-tiledcentred-fixed "
-       "--poster ../shared/benchmark/hollywood/poster.png --clock fixed",
-       440, true}};
+       "--poster ../shared/benchmark/hollywood/poster.png --clock fixed --alignment paper --refine-matches false",
+       440, true},
+      // The built-in defaults since issue 25 (fine alignment, refined tiled matches), named as its campaign names them.
+      {"results/vit/artvs.builtin-fine-refined.clean.fixed.s5.jsonl",
+       "--method artvs --backbone builtin --tiled-backbone builtin-centred --label artvs-builtin-fine-refined-fixed "
+       "--poster ../shared/benchmark/hollywood/poster.png --clock fixed --alignment fine --refine-matches true",
+       200, true}};
   for (const Case& c : cases) {
     if (c.needs_shared) {
       ARTVS_REQUIRE_SHARED(poster, "benchmark/hollywood/poster.png");

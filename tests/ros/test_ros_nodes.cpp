@@ -184,7 +184,9 @@ TEST(Ros, CommandedAlignmentRollEndsWhereTheInstantRollWould) {
   EXPECT_EQ(aligning, 79);
   const SimTrials trials(simRunConfigFrom({{"method", "oracle"}}));
   const Pose rolled = rollAboutOpticalAxis(trials.setup(5).initial_wMc, -rotation * M_PI / 180);
-  EXPECT_NEAR(got["er_deg"].get<double>(), rotationErrorDeg(rolled, trials.desiredPose()), 1e-6) << got.dump();
+  // 1e-5 deg: the roll is integrated over nanosecond frame stamps that start at the wall clock (about 1e-8 rad of
+  // rounding over the 79 steps, which varies from run to run).
+  EXPECT_NEAR(got["er_deg"].get<double>(), rotationErrorDeg(rolled, trials.desiredPose()), 1e-5) << got.dump();
   EXPECT_NEAR(got["et_cm"].get<double>(), got["et0_cm"].get<double>(), 1e-9) << "a roll about the optical axis";
 }
 
