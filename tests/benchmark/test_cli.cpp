@@ -186,7 +186,11 @@ TEST(Cli, ServoOnARenderedPairPrintsMatchesTwistAndOverlay) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("backbones: builtin (coarse), builtin-centred (tiles)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("phase: tiled"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("mean pixel error: 0.00 px"), std::string::npos) << r.output;
+  // Exact pairs; the built-in default refines them to subpixel, whose parabola through an asymmetric correlation
+  // peak may move a point by a few hundredths of a pixel.
+  const auto at = r.output.find("mean pixel error: ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_LT(std::stod(r.output.substr(at + 18)), 0.05) << r.output;
   EXPECT_NE(r.output.find("twist (vx vy vz"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::exists(overlay));
 }
