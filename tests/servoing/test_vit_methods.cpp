@@ -280,3 +280,28 @@ TEST(ArtVsMethod, RefinedTiledMatchesMeasureASubpatchShift) {
   EXPECT_LT((refined - Eigen::Vector2d(dx, dy)).norm(), 0.3) << refined.transpose();
   EXPECT_GT((plain - Eigen::Vector2d(dx, dy)).norm(), 2.0) << plain.transpose() << " (patch centres)";
 }
+
+// match_filter (OURS): best buddies that disagree with the dominant homography are not drawn.
+TEST(VitVsMethod, HomographyFilterDropsBuddiesOffTheDominantShift) {
+  cv::Mat current = shiftedImage(4, 0);
+  // Ten patch-centre blocks (odd indices) show desired blocks of columns 1 and 3, which the shifted view shows
+  // nowhere else: exact best buddies by appearance, wrong by geometry.
+  for (int i = 0; i < 10; ++i) {
+    const int bx = 9 + 2 * (i % 5), by = 3 + 4 * i % 28, dx = 1 + 2 * (i % 2), dy = (1 + 6 * i) % kBlocks;
+    current(cv::Rect(bx * kBlockPx, by * kBlockPx, kBlockPx, kBlockPx)).setTo(cv::Scalar(8 * dx, 8 * dy, 0));
+  }
+  const auto offShift = [&](MatchFilter filter) {
+    auto backbone = std::make_shared<BlockCodeBackbone>();
+    VitMethodParams p = exactParams();
+    p.match_filter = filter;
+    p.matches = 200;  // draw every buddy
+    VitVsMethod m(backbone, p);
+    m.setDesired(frame(shiftedImage(0, 0)), 1);
+    int off = 0;
+    for (const Correspondence& c : m.match(frame(current)).matches)
+      off += std::abs(c.desired.x() - c.current.x() - 64.0) > 1e-9 || std::abs(c.desired.y() - c.current.y()) > 1e-9;
+    return off;
+  };
+  EXPECT_GT(offShift(MatchFilter::None), 0) << "the test needs wrong buddies";
+  EXPECT_EQ(offShift(MatchFilter::Homography), 0);
+}

@@ -38,7 +38,7 @@ SimilarityFit fitSimilarity(const PatchMatches& buddies, const PatchGeometry& de
   const double patch_px = 0.5 * (desired.scale.x() + desired.scale.y()) * desired.patch_size;
   // OpenCV's RANSAC draws from a fixed seed: the fit is deterministic.
   fit.transform = cv::estimateAffinePartial2D(from, to, fit.inliers, cv::RANSAC, patch_px, 2000, 0.995, 10);
-  if (fit.transform.empty()) fit.inliers.assign(buddies.size(), 0);
+  if (fit.transform.empty()) fit.inliers.assign(buddies.size(), 0);  // OpenCV may leave the mask as it was
   return fit;
 }
 
@@ -93,7 +93,6 @@ RotationAlignment alignRotation(Backbone& backbone, const FeatureGrid& desired, 
   RotationAlignment out;
   out.spacing = params.spacing_deg;
   size_t best = 0;
-  cv::Mat best_transform;
   for (size_t i = 0; i < grids.size(); ++i) {
     const PatchMatches buddies = bestBuddies(patchSimilarity(desired, grids[i], params.binning));
     RotationCandidate c{angles[i], -1.0, static_cast<int>(buddies.size()), angles[i]};
@@ -118,22 +117,12 @@ RotationAlignment alignRotation(Backbone& backbone, const FeatureGrid& desired, 
       const double phi = std::atan2(fit.transform.at<double>(1, 0), fit.transform.at<double>(0, 0)) * 180.0 / M_PI;
       if (std::abs(phi) < params.spacing_deg) c.refined = wrapDegrees(angles[i] + phi);
     }
-    if (out.candidates.empty() || c.score > out.candidates[best].score) {
-      best = i;
-      best_transform = fit.transform;
-    }
+    if (out.candidates.empty() || c.score > out.candidates[best].score) best = i;
     out.candidates.push_back(c);
   }
-  out.angle = angles[best];
-  if (params.refine && !best_transform.empty()) {
-    // The similarity maps (rotated) current pixels onto desired ones; its angle, measured from x towards y, is what
-    // the rotated image still lacks.
-    const double phi = std::atan2(best_transform.at<double>(1, 0), best_transform.at<double>(0, 0)) * 180.0 / M_PI;
-    if (std::abs(phi) < params.spacing_deg) {
-      out.refinement = phi;
-      out.angle = wrapDegrees(out.angle + phi);
-    }
-  }
+  // Refinement off: refined == angle. On: the best candidate's angle plus its similarity's rotation.
+  out.angle = out.candidates[best].refined;
+  out.refinement = std::remainder(out.angle - angles[best], 360.0);
   return out;
 }
 

@@ -101,17 +101,18 @@ MethodStep singlePassStep(Backbone& backbone, const FeatureGrid& desired, cv::Si
         PatchGeometry::forInput(desired.cols, ps, input.width, input.height, desired_size.width, desired_size.height);
     const PatchGeometry current_geometry =
         PatchGeometry::forInput(grid.cols, ps, input.width, input.height, current.cols, current.rows);
-    PatchMatches kept = buddies;
+    // Filter off (the paper): the buddies themselves, not a copy (this runs every coarse iteration).
+    PatchMatches kept;
     if (p.match_filter == MatchFilter::Homography) {
       const double patch_px = 0.5 * (desired_geometry.scale.x() + desired_geometry.scale.y()) * ps;
       const std::vector<bool> inlier = homographyInliers(toCorrespondences(buddies, desired_geometry, current_geometry),
                                                          p.filter_tolerance * patch_px);
-      kept.clear();
       for (size_t i = 0; i < buddies.size(); ++i)
         if (inlier[i]) kept.push_back(buddies[i]);
     }
-    if (static_cast<int>(kept.size()) >= p.min_matches)
-      step.matches = toCorrespondences(sampleMatches(kept, p.matches, rng), desired_geometry, current_geometry);
+    const PatchMatches& pool = p.match_filter == MatchFilter::None ? buddies : kept;
+    if (static_cast<int>(pool.size()) >= p.min_matches)
+      step.matches = toCorrespondences(sampleMatches(pool, p.matches, rng), desired_geometry, current_geometry);
   }
   step.match_s = clock.seconds();
   return step;
