@@ -63,7 +63,7 @@ endfunction()
 # artvs/version.h, generated (installed with the headers).
 configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/artvs/version.h @ONLY)
 
-# Dependencies point one way: core <- engine <- backbone; core <- features <- matching; backbone, matching <- servoing
+# Dependencies point one way: core <- engine <- backbone; core <- features <- matching <- roi; backbone, roi <- servoing
 # <- simulation <- benchmark <- apps; servoing <- live (the robot-side loop) <- ros. engine is the OpenCV-free ViT
 # numerics; backbone puts images in front of it.
 add_subdirectory(src/artvs/core)
@@ -71,6 +71,7 @@ add_subdirectory(src/artvs/engine)
 add_subdirectory(src/artvs/backbone)
 add_subdirectory(src/artvs/features)
 add_subdirectory(src/artvs/matching)
+add_subdirectory(src/artvs/roi)
 add_subdirectory(src/artvs/servoing)
 add_subdirectory(src/artvs/live)
 add_subdirectory(src/artvs/simulation)

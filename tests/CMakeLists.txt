@@ -25,6 +25,7 @@ artvs_test_module(engine)
 artvs_test_module(backbone)
 artvs_test_module(features)
 artvs_test_module(matching)
+artvs_test_module(roi)
 if(VISP_FOUND)
   artvs_test_module(servoing ${VISP_LIBRARIES})
   artvs_test_module(simulation ${VISP_LIBRARIES})
@@ -57,10 +58,12 @@ if(TARGET artvs_ros_io)
   gtest_discover_tests(test_ros DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 SKIP_REGULAR_EXPRESSION "SKIPPED: ")
 endif()
 
-# The CLI tests run the artvs program itself.
-if(TARGET test_benchmark)
-  add_dependencies(test_benchmark artvs_cli)
-endif()
+# The CLI tests run the artvs program itself (test_roi: `artvs detect --serve` as the external detector process).
+foreach(t test_benchmark test_roi)
+  if(TARGET ${t})
+    add_dependencies(${t} artvs_cli)
+  endif()
+endforeach()
 
 # The figure and summary scripts (scripts/plot-results.py, summarise-results.sh) under Debian's Python, which
 # has python3-matplotlib; a pyenv or virtualenv python3 on PATH would not.

@@ -1,1 +1,1 @@
-artvs_module(servoing DEPS artvs_backbone artvs_matching)
+artvs_module(servoing DEPS artvs_backbone artvs_matching artvs_roi)
