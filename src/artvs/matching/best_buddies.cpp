@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <utility>
+#include <string>
 #include <vector>
+
+#include "artvs/core/error.h"
 
 namespace artvs {
 
@@ -50,6 +53,20 @@ PatchMatches bestBuddies(const Eigen::MatrixXf& similarity) {
     const int j = row_arg(i);
     if (col_arg(j) == i) out.push_back({static_cast<int>(i), j, similarity(i, j)});
   }
+  return out;
+}
+
+PatchMatches bestBuddies(Eigen::MatrixXf& similarity, const std::vector<bool>& keep) {
+  if (keep.empty()) return bestBuddies(similarity);
+  if (keep.size() != static_cast<size_t>(similarity.rows()))
+    throw Error("best buddies: the patch mask has " + std::to_string(keep.size()) + " entries for " +
+                std::to_string(similarity.rows()) + " desired patches");
+  // Below every cosine: a suppressed row is nobody's column maximum while one kept row exists.
+  constexpr float kSuppressed = -4.0f;
+  for (Eigen::Index i = 0; i < similarity.rows(); ++i)
+    if (!keep[static_cast<size_t>(i)]) similarity.row(i).setConstant(kSuppressed);
+  PatchMatches out = bestBuddies(static_cast<const Eigen::MatrixXf&>(similarity));
+  std::erase_if(out, [&](const PatchMatch& m) { return !keep[static_cast<size_t>(m.desired)]; });
   return out;
 }
 

@@ -21,6 +21,10 @@ using PatchMatches = std::vector<PatchMatch>;
 // (i, j) kept iff j = argmax_k sim(i, k) and i = argmax_l sim(l, j); no ratio test, no threshold. Ties go to the
 // lowest index (as argmax does). Ordered by desired index.
 PatchMatches bestBuddies(const Eigen::MatrixXf& similarity);
+// ROI mode (METHOD.md section 7): the same with the desired patches whose `keep` entry is false (background of the
+// target mask) taken out of the competition, so they neither match nor block a target patch's buddy. Their rows of
+// `similarity` are overwritten. `keep` has one entry per desired patch; empty keeps all.
+PatchMatches bestBuddies(Eigen::MatrixXf& similarity, const std::vector<bool>& keep);
 
 // k matches drawn uniformly without replacement, in draw order (all of them, shuffled, when k >= size).
 PatchMatches sampleMatches(const PatchMatches& matches, int k, Rng& rng);

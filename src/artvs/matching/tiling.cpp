@@ -56,8 +56,9 @@ std::vector<cv::Mat> cutTiles(const cv::Mat& image, const TileGrid& grid) {
 
 int tileQuota(int k, int tiles) { return std::max(4, tiles > 0 ? k / tiles : k); }
 
-std::vector<TiledPatchMatch> selectTiledMatches(const std::vector<PatchMatches>& per_tile, int k, Rng& rng) {
-  const int quota = tileQuota(k, static_cast<int>(per_tile.size()));
+std::vector<TiledPatchMatch> selectTiledMatches(const std::vector<PatchMatches>& per_tile, int k, Rng& rng,
+                                                int quota) {
+  if (quota <= 0) quota = tileQuota(k, static_cast<int>(per_tile.size()));
   std::vector<TiledPatchMatch> pool;
   for (size_t t = 0; t < per_tile.size(); ++t)
     for (const PatchMatch& m : sampleMatches(per_tile[t], quota, rng)) pool.push_back({static_cast<int>(t), m});
@@ -69,7 +70,7 @@ std::vector<TiledPatchMatch> selectTiledMatches(const std::vector<PatchMatches>&
 
 TiledMatching matchTiles(const std::vector<FeatureGrid>& desired, const std::vector<FeatureGrid>& current,
                          const TileGrid& desired_grid, const TileGrid& current_grid, int patch_size, int k,
-                         Binning binning, Rng& rng) {
+                         Binning binning, Rng& rng, const TileMatchOptions& options) {
   const size_t n = static_cast<size_t>(current_grid.count());
   if (desired.size() != n || current.size() != n || desired_grid.count() != current_grid.count())
     throw Error("tiling: desired and current tile counts differ from the grid");
@@ -79,11 +80,17 @@ TiledMatching matchTiles(const std::vector<FeatureGrid>& desired, const std::vec
   for (size_t t = 0; t < n; ++t)
     if (desired[t].cols != side || current[t].cols != side || desired[t].rows != side || current[t].rows != side)
       throw Error("tiling: a tile's feature grid is not (S / patch size) patches square");
-      // Tiles are independent (each matches only its counterpart): one per thread at a time.
+  if (!options.desired_keep.empty() && options.desired_keep.size() != n)
+    throw Error("tiling: the patch masks do not match the tile count");
+  const std::vector<bool> keep_all;
+  // Tiles are independent (each matches only its counterpart): one per thread at a time.
 #pragma omp parallel for schedule(dynamic, 1)
-  for (size_t t = 0; t < n; ++t) per_tile[t] = bestBuddies(patchSimilarity(desired[t], current[t], binning));
+  for (size_t t = 0; t < n; ++t) {
+    Eigen::MatrixXf similarity = patchSimilarity(desired[t], current[t], binning);
+    per_tile[t] = bestBuddies(similarity, options.desired_keep.empty() ? keep_all : options.desired_keep[t]);
+  }
   for (const PatchMatches& m : per_tile) out.candidates += static_cast<int>(m.size());
-  for (const TiledPatchMatch& m : selectTiledMatches(per_tile, k, rng)) {
+  for (const TiledPatchMatch& m : selectTiledMatches(per_tile, k, rng, options.quota)) {
     const auto c = toCorrespondences({m.match}, desired_grid.patchGeometry(m.tile, patch_size),
                                      current_grid.patchGeometry(m.tile, patch_size), m.tile);
     out.matches.push_back(c.front());

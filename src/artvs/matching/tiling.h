@@ -37,7 +37,7 @@ TileGrid roiTileGrid(cv::Size roi, int tile_size);
 // The image resized to the grid's canvas and cut into count() tiles of S x S, row-major.
 std::vector<cv::Mat> cutTiles(const cv::Mat& image, const TileGrid& grid);
 
-// Per-tile quota K_t = max(4, floor(K / tiles)).
+// Per-tile quota K_t = max(4, floor(K / tiles)) (the ROI mode's is roiGrid's max(1, floor(K / tiles))).
 int tileQuota(int k, int tiles);
 
 struct TiledPatchMatch {
@@ -46,18 +46,27 @@ struct TiledPatchMatch {
 };
 
 // Each tile's best buddies subsampled to at most tileQuota(k, tiles) (uniformly, without replacement), pooled, and
-// the k with the highest cosine kept, best first (stable: equal cosines keep tile order).
-std::vector<TiledPatchMatch> selectTiledMatches(const std::vector<PatchMatches>& per_tile, int k, Rng& rng);
+// the k with the highest cosine kept, best first (stable: equal cosines keep tile order). quota > 0 replaces
+// tileQuota (the ROI mode).
+std::vector<TiledPatchMatch> selectTiledMatches(const std::vector<PatchMatches>& per_tile, int k, Rng& rng,
+                                                int quota = 0);
 
 struct TiledMatching {
   Correspondences matches;  // at most k, best first, Correspondence::tile set
   int candidates = 0;       // best buddies over all tiles before sampling
 };
 
+// The ROI mode's additions to tiled matching (METHOD.md section 7).
+struct TileMatchOptions {
+  int quota = 0;  // per-tile K_t; 0: tileQuota
+  // Per tile, one entry per desired patch: false suppresses it (the target mask's background); empty: keep all.
+  std::vector<std::vector<bool>> desired_keep;
+};
+
 // Desired tile t matched only against current tile t (binning inside each tile), then selectTiledMatches and
-// coordinate recovery. `desired_image` / `current_image` are the original sizes the two canvases map back to.
+// coordinate recovery. The grids' `image` sizes are the originals the two canvases map back to.
 TiledMatching matchTiles(const std::vector<FeatureGrid>& desired, const std::vector<FeatureGrid>& current,
                          const TileGrid& desired_grid, const TileGrid& current_grid, int patch_size, int k,
-                         Binning binning, Rng& rng);
+                         Binning binning, Rng& rng, const TileMatchOptions& options = {});
 
 }  // namespace artvs

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -16,9 +17,18 @@ namespace artvs {
 
 // One camera frame: 8-bit BGR image and float32 depth in metres (Z along the optical axis; 0 or NaN = invalid).
 struct Frame {
+  Frame() = default;
+  Frame(cv::Mat image_bgr, cv::Mat depth_m, std::optional<Pose> wMc = std::nullopt)
+      : image(std::move(image_bgr)), depth(std::move(depth_m)), ground_truth_wMc(std::move(wMc)) {}
+
   cv::Mat image;
   cv::Mat depth;
   std::optional<Pose> ground_truth_wMc;  // set by the simulator only; used by the oracle method
+  // ROI mode (METHOD.md section 7; methods whose params say roi). The desired frame: the target's box from the target
+  // source, and optionally its mask (8-bit, the image's size; none: the box is the target). A current frame: the box
+  // the tracker follows (roi_tracking.h). Full-image pixels.
+  std::optional<cv::Rect2d> roi;
+  cv::Mat roi_mask;
 };
 
 enum class Phase { Coarse = 0, Tiled = 1 };

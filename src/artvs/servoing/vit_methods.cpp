@@ -8,6 +8,7 @@
 #include "artvs/matching/best_buddies.h"
 #include "artvs/matching/geometric_filter.h"
 #include "artvs/matching/subpixel_refinement.h"
+#include "artvs/roi/roi_box.h"
 
 namespace artvs {
 
@@ -21,6 +22,8 @@ void validate(const VitMethodParams& p) {
   if (!(p.filter_tolerance > 0)) throw Error("ViT method: filter_tolerance must be positive");
   if (p.align_size < 0) throw Error("ViT method: align_size must be 0 (the single-pass input) or positive");
   if (p.min_matches < 1) throw Error("ViT method: min_matches must be at least 1");
+  if (!(p.roi_padding >= 0 && p.roi_padding <= 1)) throw Error("ViT method: roi_padding must lie in [0, 1]");
+  if (p.roi_max_side < 1) throw Error("ViT method: roi_max_side must be at least 1");
   validate(alignmentParams(p, {}));
 }
 
@@ -84,8 +87,10 @@ void checkImage(const cv::Mat& image, const char* what) {
 }
 
 // One single pass: global best buddies between desired and current grids, K sampled, mapped to original pixels.
+// `keep`: the desired patches that may match (ROI mode), empty: all.
 MethodStep singlePassStep(Backbone& backbone, const FeatureGrid& desired, cv::Size desired_size, const cv::Mat& current,
-                          cv::Size input, const VitMethodParams& p, Rng& rng, SimilarityWorkspace& workspace) {
+                          cv::Size input, const VitMethodParams& p, Rng& rng, SimilarityWorkspace& workspace,
+                          const std::vector<bool>& keep) {
   MethodStep step;
   step.phase = Phase::Coarse;
   Stopwatch clock;
@@ -93,7 +98,7 @@ MethodStep singlePassStep(Backbone& backbone, const FeatureGrid& desired, cv::Si
   step.detect_s = clock.seconds();
   clock.restart();
   patchSimilarity(desired, grid, p.binning, workspace);
-  const PatchMatches buddies = bestBuddies(workspace.similarity);
+  const PatchMatches buddies = bestBuddies(workspace.similarity, keep);
   step.candidates = static_cast<int>(buddies.size());
   if (step.candidates >= p.min_matches) {
     const int ps = backbone.patchSize();
@@ -116,6 +121,61 @@ MethodStep singlePassStep(Backbone& backbone, const FeatureGrid& desired, cv::Si
   }
   step.match_s = clock.seconds();
   return step;
+}
+
+// The desired side of a run: the whole image, or (ROI mode) the crop of the padded target box with its mask.
+RoiTarget desiredTarget(const Frame& desired, const VitMethodParams& p, const std::string& method) {
+  RoiTarget t;
+  if (!p.roi) {
+    t.image = desired.image.clone();
+    return t;
+  }
+  if (!desired.roi) throw Error(method + ": ROI mode needs the desired frame's target box");
+  const cv::Size size = desired.image.size();
+  const cv::Rect2d box = clipBox(*desired.roi, size);
+  cv::Mat mask;
+  if (desired.roi_mask.empty()) {
+    mask = cv::Mat::zeros(size, CV_8UC1);
+    mask(pixelRect(box, size)).setTo(255);
+  } else {
+    checkMask(desired.roi_mask, size);
+    mask = desired.roi_mask;
+  }
+  const cv::Rect crop = pixelRect(padBox(box, p.roi_padding, size), size);
+  t.image = desired.image(crop).clone();
+  t.mask = mask(crop).clone();
+  if (cv::countNonZero(t.mask) == 0) throw Error(method + ": the ROI mask has no target pixel inside the box");
+  t.offset = crop.tl();
+  t.box = box.size();
+  return t;
+}
+
+// The current side of an iteration: the whole image, or (ROI mode) the crop of the tracked box.
+struct CurrentView {
+  cv::Mat image;
+  cv::Point2d offset{0, 0};
+};
+
+CurrentView currentView(const Frame& current, const VitMethodParams& p, const std::string& method) {
+  if (!p.roi) return {current.image, {0, 0}};
+  if (!current.roi) throw Error(method + ": ROI mode needs the current frame's tracked box");
+  const cv::Rect r = pixelRect(*current.roi, current.image.size());
+  return {current.image(r), r.tl()};
+}
+
+// Crop pixels to image pixels: the crops' offsets (their scale is already undone by the patch geometry).
+void shiftToImage(Correspondences& matches, const RoiTarget& desired, const CurrentView& current) {
+  for (Correspondence& c : matches) {
+    c.desired += Eigen::Vector2d(desired.offset.x, desired.offset.y);
+    c.current += Eigen::Vector2d(current.offset.x, current.offset.y);
+  }
+}
+
+// The coarse grid's patches on the target (ROI mode with a mask), empty otherwise.
+std::vector<bool> coarseKeep(const RoiTarget& t, const FeatureGrid& grid) {
+  if (t.mask.empty()) return {};
+  return patchMask(t.mask, {0, 0, static_cast<double>(t.mask.cols), static_cast<double>(t.mask.rows)}, grid.cols,
+                   grid.rows);
 }
 
 // Rotation alignment at the single-pass input (the reference) or at align_size, for which the desired image's
@@ -142,21 +202,29 @@ VitVsMethod::VitVsMethod(std::shared_ptr<Backbone> backbone, const VitMethodPara
 void VitVsMethod::setDesired(const Frame& desired, uint64_t seed) {
   checkImage(desired.image, "desired");
   rng_ = Rng(seed);
-  desired_size_ = desired.image.size();
+  target_ = desiredTarget(desired, params_, name());
+  desired_size_ = target_.image.size();
   input_ = singlePassInput(params_, *backbone_, desired_size_);
-  desired_image_ = desired.image.clone();
-  desired_ = backbone_->extract(std::vector<cv::Mat>{desired.image}, input_).front();
+  desired_image_ = target_.image;
+  desired_ = backbone_->extract(std::vector<cv::Mat>{desired_image_}, input_).front();
+  keep_ = coarseKeep(target_, desired_);
 }
 
 std::optional<RotationAlignment> VitVsMethod::alignRotation(const Frame& current) {
   if (desired_.empty()) throw Error("vitvs: alignRotation before setDesired");
-  return alignWith(*backbone_, desired_, desired_image_, current.image, input_, params_, rng_);
+  checkImage(current.image, "current");
+  return alignWith(*backbone_, desired_, desired_image_, currentView(current, params_, name()).image, input_, params_,
+                   rng_);
 }
 
 MethodStep VitVsMethod::match(const Frame& current) {
   if (desired_.empty()) throw Error("vitvs: match before setDesired");
   checkImage(current.image, "current");
-  return singlePassStep(*backbone_, desired_, desired_size_, current.image, input_, params_, rng_, similarity_);
+  const CurrentView view = currentView(current, params_, name());
+  MethodStep step =
+      singlePassStep(*backbone_, desired_, desired_size_, view.image, input_, params_, rng_, similarity_, keep_);
+  shiftToImage(step.matches, target_, view);
+  return step;
 }
 
 // ---- ART-VS ----
@@ -178,12 +246,26 @@ void ArtVsMethod::setDesired(const Frame& desired, uint64_t seed) {
   checkImage(desired.image, "desired");
   rng_ = Rng(seed);
   desired_image_ = desired.image.clone();
-  input_ = singlePassInput(params_, *backbone_, desired_image_.size());
-  desired_coarse_ = backbone_->extract(std::vector<cv::Mat>{desired_image_}, input_).front();
+  target_ = desiredTarget(desired, params_, name());
+  input_ = singlePassInput(params_, *backbone_, target_.image.size());
+  desired_coarse_ = backbone_->extract(std::vector<cv::Mat>{target_.image}, input_).front();
+  coarse_keep_ = coarseKeep(target_, desired_coarse_);
   const int s = backbone_->nativeSize();
-  desired_tiles_ = params_.preserve_aspect && params_.grid == 0
-                       ? roiTileGrid(desired_image_.size(), s)
-                       : squareTileGrid(desired_image_.size(), s, params_.grid);
+  tile_options_ = {};
+  if (params_.roi) {
+    // The grid follows the unpadded target box (the reference); the padded crop is what gets tiled.
+    const RoiGrid g = roiGrid(target_.box, s, params_.matches, params_.roi_max_side);
+    desired_tiles_ = {g.cols, g.rows, s, target_.image.size()};
+    tile_options_.quota = g.per_tile;
+    const int side = s / backbone_->patchSize();
+    const double tw = static_cast<double>(target_.mask.cols) / g.cols, th = static_cast<double>(target_.mask.rows) / g.rows;
+    for (int t = 0; t < desired_tiles_.count(); ++t)
+      tile_options_.desired_keep.push_back(
+          patchMask(target_.mask, {(t % g.cols) * tw, (t / g.cols) * th, tw, th}, side, side));
+  } else {
+    desired_tiles_ = params_.preserve_aspect && params_.grid == 0 ? roiTileGrid(desired_image_.size(), s)
+                                                                  : squareTileGrid(desired_image_.size(), s, params_.grid);
+  }
   desired_tile_features_.clear();
   phase_ = params_.phase;
   e0_.reset();
@@ -191,20 +273,24 @@ void ArtVsMethod::setDesired(const Frame& desired, uint64_t seed) {
 
 std::optional<RotationAlignment> ArtVsMethod::alignRotation(const Frame& current) {
   if (desired_coarse_.empty()) throw Error("artvs: alignRotation before setDesired");
+  checkImage(current.image, "current");
   if (phase_ == Phase::Coarse) e0_.reset();
-  return alignWith(*backbone_, desired_coarse_, desired_image_, current.image, input_, params_, rng_);
+  return alignWith(*backbone_, desired_coarse_, target_.image, currentView(current, params_, name()).image, input_,
+                   params_, rng_);
 }
 
 MethodStep ArtVsMethod::match(const Frame& current) {
   if (desired_coarse_.empty()) throw Error("artvs: match before setDesired");
   checkImage(current.image, "current");
-  return phase_ == Phase::Coarse ? matchCoarse(current.image) : matchTiled(current.image);
+  return phase_ == Phase::Coarse ? matchCoarse(current) : matchTiled(current);
 }
 
-MethodStep ArtVsMethod::matchCoarse(const cv::Mat& current) {
-  MethodStep step =
-      singlePassStep(*backbone_, desired_coarse_, desired_image_.size(), current, input_, params_, rng_, similarity_);
+MethodStep ArtVsMethod::matchCoarse(const Frame& current) {
+  const CurrentView view = currentView(current, params_, name());
+  MethodStep step = singlePassStep(*backbone_, desired_coarse_, target_.image.size(), view.image, input_, params_, rng_,
+                                   similarity_, coarse_keep_);
   if (step.matches.empty()) return step;  // a skipped iteration neither sets e_0 nor switches
+  shiftToImage(step.matches, target_, view);
   // Paper eq. 6 and section "Coarse Phase": e_0 at the first successful iteration, one switch when e_t/e_0 < tau.
   const double e = meanPixelError(step.matches);
   if (!e0_) {
@@ -215,24 +301,26 @@ MethodStep ArtVsMethod::matchCoarse(const cv::Mat& current) {
   return step;
 }
 
-MethodStep ArtVsMethod::matchTiled(const cv::Mat& current) {
+MethodStep ArtVsMethod::matchTiled(const Frame& current) {
   MethodStep step;
   step.phase = Phase::Tiled;
   Stopwatch clock;
   // Desired tiles are encoded once (METHOD.md section 5: the reference recomputes them every iteration).
   if (desired_tile_features_.empty())
-    desired_tile_features_ = tiled_backbone_->extract(cutTiles(desired_image_, desired_tiles_),
+    desired_tile_features_ = tiled_backbone_->extract(cutTiles(target_.image, desired_tiles_),
                                                       {desired_tiles_.tile_size, desired_tiles_.tile_size});
+  const CurrentView view = currentView(current, params_, name());
   TileGrid current_tiles = desired_tiles_;
-  current_tiles.image = current.size();
+  current_tiles.image = view.image.size();
   const std::vector<FeatureGrid> tiles =
-      tiled_backbone_->extract(cutTiles(current, current_tiles), {current_tiles.tile_size, current_tiles.tile_size});
+      tiled_backbone_->extract(cutTiles(view.image, current_tiles), {current_tiles.tile_size, current_tiles.tile_size});
   step.detect_s = clock.seconds();
   clock.restart();
   TiledMatching m = matchTiles(desired_tile_features_, tiles, desired_tiles_, current_tiles,
-                               tiled_backbone_->patchSize(), params_.matches, params_.binning, rng_);
+                               tiled_backbone_->patchSize(), params_.matches, params_.binning, rng_, tile_options_);
   step.candidates = m.candidates;
-  if (params_.refine_matches) m.matches = refineMatches(desired_image_, current, m.matches);
+  shiftToImage(m.matches, target_, view);
+  if (params_.refine_matches) m.matches = refineMatches(desired_image_, current.image, m.matches);
   if (static_cast<int>(m.matches.size()) >= params_.min_matches) step.matches = std::move(m.matches);
   step.match_s = clock.seconds();
   return step;

@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "artvs/backbone/backbone.h"
 #include "artvs/core/random.h"
@@ -38,6 +39,12 @@ struct VitMethodParams {
   // Off (the reference): the 4:3 image is squashed to S x S and tiled n x n. On: the native input keeps the image
   // aspect (short side S, long side rounded to a multiple of the patch size) and tiles are ceil(W/S) x ceil(H/S).
   bool preserve_aspect = false;
+  // ROI mode (METHOD.md section 7): both phases match inside the boxes the frames carry (Frame::roi); the desired
+  // box padded by roi_padding of its size on each side, its mask's background patches suppressed; the tiled grid
+  // from the unpadded desired box, each side clamped to [1, roi_max_side], K_t = max(1, floor(K / tiles)).
+  bool roi = false;
+  double roi_padding = 0.1;
+  int roi_max_side = 5;
   int min_matches = 4;          // fewer: empty correspondences (the caller publishes zero velocity)
   Phase phase = Phase::Coarse;  // ART-VS: the phase a run starts in (tiled: offline steps, a restart near the goal)
 };
@@ -53,6 +60,15 @@ void applyAlignmentPreset(const std::string& name, VitMethodParams& params);
 std::string defaultAlignmentPreset(const std::string& backbone);
 // "builtin" or "builtin-centred": the training-free backbones, which get the settings layer's own defaults.
 bool isBuiltinBackbone(const std::string& backbone);
+
+// What the ViT methods match on the desired side: the whole image, or in ROI mode the crop of the padded target box
+// with its place in the image and its mask.
+struct RoiTarget {
+  cv::Mat image;                     // the desired image or its crop
+  cv::Point2d offset{0, 0};          // where the crop starts in the image
+  cv::Mat mask;                      // ROI mode: the target mask over the crop (8-bit); empty: no suppression
+  cv::Size2d box{0, 0};              // ROI mode: the unpadded target box's size (the tiled grid's)
+};
 
 // The rotation alignment settings of a method for a network input of `input`.
 RotationAlignmentParams alignmentParams(const VitMethodParams& params, cv::Size input);
@@ -74,6 +90,8 @@ class VitVsMethod : public ServoMethod {
   Rng rng_{0};
   cv::Size desired_size_, input_;
   cv::Mat desired_image_;  // for alignment at align_size
+  RoiTarget target_;       // ROI mode: the desired crop; otherwise the whole image
+  std::vector<bool> keep_;  // ROI mode with a mask: the desired patches on the target
   FeatureGrid desired_;
   SimilarityWorkspace similarity_;  // the single pass's similarity matrices, kept across iterations
 };
@@ -100,13 +118,16 @@ class ArtVsMethod : public ServoMethod {
   std::optional<double> initialError() const { return e0_; }
 
  private:
-  MethodStep matchCoarse(const cv::Mat& current);
-  MethodStep matchTiled(const cv::Mat& current);
+  MethodStep matchCoarse(const Frame& current);
+  MethodStep matchTiled(const Frame& current);
 
   std::shared_ptr<Backbone> backbone_, tiled_backbone_;
   VitMethodParams params_;
   Rng rng_{0};
   cv::Mat desired_image_;
+  RoiTarget target_;               // ROI mode: the desired crop; otherwise the whole image
+  std::vector<bool> coarse_keep_;  // ROI mode: the coarse grid's desired patches on the target
+  TileMatchOptions tile_options_;  // ROI mode: K_t and the tiles' patch masks
   cv::Size input_;
   FeatureGrid desired_coarse_;
   TileGrid desired_tiles_;
