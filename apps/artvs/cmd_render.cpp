@@ -7,6 +7,7 @@
 #include "artvs/core/error.h"
 #include "artvs/core/npy.h"
 #include "artvs/core/random.h"
+#include "artvs/simulation/cluttered_scene.h"
 #include "artvs/simulation/perturbation.h"
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/renderer.h"
@@ -26,6 +27,7 @@ struct RenderOptions {
   uint64_t seed = 0;
   std::string overflow = "wrap";
   std::string out, depth_out;
+  int clutter = -1;  // >= 0: the cluttered scene of this seed instead of the poster
 };
 
 void renderView(const RenderOptions& options) {
@@ -48,8 +50,17 @@ void renderView(const RenderOptions& options) {
     Rng rng(perturbationSeed(options.seed, options.desired ? 0 : options.pose_index));
     scene.texture = perturbTexture(scene.texture, rng, params);
   }
-  const Renderer renderer(scene, simulationCamera());
-  const RenderedFrame frame = renderer.render(wMc);
+  RenderedFrame frame;
+  if (options.clutter >= 0) {
+    const ClutteredRenderer renderer(makeClutteredScene(static_cast<uint64_t>(options.clutter)), simulationCamera());
+    ClutteredFrame f = renderer.render(wMc);
+    for (size_t i = 0; i < f.boxes.size(); ++i)
+      std::cout << "object " << i << (i == 0 ? " (target)" : "") << ": box " << f.boxes[i] << ", visible "
+                << f.visible[i] << "\n";
+    frame = {f.image, f.depth};
+  } else {
+    frame = Renderer(scene, simulationCamera()).render(wMc);
+  }
   if (!cv::imwrite(options.out, frame.image)) throw Error("cannot write image '" + options.out + "'");
   if (!options.depth_out.empty()) {
     writeNpy(options.depth_out, {static_cast<size_t>(frame.depth.rows), static_cast<size_t>(frame.depth.cols)},
@@ -72,6 +83,8 @@ void addRenderCommand(CLI::App& app) {
                   "run seed of `artvs sim`: the texture is perturbed as in trial I (trial 0 with --desired)")
       ->needs(perturb);
   cmd->add_option("--overflow", options->overflow, "8-bit conversion: wrap (reference) or clip")->needs(perturb);
+  cmd->add_option("--clutter", options->clutter, "render the cluttered scene of this seed (ROI mode) instead")
+      ->excludes(perturb);
   cmd->add_option("--out", options->out, "output PNG")->required();
   cmd->add_option("--depth-out", options->depth_out, "depth in metres as float32 .npy (NaN: no ground)");
   cmd->callback([options] {
