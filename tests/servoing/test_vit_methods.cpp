@@ -6,6 +6,8 @@
 #include "artvs/core/error.h"
 #include "artvs/servoing/vit_methods.h"
 
+#include <memory>
+
 using namespace artvs;
 
 namespace {
@@ -304,4 +306,128 @@ TEST(VitVsMethod, HomographyFilterDropsBuddiesOffTheDominantShift) {
   };
   EXPECT_GT(offShift(MatchFilter::None), 0) << "the test needs wrong buddies";
   EXPECT_EQ(offShift(MatchFilter::Homography), 0);
+}
+
+// ---- ROI mode (METHOD.md section 7) ----
+
+namespace {
+
+VitMethodParams roiParams() {
+  VitMethodParams p = exactParams();
+  p.roi = true;
+  return p;
+}
+
+// The box padded as the method pads the desired one (0.1 of its size per side): the tracked box of the same view.
+cv::Rect2d padBoxForTest(const cv::Rect2d& b) {
+  return {b.x - 0.1 * b.width, b.y - 0.1 * b.height, 1.2 * b.width, 1.2 * b.height};
+}
+
+Frame roiFrame(const cv::Mat& image, const cv::Rect2d& box, const cv::Mat& mask = {}) {
+  Frame f(image, cv::Mat());
+  f.roi = box;
+  f.roi_mask = mask;
+  return f;
+}
+
+}  // namespace
+
+TEST(RoiMode, CoarseMatchesInsideTheBoxesMapBackToTheImage) {
+  // The view shows the desired blocks 64 px to the left; the tracked box follows them there. Both crops are matched
+  // at 256 x 256; the pairs, back in image pixels, show the 64 px shift (within one 16 px block: the two crops are
+  // sampled at different scales) and lie inside their boxes.
+  const cv::Rect2d desired_box(128, 128, 224, 160);
+  const cv::Rect2d padded(128 - 22.4, 128 - 16, 224 * 1.2, 160 * 1.2), tracked(padded.x - 64, padded.y, padded.width, padded.height);
+  for (const bool artvs : {false, true}) {
+    auto backbone = std::make_shared<BlockCodeBackbone>();
+    std::unique_ptr<ServoMethod> m;
+    if (artvs) m = std::make_unique<ArtVsMethod>(backbone, roiParams());
+    else m = std::make_unique<VitVsMethod>(backbone, roiParams());
+    m->setDesired(roiFrame(shiftedImage(0, 0), desired_box), 3);
+    const MethodStep step = m->match(roiFrame(shiftedImage(4, 0), tracked));
+    ASSERT_GE(step.matches.size(), 20u) << m->name();
+    double mean_dx = 0;
+    for (const Correspondence& c : step.matches) {
+      EXPECT_NEAR(c.desired.x() - c.current.x(), 64.0, 16.0) << m->name();
+      EXPECT_NEAR(c.desired.y(), c.current.y(), 16.0) << m->name();
+      EXPECT_TRUE(desired_box.contains({c.desired.x(), c.desired.y()})) << m->name() << ": " << c.desired.transpose();
+      EXPECT_TRUE(tracked.contains({c.current.x(), c.current.y()})) << m->name() << ": " << c.current.transpose();
+      mean_dx += (c.desired.x() - c.current.x()) / static_cast<double>(step.matches.size());
+    }
+    EXPECT_NEAR(mean_dx, 64.0, 2.0) << m->name();
+    EXPECT_EQ(backbone->calls.back().input, cv::Size(256, 256));
+  }
+}
+
+TEST(RoiMode, PatchesOutsideTheMaskNeverMatch) {
+  // The box covers blocks 8-23 across, the mask its left half (blocks 8-15). With the mask every desired point lies
+  // on the masked half; without it (the box alone) the right half matches too.
+  const cv::Rect2d box(128, 128, 256, 192);
+  cv::Mat mask = cv::Mat::zeros(kSide, kSide, CV_8UC1);
+  mask(cv::Rect(128, 128, 128, 192)).setTo(255);
+  for (const bool masked : {true, false}) {
+    auto backbone = std::make_shared<BlockCodeBackbone>();
+    VitMethodParams p = roiParams();
+    p.matches = 200;  // all of them
+    VitVsMethod m(backbone, p);
+    m.setDesired(roiFrame(shiftedImage(0, 0), box, masked ? mask : cv::Mat()), 3);
+    const MethodStep step = m.match(roiFrame(shiftedImage(0, 0), padBoxForTest(box)));
+    ASSERT_FALSE(step.matches.empty());
+    const double right = std::max_element(step.matches.begin(), step.matches.end(), [](const auto& a, const auto& b) {
+                           return a.desired.x() < b.desired.x();
+                         })->desired.x();
+    if (masked) EXPECT_LT(right, 256 + 8) << "a background patch matched";
+    else EXPECT_GT(right, 300) << "without the mask the right half matches";
+  }
+}
+
+TEST(RoiMode, TiledGridFollowsTheBoxAspectWithItsQuota) {
+  // A 512 x 200 box: 2 x 1 tiles of 256 (the reference's ceil(W / S) x ceil(H / S)). K = 6 gives the ROI quota
+  // K_t = max(1, floor(6 / 2)) = 3 per tile; the full-image quota max(4, 3) = 4 would give 4 + 2.
+  auto backbone = std::make_shared<BlockCodeBackbone>();
+  VitMethodParams p = roiParams();
+  p.matches = 6;
+  p.phase = Phase::Tiled;
+  p.roi_padding = 0;
+  ArtVsMethod m(backbone, p);
+  const cv::Rect2d box(0, 160, 512, 200);
+  m.setDesired(roiFrame(shiftedImage(0, 0), box), 5);
+  const MethodStep step = m.match(roiFrame(shiftedImage(0, 0), box));
+  EXPECT_EQ(step.phase, Phase::Tiled);
+  ASSERT_EQ(step.matches.size(), 6u);
+  int per_tile[2] = {0, 0};
+  for (const Correspondence& c : step.matches) {
+    ASSERT_TRUE(c.tile == 0 || c.tile == 1) << c.tile;
+    ++per_tile[c.tile];
+    EXPECT_NEAR(c.desired.x(), c.current.x(), 1e-9);  // the same view: exact pairs, back in image pixels
+    EXPECT_NEAR(c.desired.y(), c.current.y(), 1e-9);
+    EXPECT_TRUE(box.contains({c.current.x(), c.current.y()}));
+  }
+  EXPECT_EQ(per_tile[0], 3);
+  EXPECT_EQ(per_tile[1], 3);
+  EXPECT_EQ(backbone->calls.back().batch, 2u);  // both tiles in one pass
+}
+
+TEST(RoiMode, MissingBoxesAndBadMasksAreClearErrors) {
+  auto backbone = std::make_shared<BlockCodeBackbone>();
+  ArtVsMethod m(backbone, roiParams());
+  auto expectError = [](auto&& f, const std::string& part) {
+    try {
+      f();
+      ADD_FAILURE() << "no error (expected '" << part << "')";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
+  };
+  expectError([&] { m.setDesired(frame(shiftedImage(0, 0)), 1); }, "target box");
+  expectError([&] { m.setDesired(roiFrame(shiftedImage(0, 0), {600, 600, 50, 50}), 1); }, "no pixel inside");
+  expectError([&] { m.setDesired(roiFrame(shiftedImage(0, 0), {10, 10, 50, 50}, cv::Mat::zeros(10, 10, CV_8UC1)), 1); },
+              "mask");
+  cv::Mat empty_mask = cv::Mat::zeros(kSide, kSide, CV_8UC1);
+  expectError([&] { m.setDesired(roiFrame(shiftedImage(0, 0), {10, 10, 50, 50}, empty_mask), 1); }, "no target pixel");
+  m.setDesired(roiFrame(shiftedImage(0, 0), {100, 100, 200, 200}), 1);
+  expectError([&] { m.match(frame(shiftedImage(0, 0))); }, "tracked box");
+  VitMethodParams bad = roiParams();
+  bad.roi_max_side = 0;
+  EXPECT_THROW(ArtVsMethod(backbone, bad), Error);
 }

@@ -13,6 +13,8 @@
 #include "artvs/core/memory.h"
 #include "artvs/core/random.h"
 #include "artvs/core/timer.h"
+#include "artvs/roi/box_tracker.h"
+#include "artvs/roi/feature_detector.h"
 #include "artvs/simulation/oracle_method.h"
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/scene.h"
@@ -29,6 +31,17 @@ void validate(const SimRunConfig& c) {
   for (int i : c.indices)
     if (i < 0 || i >= c.trials) throw Error("trial index " + std::to_string(i) + " outside [0, trials)");
   if (c.trial.max_iterations < 1) throw Error("--max-iterations must be at least 1");
+  if (c.scene != "poster" && c.scene != "cluttered")
+    throw Error("--scene must be poster or cluttered, got '" + c.scene + "'");
+  if (c.scene == "cluttered" && (c.perturb || c.method.method == "oracle"))
+    throw Error("--scene cluttered: no --perturb and no oracle method (both belong to the poster scene)");
+  if (c.method.vit.roi && !isVitMethod(c.method.method)) throw Error("--roi applies to vitvs and artvs");
+  if (c.method.vit.roi && c.scene != "cluttered")
+    throw Error("--roi needs --scene cluttered (the simulator knows the target's box there)");
+  if (c.method.vit.roi) {
+    parseTrackerKind(c.roi_tracker);
+    if (c.roi_detector != "builtin") throw Error("--roi-detector must be builtin, got '" + c.roi_detector + "'");
+  }
   // The oracle is the simulator's own; checked here without its scene (validate does not build anything).
   validate(c.method, simulationMethods(PosterScene{}, CameraIntrinsics{}));
 }
@@ -65,6 +78,10 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
   j["overflow"] = c.perturbation.overflow == Overflow::Wrap ? "wrap" : "clip";
   j["clock"] = c.trial.clock.toString();
   j["poster"] = recordedPoster(c);
+  if (c.scene != "poster") {
+    j["scene"] = c.scene;
+    j["clutter_objects"] = c.clutter.objects;
+  }
   j["seed"] = c.seed;
   j["trials"] = c.trials;
   j["converged"] = r.converged;
@@ -104,6 +121,14 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
     j["match_filter"] = matchFilterName(c.method.vit.match_filter);
     j["refine_matches"] = c.method.vit.refine_matches;
     j["grid"] = c.method.vit.grid;
+    j["roi"] = c.method.vit.roi;
+    if (c.method.vit.roi) {
+      j["roi_tracker"] = c.roi_tracker;
+      j["roi_detector"] = c.roi_detector;
+      j["roi_lost_iterations"] = r.roi_lost_iterations;
+      j["roi_redetections"] = r.roi_redetections;
+      j["track_s"] = r.track_s;
+    }
   }
   return j;
 }
@@ -191,7 +216,34 @@ SimTrials::Setup SimTrials::setup(int index) const {
   return s;
 }
 
+uint64_t SimTrials::clutterSeed(int index) const {
+  return Rng::forStream(config_.seed, 1000000 + static_cast<uint64_t>(index)).next();
+}
+
+TrialResult SimTrials::runCluttered(int index) const {
+  if (index < 0 || index >= static_cast<int>(poses_.size()))
+    throw Error("trial index " + std::to_string(index) + " outside [0, trials)");
+  const ClutteredRenderer renderer(makeClutteredScene(clutterSeed(index), config_.clutter), camera_);
+  const int target = renderer.scene().target;
+  const ClutteredFrame d = renderer.render(desired_wMc_);
+  Frame desired(d.image, d.depth, desired_wMc_);
+  std::unique_ptr<RoiTracking> tracking;
+  if (config_.method.vit.roi) {
+    desired.roi = d.boxes[static_cast<size_t>(target)];
+    desired.roi_mask = d.mask(target);
+    // The built-in detector, shown the desired view's target; it finds it again after a loss.
+    const auto detector = std::make_shared<FeatureTargetDetector>(d.image, desired.roi_mask);
+    tracking = std::make_unique<RoiTracking>(makeBoxTracker(parseTrackerKind(config_.roi_tracker)), detector);
+  }
+  const std::unique_ptr<ServoMethod> method = factory_.make();
+  TrialResult r = runTrial(*method, desired, desired_wMc_, renderer, poses_[static_cast<size_t>(index)].wMc,
+                           methodSeed(config_.seed, index), config_.trial, tracking.get());
+  r.index = index;
+  return r;
+}
+
 TrialResult SimTrials::run(int index) const {
+  if (cluttered()) return runCluttered(index);
   const Setup s = setup(index);
   const std::unique_ptr<ServoMethod> method = factory_.make();
   TrialResult r = runTrial(*method, desired_, desired_wMc_, *s.renderer, s.initial_wMc, s.method_seed, config_.trial);

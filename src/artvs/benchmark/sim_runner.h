@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "artvs/servoing/method_factory.h"
+#include "artvs/simulation/cluttered_scene.h"
 #include "artvs/simulation/perturbation.h"
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/renderer.h"
@@ -32,6 +33,14 @@ struct SimRunConfig {
   PerturbationParams perturbation;
   uint64_t seed = 0;
   std::string poster;  // empty: the default poster
+  // "poster" (SIMULATION.md) or "cluttered": per trial its own cluttered scene (seed, index), the target among
+  // distractors (cluttered_scene.h).
+  std::string scene = "poster";
+  ClutterParams clutter;
+  // ROI mode (METHOD.md section 7; method.vit.roi): the desired frame's target box and mask are the scene's exact
+  // ones (what the paper's segmenter gives), the current frames' boxes come from this tracker and detector.
+  std::string roi_tracker = "csrt";
+  std::string roi_detector = "builtin";  // builtin (feature_detector.h)
   TrialConfig trial;
   int shard_index = 0, shard_count = 1;
   std::string out_path;   // JSONL file; empty: standard output
@@ -75,15 +84,20 @@ class SimTrials {
     Pose initial_wMc;
     uint64_t method_seed = 0;
   };
-  Setup setup(int index) const;
+  Setup setup(int index) const;  // the poster scene only
+  // The cluttered scene of trial `index` (its own seed).
+  uint64_t clutterSeed(int index) const;
   const Frame& desired() const { return desired_; }
   const Pose& desiredPose() const { return desired_wMc_; }
   const CameraIntrinsics& camera() const { return camera_; }
   // The trial's JSONL record, under the run's label (the method's name when unset), with the peak RSS so far.
   nlohmann::json record(const TrialResult& result) const;
+  bool cluttered() const { return config_.scene == "cluttered"; }
   const SimRunConfig& config() const { return config_; }
 
  private:
+  TrialResult runCluttered(int index) const;
+
   SimRunConfig config_;  // label filled in
   std::vector<InitialPose> poses_;
   PosterScene scene_;

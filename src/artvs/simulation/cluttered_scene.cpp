@@ -104,6 +104,12 @@ ClutteredRenderer::ClutteredRenderer(ClutteredScene scene, const CameraIntrinsic
                    [&](int a, int b) { return scene_.objects[a].z < scene_.objects[b].z; });
 }
 
+void ClutteredRenderer::render(const Pose& wMc, RenderedFrame& frame) const {
+  ClutteredFrame f = render(wMc);
+  frame.image = std::move(f.image);
+  frame.depth = std::move(f.depth);
+}
+
 ClutteredFrame ClutteredRenderer::render(const Pose& wMc) const {
   const cv::Size size(camera_.width, camera_.height);
   const Pose cMw = wMc.inverse();

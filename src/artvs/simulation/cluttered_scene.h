@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "artvs/core/types.h"
+#include "artvs/simulation/renderer.h"
 
 namespace artvs {
 
@@ -53,12 +54,13 @@ struct ClutteredFrame {
   cv::Mat mask(int object) const;  // 8-bit 255 on object's visible pixels
 };
 
-class ClutteredRenderer {
+class ClutteredRenderer : public FrameRenderer {
  public:
   ClutteredRenderer(ClutteredScene scene, const CameraIntrinsics& camera);
   ClutteredFrame render(const Pose& wMc) const;
+  void render(const Pose& wMc, RenderedFrame& frame) const override;  // colour and depth only
   const ClutteredScene& scene() const { return scene_; }
-  const CameraIntrinsics& camera() const { return camera_; }
+  const CameraIntrinsics& camera() const override { return camera_; }
 
  private:
   struct Plane {

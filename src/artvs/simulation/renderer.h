@@ -14,16 +14,26 @@ struct RenderedFrame {
   cv::Mat depth;  // CV_32F metres; NaN where the ray misses the ground
 };
 
-class Renderer {
+// What a simulated trial renders its frames with: the poster scene (Renderer) or a cluttered scene
+// (cluttered_scene.h).
+class FrameRenderer {
+ public:
+  virtual ~FrameRenderer() = default;
+  // Renders into `frame`'s buffers (reused from call to call).
+  virtual void render(const Pose& wMc, RenderedFrame& frame) const = 0;
+  virtual const CameraIntrinsics& camera() const = 0;
+};
+
+class Renderer : public FrameRenderer {
  public:
   // Builds the texture's mipmap pyramid once; `scene.texture` may be a perturbed copy (one renderer per texture).
   Renderer(const PosterScene& scene, const CameraIntrinsics& camera);
   RenderedFrame render(const Pose& wMc) const;
   // Same, reusing the buffers of `frame` (no per-frame allocation in a servo loop).
-  void render(const Pose& wMc, RenderedFrame& frame) const;
+  void render(const Pose& wMc, RenderedFrame& frame) const override;
   // Number of mipmap levels (level 0 is the texture itself).
   int mipLevels() const { return static_cast<int>(mipmaps_.size()); }
-  const CameraIntrinsics& camera() const { return camera_; }
+  const CameraIntrinsics& camera() const override { return camera_; }
   const PosterScene& scene() const { return scene_; }
 
  private:

@@ -15,8 +15,9 @@ bool judgeConverged(double et_cm, double er_deg, double et0_cm, double er0_deg) 
 
 namespace {
 
-Frame renderFrame(const Renderer& renderer, const Pose& wMc) {
-  RenderedFrame r = renderer.render(wMc);
+Frame renderFrame(const FrameRenderer& renderer, const Pose& wMc) {
+  RenderedFrame r;
+  renderer.render(wMc, r);
   return Frame{std::move(r.image), std::move(r.depth), wMc};
 }
 
@@ -59,8 +60,8 @@ bool alignmentRight(double residual_roll_deg, double spacing_deg) {
 }
 
 TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc,
-                     const Renderer& current_renderer, const Pose& initial_wMc, uint64_t seed,
-                     const TrialConfig& config) {
+                     const FrameRenderer& current_renderer, const Pose& initial_wMc, uint64_t seed,
+                     const TrialConfig& config, RoiTracking* roi) {
   TrialResult res;
   res.method = method.name();
   res.et0_cm = translationErrorCm(initial_wMc, desired_wMc);
@@ -71,15 +72,28 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
   Pose wMc = initial_wMc;
 
   // In-plane rotation alignment (METHOD.md section 4): in simulation an instantaneous roll by -a.
+  if (roi) roi->reset();
+  // The ROI of a frame from the tracking; false when the target is lost.
+  auto trackRoi = [&](Frame& frame) {
+    Stopwatch sw;
+    const RoiUpdate u = roi->update(frame.image);
+    res.track_s += sw.seconds();
+    frame.roi = u.box;
+    return u.box.has_value();
+  };
   if (config.rotation_alignment) {
     Stopwatch sw;
-    if (auto a = method.alignRotation(renderFrame(current_renderer, wMc))) {
+    Frame first = renderFrame(current_renderer, wMc);
+    // ROI mode: alignment compares the target crops, so it needs the first detection; without one it is skipped.
+    const bool can_align = !roi || trackRoi(first);
+    if (auto a = can_align ? method.alignRotation(first) : std::nullopt) {
       res.rotation_deg = a->angle;
       res.ideal_rotation_deg = idealRotationDeg(wMc, desired_wMc);
       wMc = rollAboutOpticalAxis(wMc, -a->angle * M_PI / 180.0);
       res.residual_roll_deg = residualRollDeg(wMc, desired_wMc);
       res.alignment = std::move(a);
     }
+    if (roi) roi->reset();  // the roll moved the view: the loop detects afresh
     res.align_s = sw.seconds();
   }
 
@@ -91,10 +105,14 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
   res.stop_reason = "max_iterations";
   for (int it = 0; it < config.max_iterations; ++it) {
     current_renderer.render(wMc, buffers);
-    const Frame frame{buffers.image, buffers.depth, wMc};
+    Frame frame{buffers.image, buffers.depth, wMc};
+    const double track_before = res.track_s;
+    const bool tracked = !roi || trackRoi(frame);
+    if (!tracked) ++res.roi_lost_iterations;
     Stopwatch sw;
-    const MethodStep step = method.match(frame);
-    const double method_s = sw.seconds();
+    const MethodStep step = tracked ? method.match(frame) : MethodStep{};
+    const double track_dt = res.track_s - track_before;
+    const double method_s = sw.seconds() + track_dt;
     sw.restart();
     const PointFeatures features = control.features(step.matches, frame.depth);  // depth read once, here
     const IbvsOutput out = control.update(features);
@@ -102,7 +120,7 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     const double compute_s = method_s + control_s;
     res.compute_s += compute_s;
     res.detect_s += step.detect_s;
-    res.match_s += method_s - step.detect_s;
+    res.match_s += method_s - step.detect_s - track_dt;
     res.control_s += control_s;
     res.iterations = it + 1;
     if (step.phase == Phase::Tiled && res.switch_iteration < 0) res.switch_iteration = it;
@@ -138,6 +156,7 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
       break;
     }
   }
+  if (roi) res.roi_redetections = roi->redetections();
   if (res.iterations == 0) {
     res.et_cm = translationErrorCm(wMc, desired_wMc);
     res.er_deg = rotationErrorDeg(wMc, desired_wMc);

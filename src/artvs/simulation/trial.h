@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "artvs/servoing/convergence.h"
+#include "artvs/roi/roi_tracking.h"
 #include "artvs/servoing/ibvs.h"
 #include "artvs/servoing/servo_method.h"
 #include "artvs/simulation/clock.h"
@@ -64,14 +65,20 @@ struct TrialResult {
   double compute_s = 0;          // method + control time over all iterations (rendering excluded)
   double detect_s = 0, match_s = 0, control_s = 0;
   double align_s = 0;
+  double track_s = 0;            // ROI tracking (tracker and re-detection), part of compute_s
+  int roi_lost_iterations = 0;   // ROI mode: iterations without a box (zero command)
+  int roi_redetections = 0;      // ROI mode: re-detections after a loss
   std::vector<IterationTrace> trace;
 };
 
 // Runs one trial. `desired` is the goal frame (rendered from the clean texture at the desired pose) and
 // `current_renderer` renders the (possibly perturbed) scene. The method is set up here with `seed`.
+// `roi`: the ROI mode's tracking (the method's params say roi, the desired frame carries the target box): it gives
+// every current frame its box, detecting afresh after the alignment roll; a frame without one is a skipped
+// iteration (zero command). Its time counts as compute time.
 TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc,
-                     const Renderer& current_renderer, const Pose& initial_wMc, uint64_t seed,
-                     const TrialConfig& config);
+                     const FrameRenderer& current_renderer, const Pose& initial_wMc, uint64_t seed,
+                     const TrialConfig& config, RoiTracking* roi = nullptr);
 
 // The ground truth for rotation alignment: the a in {0, 90, 180, 270} for which the camera rolled by -a about
 // its optical axis is closest (geodesic rotation error) to the desired pose.
