@@ -24,5 +24,6 @@ void addExtractCommand(CLI::App& app);  // artvs extract: backbone features of o
 void addInfoCommand(CLI::App& app);     // artvs info: architecture of a checkpoint
 void addServoCommand(CLI::App& app);    // artvs servo: one servo step on the user's own images
 void addRenderCommand(CLI::App& app);   // artvs render: a simulated view as PNG (debugging, figures)
+void addDetectCommand(CLI::App& app);   // artvs detect: the built-in target detector, once or served
 
 }  // namespace artvs::cli

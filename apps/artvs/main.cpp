@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   artvs::cli::addInfoCommand(app);
   artvs::cli::addServoCommand(app);
   artvs::cli::addRenderCommand(app);
+  artvs::cli::addDetectCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
