@@ -25,5 +25,6 @@ void addInfoCommand(CLI::App& app);     // artvs info: architecture of a checkpo
 void addServoCommand(CLI::App& app);    // artvs servo: one servo step on the user's own images
 void addRenderCommand(CLI::App& app);   // artvs render: a simulated view as PNG (debugging, figures)
 void addTrackBenchCommand(CLI::App& app);  // artvs track-bench: the ROI tracking benchmark
+void addDetectCommand(CLI::App& app);   // artvs detect: the built-in target detector, once or served
 
 }  // namespace artvs::cli

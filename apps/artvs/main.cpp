@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   artvs::cli::addServoCommand(app);
   artvs::cli::addRenderCommand(app);
   artvs::cli::addTrackBenchCommand(app);
+  artvs::cli::addDetectCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
