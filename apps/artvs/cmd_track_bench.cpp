@@ -4,8 +4,17 @@
 #include <iostream>
 #include <sstream>
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <map>
+
+#include <opencv2/imgcodecs.hpp>
+
 #include "artvs/benchmark/tracking_benchmark.h"
 #include "artvs/core/error.h"
+#include "artvs/roi/external_detector.h"
+#include "artvs/roi/feature_detector.h"
 #include "commands.h"
 
 namespace artvs::cli {
@@ -19,6 +28,37 @@ std::vector<std::string> splitList(const std::string& s) {
   while (std::getline(in, item, ','))
     if (!item.empty()) out.push_back(item);
   return out;
+}
+
+// The rows' detectors: oracle (the exact box), builtin (the feature detector shown the desired view's target) and
+// external (the same detector served by a second process, `artvs detect --serve`, over the detector protocol).
+// One detector per instance and name, shared by the instance's tracker rows (they run one after another).
+DetectorFactory benchDetectors(const std::string& work_dir) {
+  auto cache = std::make_shared<std::map<std::string, std::shared_ptr<TargetDetector>>>();
+  auto last_instance = std::make_shared<const uchar*>(nullptr);
+  return [=](const std::string& name, const ClutteredFrame& desired, int target,
+             std::function<cv::Rect2d()> truth) -> std::shared_ptr<TargetDetector> {
+    if (name == "oracle") return oracleDetectorFactory()(name, desired, target, std::move(truth));
+    if (*last_instance != desired.image.data) cache->clear(), *last_instance = desired.image.data;
+    auto& slot = (*cache)[name];
+    if (slot) return slot;
+    const cv::Mat mask = desired.mask(target);
+    if (name == "builtin") {
+      slot = std::make_shared<FeatureTargetDetector>(desired.image, mask);
+    } else if (name == "external") {
+      std::filesystem::create_directories(work_dir);
+      const std::string image = work_dir + "/desired.png", mask_path = work_dir + "/mask.png";
+      if (!cv::imwrite(image, desired.image) || !cv::imwrite(mask_path, mask))
+        throw Error("track-bench: cannot write the desired view into " + work_dir);
+      ExternalDetectorParams p;
+      p.argv = {std::filesystem::read_symlink("/proc/self/exe").string(), "detect", "--serve", "--reference", image,
+                "--mask", mask_path};
+      slot = std::make_shared<ExternalDetector>(p);
+    } else {
+      throw Error("track-bench: unknown detector '" + name + "' (oracle, builtin, external)");
+    }
+    return slot;
+  };
 }
 
 struct TrackBenchOptions {
@@ -39,7 +79,7 @@ void addTrackBenchCommand(CLI::App& app) {
   cmd->add_option("--frames", o->config.frames, "frames per instance (default 40)");
   cmd->add_option("--seed", o->config.seed, "run seed: scenes and wander paths (default 0)");
   cmd->add_option("--trackers", o->trackers, "comma-separated: csrt, kcf, mil, flow");
-  cmd->add_option("--detectors", o->detectors, "comma-separated: oracle (the exact box)");
+  cmd->add_option("--detectors", o->detectors, "comma-separated: oracle (the exact box), builtin (features), external (builtin served by a second process)");
   cmd->add_option("--out", o->config.out_path, "JSONL output (appended); default standard output");
   cmd->add_flag("--resume", o->config.resume, "skip the instances --out already holds");
   cmd->add_option("--table", o->table, "write the markdown table here too");
@@ -49,7 +89,9 @@ void addTrackBenchCommand(CLI::App& app) {
     o->config.detectors = splitList(o->detectors);
     if (o->config.trackers.empty() || o->config.detectors.empty())
       throw Error("track-bench: give at least one tracker and one detector");
-    const auto records = runTrackingBenchmark(o->config, oracleDetectorFactory());
+    const std::string work = (std::filesystem::temp_directory_path() / ("artvs-track-bench-" + std::to_string(getpid()))).string();
+    const auto records = runTrackingBenchmark(o->config, benchDetectors(work));
+    std::filesystem::remove_all(work);
     const std::string table = trackingTable(records);
     (o->config.out_path.empty() ? std::cerr : std::cout) << table;
     if (!o->table.empty()) {

@@ -29,6 +29,11 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"overflow", "8-bit overflow of the perturbation: wrap | clip"},
       {"seed", "run seed (perturbations, correspondence sampling)"},
       {"poster", "poster image (default: Solvay 1927 from visp-images-data)"},
+      {"scene", "poster (SIMULATION.md) | cluttered (per trial: the target among distractors, ROI mode)"},
+      {"clutter_objects", "cluttered scene: objects, the target included (default 5)"},
+      {"roi", "ViT methods: ROI mode, match inside the target's tracked box (true/false; needs scene cluttered)"},
+      {"roi_tracker", "ROI mode's box tracker: csrt | kcf | mil | flow"},
+      {"roi_detector", "ROI mode's detector for the start and re-detection: builtin"},
       {"clock", "fixed | wall | fps:F"},
       {"max_iterations", "iteration cap"},
       {"gain", "IBVS gain lambda"},
@@ -162,6 +167,11 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
       else throw Error("setting 'overflow': expected wrap or clip, got '" + v + "'");
     } else if (key == "seed") c.seed = static_cast<uint64_t>(toInt(key, v));
     else if (key == "poster") c.poster = v;
+    else if (key == "scene") c.scene = v;
+    else if (key == "clutter_objects") c.clutter.objects = static_cast<int>(toInt(key, v));
+    else if (key == "roi") c.method.vit.roi = toBool(key, v);
+    else if (key == "roi_tracker") c.roi_tracker = v;
+    else if (key == "roi_detector") c.roi_detector = v;
     else if (key == "clock") c.trial.clock = SimClock::parse(v);
     else if (key == "max_iterations") c.trial.max_iterations = static_cast<int>(toInt(key, v));
     else if (key == "gain") c.trial.ibvs.gain = toDouble(key, v);

@@ -1,0 +1,15 @@
+# Issue 26: ART-VS on the built-in backbone in ROI mode, among distractors (a cluttered scene per trial). Reproduce
+# the servo table (results/roi/README.md) with
+#   artvs sim --config configs/artvs-builtin-roi.yaml --stride 25 --out results/roi/artvs.builtin.roi-flow.cluttered.s25.jsonl
+# and the full-image row beside it with --roi false --label artvs-builtin-full.
+label: artvs-builtin-roi-flow
+method: artvs
+backbone: builtin
+tiled_backbone: builtin-centred
+scene: cluttered
+clock: fixed
+# The target's box and mask in the desired view are the scene's exact ones (the paper's segmenter); the current
+# frames' boxes come from the pyramidal Lucas-Kanade tracker, started and re-started by the built-in detector.
+roi: true
+roi_tracker: flow
+roi_detector: builtin
