@@ -9,6 +9,8 @@
 #include "artvs/core/error.h"
 #include "artvs/core/npy.h"
 #include "artvs/live/match_overlay.h"
+#include "artvs/roi/feature_detector.h"
+#include "artvs/roi/roi_box.h"
 #include "artvs/servoing/ibvs.h"
 #include "artvs/servoing/method_factory.h"
 #include "commands.h"
@@ -55,13 +57,22 @@ CameraIntrinsics parseIntrinsics(const std::string& text, cv::Size size) {
   return k;
 }
 
+cv::Rect2d parseBox(const std::string& text, const std::string& flag) {
+  cv::Rect2d b;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf%c", &b.x, &b.y, &b.width, &b.height, &tail) != 4)
+    throw Error(flag + " must be x,y,w,h in pixels, got '" + text + "'");
+  return b;
+}
+
 }  // namespace
 
 void addServoCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("servo", "One servo step on your own images: matches, twist and an overlay");
   struct Options {
     std::string desired, current, depth, intrinsics, method = "artvs", backbone = "builtin", tiled_backbone,
-                                                     phase = "coarse", out, alignment;
+                                                     phase = "coarse", out, alignment, roi, roi_mask,
+                                                     current_roi;
     BackboneFlags backbone_flags;
     double gain = 0.1;
     int matches = 24;
@@ -87,6 +98,12 @@ void addServoCommand(CLI::App& app) {
                   "rotation alignment settings: paper | fine (default: fine for the built-in backbones, paper for "
                   "checkpoints)")
       ->check(CLI::IsMember({"paper", "fine"}));
+  cmd->add_option("--roi", o->roi, "ROI mode (artvs, vitvs): the target's box x,y,w,h in the desired image");
+  cmd->add_option("--roi-mask", o->roi_mask,
+                  "ROI mode: the target's mask in the desired image (8-bit PNG, the image's size; its box is --roi's "
+                  "default)");
+  cmd->add_option("--current-roi", o->current_roi,
+                  "ROI mode: the target's box in the current image (default: found by the built-in detector)");
   cmd->add_option("--out", o->out, "overlay PNG: desired | current with the correspondences");
   cmd->callback([o] {
     if (o->method == "oracle") throw Error("the oracle needs ground truth: use artvs sim");
@@ -106,9 +123,36 @@ void addServoCommand(CLI::App& app) {
       mc.vit.phase = Phase::Tiled;
     }
     mc.backbone_options = backboneOptions(o->backbone_flags);
+    Frame desired_frame(desired, cv::Mat());
+    Frame frame(current, depth);
+    if (!o->roi.empty() || !o->roi_mask.empty()) {
+      if (o->method != "artvs" && o->method != "vitvs") throw Error("--roi needs --method artvs or vitvs");
+      mc.vit.roi = true;
+      if (!o->roi_mask.empty()) {
+        desired_frame.roi_mask = cv::imread(o->roi_mask, cv::IMREAD_GRAYSCALE);
+        if (desired_frame.roi_mask.empty()) throw Error("cannot read ROI mask " + o->roi_mask);
+        checkMask(desired_frame.roi_mask, desired.size());
+      }
+      desired_frame.roi = o->roi.empty() ? maskBox(desired_frame.roi_mask) : clipBox(parseBox(o->roi, "--roi"), desired.size());
+      if (!o->current_roi.empty()) {
+        frame.roi = clipBox(parseBox(o->current_roi, "--current-roi"), current.size());
+      } else {
+        FeatureTargetDetector detector = desired_frame.roi_mask.empty()
+                                             ? FeatureTargetDetector(desired, *desired_frame.roi)
+                                             : FeatureTargetDetector(desired, desired_frame.roi_mask);
+        const auto found = detector.detect(current);
+        if (found.empty())
+          throw Error("the built-in detector found no target in the current image: give --current-roi");
+        frame.roi = found.front().box;
+      }
+      std::printf("roi: desired [%.1f, %.1f, %.1f, %.1f], current [%.1f, %.1f, %.1f, %.1f]%s\n", desired_frame.roi->x,
+                  desired_frame.roi->y, desired_frame.roi->width, desired_frame.roi->height, frame.roi->x, frame.roi->y,
+                  frame.roi->width, frame.roi->height, o->current_roi.empty() ? " (detected)" : "");
+    } else if (!o->current_roi.empty()) {
+      throw Error("--current-roi needs --roi or --roi-mask");
+    }
     auto method = makeMethod(mc);
-    method->setDesired(Frame{desired, cv::Mat(), std::nullopt}, o->seed);
-    const Frame frame{current, depth, std::nullopt};
+    method->setDesired(desired_frame, o->seed);
     if (o->align) {
       const auto a = method->alignRotation(frame);
       if (a)

@@ -115,10 +115,11 @@ TEST(FeatureDetector, MaskTargetIsFoundAndItsMaskWarped) {
   cv::Mat expected_mask;
   cv::warpPerspective(mask, expected_mask, h, reference.size(), cv::INTER_NEAREST);
   EXPECT_GT(maskIou(found[0].mask, expected_mask), 0.95);
-  // The box is the warped reference box (the mask's bounding box), so it holds the warped mask.
-  EXPECT_GT(boxIou(found[0].box, warpedBox(maskBox(mask), h, reference.size())), 0.95) << found[0].box;
+  // The box is the warped mask's bounding box (as tight as a segmenter's), not the warped corners' of the
+  // reference box, which a turned ellipse fills only partly.
   const cv::Rect2d mask_box = maskBox(expected_mask);
-  EXPECT_GT((found[0].box & mask_box).area() / mask_box.area(), 0.95) << found[0].box << " vs " << mask_box;
+  EXPECT_GT(boxIou(found[0].box, mask_box), 0.95) << found[0].box << " vs " << mask_box;
+  EXPECT_LT(boxIou(found[0].box, warpedBox(maskBox(mask), h, reference.size())), 0.8) << found[0].box;
 }
 
 TEST(FeatureDetector, NoTargetNoDetection) {

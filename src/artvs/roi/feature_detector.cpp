@@ -138,6 +138,9 @@ std::vector<Detection> FeatureTargetDetector::detect(const cv::Mat& frame, const
   d.score =
       std::clamp(static_cast<double>(inliers) / std::min(referenceFeatures(), params_.full_score_inliers), 0.0, 1.0);
   cv::warpPerspective(mask_, d.mask, h, frame.size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, 0);
+  // The box of the warped mask: as tight as a segmenter's (a mask target's box corners would add background).
+  const cv::Rect tight = cv::boundingRect(d.mask);
+  if (tight.area() > 0) d.box = cv::Rect2d(tight);
   return {d};
 }
 
