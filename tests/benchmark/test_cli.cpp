@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -193,6 +194,61 @@ TEST(Cli, ServoOnARenderedPairPrintsMatchesTwistAndOverlay) {
   EXPECT_LT(std::stod(r.output.substr(at + 18)), 0.05) << r.output;
   EXPECT_NE(r.output.find("twist (vx vy vz"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::exists(overlay));
+}
+
+// ROI mode from the command line on a cluttered scene: the target's box in the desired view, the current box given
+// or found by the built-in detector; every correspondence lies inside its box; bad boxes are clear errors.
+TEST(Cli, ServoInTheRoiOfAClutteredScene) {
+  const auto dir = std::filesystem::temp_directory_path() / "artvs_cli_test";
+  std::filesystem::create_directories(dir);
+  const std::string d = (dir / "roi_desired.png").string(), c = (dir / "roi_current.png").string(),
+                    depth = (dir / "roi_depth.npy").string();
+  const CliRun desired = runArtvs("render --clutter 3 --desired --out " + d);
+  ASSERT_EQ(desired.code, 0) << desired.output;
+  ASSERT_EQ(runArtvs("render --clutter 3 --pose-index 25 --out " + c + " --depth-out " + depth).code, 0);
+  // "object 0 (target): box [W x H from (X, Y)]": the exact target box of the desired view.
+  double w = 0, h = 0, x = 0, y = 0;
+  ASSERT_EQ(std::sscanf(desired.output.c_str(), "object 0 (target): box [%lf x %lf from (%lf, %lf)]", &w, &h, &x, &y), 4)
+      << desired.output;
+  const std::string box = std::to_string(x) + "," + std::to_string(y) + "," + std::to_string(w) + "," + std::to_string(h);
+  const std::string common = " --desired " + d + " --current " + c + " --depth " + depth +
+                             " --intrinsics 1130.1787,1130.1787,720,540 --roi " + box;
+  for (const std::string& current_roi : {std::string(), std::string(" --current-roi 700,300,500,500")}) {
+    const CliRun r = runArtvs("servo" + common + current_roi);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find(current_roi.empty() ? "(detected)" : "current [700.0, 300.0, 500.0, 500.0]"),
+              std::string::npos)
+        << r.output;
+    double cb[4];
+    const auto at = r.output.find("current [");
+    ASSERT_NE(at, std::string::npos) << r.output;
+    ASSERT_EQ(std::sscanf(r.output.c_str() + at, "current [%lf, %lf, %lf, %lf]", cb, cb + 1, cb + 2, cb + 3), 4);
+    std::istringstream lines(r.output.substr(r.output.find("# tile")));
+    std::string line;
+    std::getline(lines, line);
+    int pairs = 0;
+    double cu, cv, du, dv, score;
+    int tile;
+    while (std::getline(lines, line) &&
+           std::sscanf(line.c_str(), "%d %lf %lf %lf %lf %lf", &tile, &cu, &cv, &du, &dv, &score) == 6) {
+      ++pairs;
+      EXPECT_TRUE(cu >= cb[0] && cu <= cb[0] + cb[2] && cv >= cb[1] && cv <= cb[1] + cb[3]) << line;
+      // The desired box padded by 0.1 of its size per side.
+      EXPECT_TRUE(du >= x - 0.1 * w - 1 && du <= x + 1.1 * w + 1 && dv >= y - 0.1 * h - 1 && dv <= y + 1.1 * h + 1)
+          << line;
+    }
+    EXPECT_GE(pairs, 4) << r.output;
+  }
+  EXPECT_NE(runArtvs("servo" + common + " --method orb").code, 0);
+  const CliRun outside = runArtvs("servo --desired " + d + " --current " + c + " --depth " + depth +
+                                  " --intrinsics 1130.1787,1130.1787,720,540 --roi 2000,0,100,100");
+  EXPECT_NE(outside.code, 0);
+  EXPECT_NE(outside.output.find("no pixel inside"), std::string::npos) << outside.output;
+  const std::string small_mask = (dir / "roi_small_mask.png").string();
+  ASSERT_TRUE(cv::imwrite(small_mask, cv::Mat(10, 10, CV_8UC1, cv::Scalar(255))));
+  const CliRun bad_mask = runArtvs("servo" + common + " --roi-mask " + small_mask);
+  EXPECT_NE(bad_mask.code, 0);
+  EXPECT_NE(bad_mask.output.find("ROI mask is 10 x 10"), std::string::npos) << bad_mask.output;
 }
 
 // A C-RADIOv3 checkpoint folder goes wherever a backbone does (the fixture: random weights, so only the wiring is
