@@ -71,8 +71,7 @@ void addServoCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("servo", "One servo step on your own images: matches, twist and an overlay");
   struct Options {
     std::string desired, current, depth, intrinsics, method = "artvs", backbone = "builtin", tiled_backbone,
-                                                     phase = "coarse", out, alignment, roi, roi_mask,
-                                                     current_roi;
+                                                     phase = "coarse", out, alignment, roi, roi_mask, current_roi;
     BackboneFlags backbone_flags;
     double gain = 0.1;
     int matches = 24;
@@ -133,7 +132,8 @@ void addServoCommand(CLI::App& app) {
         if (desired_frame.roi_mask.empty()) throw Error("cannot read ROI mask " + o->roi_mask);
         checkMask(desired_frame.roi_mask, desired.size());
       }
-      desired_frame.roi = o->roi.empty() ? maskBox(desired_frame.roi_mask) : clipBox(parseBox(o->roi, "--roi"), desired.size());
+      desired_frame.roi =
+          o->roi.empty() ? maskBox(desired_frame.roi_mask) : clipBox(parseBox(o->roi, "--roi"), desired.size());
       if (!o->current_roi.empty()) {
         frame.roi = clipBox(parseBox(o->current_roi, "--current-roi"), current.size());
       } else {

@@ -51,8 +51,13 @@ DetectorFactory benchDetectors(const std::string& work_dir) {
       if (!cv::imwrite(image, desired.image) || !cv::imwrite(mask_path, mask))
         throw Error("track-bench: cannot write the desired view into " + work_dir);
       ExternalDetectorParams p;
-      p.argv = {std::filesystem::read_symlink("/proc/self/exe").string(), "detect", "--serve", "--reference", image,
-                "--mask", mask_path};
+      p.argv = {std::filesystem::read_symlink("/proc/self/exe").string(),
+                "detect",
+                "--serve",
+                "--reference",
+                image,
+                "--mask",
+                mask_path};
       slot = std::make_shared<ExternalDetector>(p);
     } else {
       throw Error("track-bench: unknown detector '" + name + "' (oracle, builtin, external)");
@@ -79,7 +84,9 @@ void addTrackBenchCommand(CLI::App& app) {
   cmd->add_option("--frames", o->config.frames, "frames per instance (default 40)");
   cmd->add_option("--seed", o->config.seed, "run seed: scenes and wander paths (default 0)");
   cmd->add_option("--trackers", o->trackers, "comma-separated: csrt, kcf, mil, flow");
-  cmd->add_option("--detectors", o->detectors, "comma-separated: oracle (the exact box), builtin (features), external (builtin served by a second process)");
+  cmd->add_option(
+      "--detectors", o->detectors,
+      "comma-separated: oracle (the exact box), builtin (features), external (builtin served by a second process)");
   cmd->add_option("--out", o->config.out_path, "JSONL output (appended); default standard output");
   cmd->add_flag("--resume", o->config.resume, "skip the instances --out already holds");
   cmd->add_option("--table", o->table, "write the markdown table here too");
@@ -89,7 +96,8 @@ void addTrackBenchCommand(CLI::App& app) {
     o->config.detectors = splitList(o->detectors);
     if (o->config.trackers.empty() || o->config.detectors.empty())
       throw Error("track-bench: give at least one tracker and one detector");
-    const std::string work = (std::filesystem::temp_directory_path() / ("artvs-track-bench-" + std::to_string(getpid()))).string();
+    const std::string work =
+        (std::filesystem::temp_directory_path() / ("artvs-track-bench-" + std::to_string(getpid()))).string();
     const auto records = runTrackingBenchmark(o->config, benchDetectors(work));
     std::filesystem::remove_all(work);
     const std::string table = trackingTable(records);

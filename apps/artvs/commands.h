@@ -17,14 +17,14 @@ struct BackboneFlags {
 void addBackboneFlags(CLI::App* cmd, BackboneFlags& flags);
 BackboneOptions backboneOptions(const BackboneFlags& flags);
 
-void addPosesCommand(CLI::App& app);    // artvs poses: the benchmark's initial poses as CSV
-void addSimCommand(CLI::App& app);      // artvs sim: simulated servoing trials -> JSONL
-void addReportCommand(CLI::App& app);   // artvs report: Table I from JSONL files
-void addExtractCommand(CLI::App& app);  // artvs extract: backbone features of one image -> .npy
-void addInfoCommand(CLI::App& app);     // artvs info: architecture of a checkpoint
-void addServoCommand(CLI::App& app);    // artvs servo: one servo step on the user's own images
-void addRenderCommand(CLI::App& app);   // artvs render: a simulated view as PNG (debugging, figures)
+void addPosesCommand(CLI::App& app);       // artvs poses: the benchmark's initial poses as CSV
+void addSimCommand(CLI::App& app);         // artvs sim: simulated servoing trials -> JSONL
+void addReportCommand(CLI::App& app);      // artvs report: Table I from JSONL files
+void addExtractCommand(CLI::App& app);     // artvs extract: backbone features of one image -> .npy
+void addInfoCommand(CLI::App& app);        // artvs info: architecture of a checkpoint
+void addServoCommand(CLI::App& app);       // artvs servo: one servo step on the user's own images
+void addRenderCommand(CLI::App& app);      // artvs render: a simulated view as PNG (debugging, figures)
 void addTrackBenchCommand(CLI::App& app);  // artvs track-bench: the ROI tracking benchmark
-void addDetectCommand(CLI::App& app);   // artvs detect: the built-in target detector, once or served
+void addDetectCommand(CLI::App& app);      // artvs detect: the built-in target detector, once or served
 
 }  // namespace artvs::cli

@@ -3,7 +3,8 @@
 //   backbones     openBackbone("builtin" | checkpoint folder), Backbone::extract          backbone/backbone.h
 //   methods       MethodConfig (the preset keys), makeMethod / MethodFactory, ServoMethod  servoing/method_factory.h
 //   control law   IbvsController, PointFeatures                                            servoing/ibvs.h
-//   simulator     PosterScene, Renderer, the 500 initial poses, runTrial                   simulation/
+//   ROI mode      boxes and masks, trackers, RoiTracking, built-in and external detectors  roi/
+//   simulator     PosterScene, Renderer, cluttered scenes, the 500 initial poses, runTrial simulation/
 //   benchmark     SimRunConfig from preset keys, runSimulation, the report                 benchmark/
 //   live robot    LiveServo (alignment roll, stop rules, faults, grasp), CommandFilter     live/
 // Images and depth are cv::Mat (8-bit BGR, float32 metres), geometry is Eigen (Pose, Twist: core/types.h).
@@ -17,6 +18,13 @@
 
 #include "artvs/backbone/backbone.h"
 
+#include "artvs/roi/box_tracker.h"
+#include "artvs/roi/external_detector.h"
+#include "artvs/roi/feature_detector.h"
+#include "artvs/roi/roi_box.h"
+#include "artvs/roi/roi_tracking.h"
+#include "artvs/roi/target_detector.h"
+
 #include "artvs/servoing/ibvs.h"
 #include "artvs/servoing/method_factory.h"
 #include "artvs/servoing/point_features.h"
@@ -28,6 +36,7 @@
 #include "artvs/live/twist_frame.h"
 #include "artvs/live/twist_safety.h"
 
+#include "artvs/simulation/cluttered_scene.h"
 #include "artvs/simulation/perturbation.h"
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/renderer.h"
@@ -37,3 +46,4 @@
 #include "artvs/benchmark/report.h"
 #include "artvs/benchmark/sim_runner.h"
 #include "artvs/benchmark/sim_settings.h"
+#include "artvs/benchmark/tracking_benchmark.h"

@@ -208,9 +208,11 @@ TEST(Cli, ServoInTheRoiOfAClutteredScene) {
   ASSERT_EQ(runArtvs("render --clutter 3 --pose-index 25 --out " + c + " --depth-out " + depth).code, 0);
   // "object 0 (target): box [W x H from (X, Y)]": the exact target box of the desired view.
   double w = 0, h = 0, x = 0, y = 0;
-  ASSERT_EQ(std::sscanf(desired.output.c_str(), "object 0 (target): box [%lf x %lf from (%lf, %lf)]", &w, &h, &x, &y), 4)
+  ASSERT_EQ(std::sscanf(desired.output.c_str(), "object 0 (target): box [%lf x %lf from (%lf, %lf)]", &w, &h, &x, &y),
+            4)
       << desired.output;
-  const std::string box = std::to_string(x) + "," + std::to_string(y) + "," + std::to_string(w) + "," + std::to_string(h);
+  const std::string box =
+      std::to_string(x) + "," + std::to_string(y) + "," + std::to_string(w) + "," + std::to_string(h);
   const std::string common = " --desired " + d + " --current " + c + " --depth " + depth +
                              " --intrinsics 1130.1787,1130.1787,720,540 --roi " + box;
   for (const std::string& current_roi : {std::string(), std::string(" --current-roi 700,300,500,500")}) {

@@ -15,9 +15,9 @@ namespace {
 bool haveImages() { return std::filesystem::exists(ClutterParams{}.object_image); }
 
 SimRunConfig roiConfig(bool roi) {
-  SimSettings s = {{"method", "artvs"}, {"backbone", "builtin"}, {"tiled_backbone", "builtin-centred"},
+  SimSettings s = {{"method", "artvs"},    {"backbone", "builtin"},         {"tiled_backbone", "builtin-centred"},
                    {"scene", "cluttered"}, {"roi", roi ? "true" : "false"}, {"roi_tracker", "flow"},
-                   {"clock", "fixed"}, {"max_iterations", "12"}};
+                   {"clock", "fixed"},     {"max_iterations", "12"}};
   return simRunConfigFrom(s);
 }
 
@@ -29,7 +29,7 @@ TEST(RoiTrials, TrackedBoxesFeedTheMethodAndTheTrialReplays) {
   const SimTrials trials(config);
   const TrialResult a = trials.run(0), b = trials.run(0);
   EXPECT_EQ(a.iterations, 12);
-  EXPECT_EQ(a.roi_lost_iterations, 0);     // the detector found the target after the roll, the tracker kept it
+  EXPECT_EQ(a.roi_lost_iterations, 0);  // the detector found the target after the roll, the tracker kept it
   EXPECT_EQ(a.skipped_iterations, 0);
   EXPECT_GT(a.track_s, 0.0);
   EXPECT_EQ(a.et_cm, b.et_cm);  // replay: the same scene, path and draws
@@ -93,7 +93,8 @@ TEST(TrackingBenchmark, OracleStartsExactAndRecordsEveryFrame) {
   }
   const std::string table = trackingTable(runTrackingInstance(c, 0, oracleDetectorFactory()));
   EXPECT_NE(table.find("| oracle | flow | 1 | 6 | "), std::string::npos) << table;
-  EXPECT_THROW(runTrackingInstance(c, 0, [](const std::string&, const ClutteredFrame&, int, std::function<cv::Rect2d()>)
-                                             -> std::shared_ptr<TargetDetector> { throw Error("no such detector"); }),
+  EXPECT_THROW(runTrackingInstance(c, 0,
+                                   [](const std::string&, const ClutteredFrame&, int, std::function<cv::Rect2d()>)
+                                       -> std::shared_ptr<TargetDetector> { throw Error("no such detector"); }),
                Error);
 }

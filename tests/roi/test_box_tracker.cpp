@@ -167,7 +167,8 @@ TEST(ChooseDetection, ProximityWeighsSevenTenthsAndScoreThreeTenths) {
   const cv::Rect2d last(100, 100, 100, 100);
   // A near weak detection against a far strong one: 0.7 * 0.95 + 0.3 * 0.4 = 0.785 beats 0.7 * 0.5 + 0.3 * 1.0 = 0.65.
   const double near_shift = 0.05 * std::hypot(1000, 1000), far_shift = 0.5 * std::hypot(1000, 1000);
-  const std::vector<Detection> d{{{100 + far_shift, 100, 100, 100}, 1.0, {}}, {{100 + near_shift, 100, 100, 100}, 0.4, {}}};
+  const std::vector<Detection> d{{{100 + far_shift, 100, 100, 100}, 1.0, {}},
+                                 {{100 + near_shift, 100, 100, 100}, 0.4, {}}};
   EXPECT_NEAR(boxProximity(d[1].box, last, image), 0.95, 1e-12);
   EXPECT_NEAR(boxProximity(d[0].box, last, image), 0.5, 1e-12);
   EXPECT_EQ(chooseDetection(d, last, image), 1u);
@@ -178,12 +179,12 @@ TEST(ChooseDetection, ProximityWeighsSevenTenthsAndScoreThreeTenths) {
 
 TEST(RoiTracking, ForcedLossIsReDetectedAndTheTrackerRestarted) {
   const cv::Mat frame = cv::Mat::zeros(480, 640, CV_8UC3);
-  auto scripted = std::make_unique<ScriptedTracker>(std::vector<std::optional<cv::Rect2d>>{
-      cv::Rect2d(100, 100, 50, 50), std::nullopt, cv::Rect2d(110, 100, 50, 50)});
+  auto scripted = std::make_unique<ScriptedTracker>(
+      std::vector<std::optional<cv::Rect2d>>{cv::Rect2d(100, 100, 50, 50), std::nullopt, cv::Rect2d(110, 100, 50, 50)});
   ScriptedTracker* tracker = scripted.get();
   // Two detections after the loss: the near one wins over the surer far one.
-  auto detector = std::make_shared<ListedDetector>(std::vector<std::vector<Detection>>{
-      {{{500, 400, 50, 50}, 0.9, {}}, {{105, 100, 50, 50}, 0.6, {}}}});
+  auto detector = std::make_shared<ListedDetector>(
+      std::vector<std::vector<Detection>>{{{{500, 400, 50, 50}, 0.9, {}}, {{105, 100, 50, 50}, 0.6, {}}}});
   RoiTrackingParams params;
   params.prompt = "the red mug";
   RoiTracking roi(std::move(scripted), detector, params);
@@ -222,7 +223,8 @@ TEST(RoiTracking, CachedBoxForTenFramesThenLost) {
 
 TEST(RoiTracking, DetectorErrorsAndDegenerateBoxesFallBack) {
   const cv::Mat frame = cv::Mat::zeros(480, 640, CV_8UC3);
-  auto detector = std::make_shared<ListedDetector>(std::vector<std::vector<Detection>>{{{{300, 300, 40, 40}, 0.8, {}}}});
+  auto detector =
+      std::make_shared<ListedDetector>(std::vector<std::vector<Detection>>{{{{300, 300, 40, 40}, 0.8, {}}}});
   // The tracker's box collapses to 2 px wide, then jumps to 10x the area.
   RoiTracking roi(std::make_unique<ScriptedTracker>(std::vector<std::optional<cv::Rect2d>>{
                       cv::Rect2d(100, 100, 2, 50), cv::Rect2d(300, 300, 40, 40), cv::Rect2d(200, 200, 130, 130)}),
@@ -247,8 +249,8 @@ TEST(RoiTracking, RealTrackerWithForcedLossIsRecoveredByReDetection) {
   // The target teleports 300 px right at frame 6; the detector (exact boxes here) finds it there.
   const cv::Matx33d jump(1, 0, 300, 0, 1, 0, 0, 0, 1);
   auto truth = [&](int t) { return t < 6 ? scene.homography(t) : jump * scene.homography(t); };
-  auto detector = std::make_shared<ListedDetector>(
-      std::vector<std::vector<Detection>>{{{scene.boxOf(truth(6)), 0.9, {}}}});
+  auto detector =
+      std::make_shared<ListedDetector>(std::vector<std::vector<Detection>>{{{scene.boxOf(truth(6)), 0.9, {}}}});
   RoiTracking roi(makeBoxTracker(TrackerKind::OpticalFlow), detector);
   roi.start(scene.frameAt(truth(0)), scene.boxOf(truth(0)));
   for (int t = 1; t < 12; ++t) {

@@ -63,7 +63,7 @@ TEST(RoiBox, MasksAreCheckedAndBoxed) {
   cv::rectangle(mask, cv::Rect(100, 50, 200, 120), 255, cv::FILLED);
   EXPECT_EQ(maskBox(mask), cv::Rect2d(100, 50, 200, 120));
   EXPECT_NO_THROW(checkMask(mask, {640, 480}));
-  EXPECT_THROW(checkMask(mask, {320, 240}), Error);                       // wrong size
+  EXPECT_THROW(checkMask(mask, {320, 240}), Error);                               // wrong size
   EXPECT_THROW(checkMask(cv::Mat::zeros(480, 640, CV_8UC3), {640, 480}), Error);  // wrong type
   EXPECT_THROW(checkMask(cv::Mat(), {640, 480}), Error);
 }

@@ -337,7 +337,8 @@ TEST(RoiMode, CoarseMatchesInsideTheBoxesMapBackToTheImage) {
   // at 256 x 256; the pairs, back in image pixels, show the 64 px shift (within one 16 px block: the two crops are
   // sampled at different scales) and lie inside their boxes.
   const cv::Rect2d desired_box(128, 128, 224, 160);
-  const cv::Rect2d padded(128 - 22.4, 128 - 16, 224 * 1.2, 160 * 1.2), tracked(padded.x - 64, padded.y, padded.width, padded.height);
+  const cv::Rect2d padded(128 - 22.4, 128 - 16, 224 * 1.2, 160 * 1.2),
+      tracked(padded.x - 64, padded.y, padded.width, padded.height);
   for (const bool artvs : {false, true}) {
     auto backbone = std::make_shared<BlockCodeBackbone>();
     std::unique_ptr<ServoMethod> m;
@@ -421,8 +422,11 @@ TEST(RoiMode, MissingBoxesAndBadMasksAreClearErrors) {
   };
   expectError([&] { m.setDesired(frame(shiftedImage(0, 0)), 1); }, "target box");
   expectError([&] { m.setDesired(roiFrame(shiftedImage(0, 0), {600, 600, 50, 50}), 1); }, "no pixel inside");
-  expectError([&] { m.setDesired(roiFrame(shiftedImage(0, 0), {10, 10, 50, 50}, cv::Mat::zeros(10, 10, CV_8UC1)), 1); },
-              "mask");
+  expectError(
+      [&] {
+        m.setDesired(roiFrame(shiftedImage(0, 0), {10, 10, 50, 50}, cv::Mat::zeros(10, 10, CV_8UC1)), 1);
+      },
+      "mask");
   cv::Mat empty_mask = cv::Mat::zeros(kSide, kSide, CV_8UC1);
   expectError([&] { m.setDesired(roiFrame(shiftedImage(0, 0), {10, 10, 50, 50}, empty_mask), 1); }, "no target pixel");
   m.setDesired(roiFrame(shiftedImage(0, 0), {100, 100, 200, 200}), 1);

@@ -53,9 +53,10 @@ std::vector<Pose> wanderPath(const Pose& centre, int frames, Rng& rng) {
     // In the camera frame: move, tilt about x and y, roll about the optical axis.
     Pose delta = Pose::Identity();
     delta.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-    delta.linear() = (Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) *
-                      Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()))
-                         .toRotationMatrix();
+    delta.linear() =
+        (Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()))
+            .toRotationMatrix();
     path.push_back(centre * delta);
   }
   return path;
@@ -116,8 +117,8 @@ struct Row {
 }  // namespace
 
 DetectorFactory oracleDetectorFactory() {
-  return [](const std::string& name, const ClutteredFrame&, int, std::function<cv::Rect2d()> truth)
-             -> std::shared_ptr<TargetDetector> {
+  return [](const std::string& name, const ClutteredFrame&, int,
+            std::function<cv::Rect2d()> truth) -> std::shared_ptr<TargetDetector> {
     if (name == "oracle") return std::make_shared<OracleDetector>(std::move(truth));
     throw Error("tracking benchmark: unknown detector '" + name + "'");
   };
@@ -282,7 +283,8 @@ std::string trackingTable(const std::vector<nlohmann::json>& records) {
     const Acc& a = rows[key];
     const double n = std::max<double>(1, static_cast<double>(a.n));
     const double mi = a.iou / n, md = a.dice / n;
-    const double si = std::sqrt(std::max(0.0, a.iou2 / n - mi * mi)), sd = std::sqrt(std::max(0.0, a.dice2 / n - md * md));
+    const double si = std::sqrt(std::max(0.0, a.iou2 / n - mi * mi)),
+                 sd = std::sqrt(std::max(0.0, a.dice2 / n - md * md));
     std::snprintf(buf, sizeof buf, "| %s | %s | %ld | %ld | %.3f +- %.3f | %.3f +- %.3f | %ld | %.2f | %.1f |\n",
                   key.first.c_str(), key.second.c_str(), a.instances, a.n, mi, si, md, sd, a.lost,
                   static_cast<double>(a.redetections) / std::max<long>(1, a.instances),

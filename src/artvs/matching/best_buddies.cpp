@@ -3,8 +3,8 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "artvs/core/error.h"

@@ -56,8 +56,7 @@ std::vector<cv::Mat> cutTiles(const cv::Mat& image, const TileGrid& grid) {
 
 int tileQuota(int k, int tiles) { return std::max(4, tiles > 0 ? k / tiles : k); }
 
-std::vector<TiledPatchMatch> selectTiledMatches(const std::vector<PatchMatches>& per_tile, int k, Rng& rng,
-                                                int quota) {
+std::vector<TiledPatchMatch> selectTiledMatches(const std::vector<PatchMatches>& per_tile, int k, Rng& rng, int quota) {
   if (quota <= 0) quota = tileQuota(k, static_cast<int>(per_tile.size()));
   std::vector<TiledPatchMatch> pool;
   for (size_t t = 0; t < per_tile.size(); ++t)

@@ -13,7 +13,7 @@ namespace artvs {
 
 enum class TrackerKind { Csrt, Kcf, Mil, OpticalFlow };
 
-const char* trackerName(TrackerKind kind);             // "csrt", "kcf", "mil", "flow"
+const char* trackerName(TrackerKind kind);              // "csrt", "kcf", "mil", "flow"
 TrackerKind parseTrackerKind(const std::string& name);  // an Error for any other name
 std::vector<TrackerKind> allTrackerKinds();
 

@@ -36,8 +36,8 @@ class FeatureTargetDetector : public TargetDetector {
 
   std::string name() const override;  // "features-akaze" or "features-orb"
   // At most one detection: mask = the reference mask warped into the frame by the homography, box = its bounding
-  // rect (for a box target: the mapped box corners' bounding rect, clipped to the frame). Empty when the target is not found (too few
-  // inliers, a degenerate homography, a box outside the frame). The prompt is ignored.
+  // rect (for a box target: the mapped box corners' bounding rect, clipped to the frame). Empty when the target is not
+  // found (too few inliers, a degenerate homography, a box outside the frame). The prompt is ignored.
   std::vector<Detection> detect(const cv::Mat& frame, const std::string& prompt = {}) override;
 
   // Reference (target) keypoints; a detection needs min_inliers of them to agree.

@@ -47,8 +47,8 @@ cv::Rect pixelRect(const cv::Rect2d& box, cv::Size image) {
 
 void checkMask(const cv::Mat& mask, cv::Size image) {
   if (mask.empty()) throw Error("ROI mask is empty");
-  if (mask.type() != CV_8UC1) throw Error("ROI mask must be 8-bit single-channel (got type " +
-                                          std::to_string(mask.type()) + ")");
+  if (mask.type() != CV_8UC1)
+    throw Error("ROI mask must be 8-bit single-channel (got type " + std::to_string(mask.type()) + ")");
   if (mask.size() != image)
     throw Error("ROI mask is " + std::to_string(mask.cols) + " x " + std::to_string(mask.rows) + ", the image " +
                 std::to_string(image.width) + " x " + std::to_string(image.height));
@@ -73,7 +73,8 @@ double boxDice(const cv::Rect2d& a, const cv::Rect2d& b) {
 }
 
 RoiGrid roiGrid(cv::Size2d roi, int tile_size, int matches, int max_side) {
-  if (tile_size <= 0 || matches <= 0 || max_side < 1) throw Error("roiGrid: tile size, K and the side limit must be positive");
+  if (tile_size <= 0 || matches <= 0 || max_side < 1)
+    throw Error("roiGrid: tile size, K and the side limit must be positive");
   if (!(roi.width > 0) || !(roi.height > 0)) throw Error("roiGrid: the ROI is empty");
   RoiGrid grid;
   grid.cols = std::clamp(static_cast<int>(std::ceil(roi.width / tile_size)), 1, max_side);

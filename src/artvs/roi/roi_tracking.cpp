@@ -24,15 +24,15 @@ double boxProximity(const cv::Rect2d& box, const cv::Rect2d& last, cv::Size imag
   return std::max(0.0, 1.0 - std::hypot(dx, dy) / std::hypot(image.width, image.height));
 }
 
-size_t chooseDetection(const std::vector<Detection>& detections, const std::optional<cv::Rect2d>& last,
-                       cv::Size image, double proximity_weight) {
+size_t chooseDetection(const std::vector<Detection>& detections, const std::optional<cv::Rect2d>& last, cv::Size image,
+                       double proximity_weight) {
   if (detections.empty()) throw Error("chooseDetection: no detection");
   size_t best = 0;
   double best_value = -1;
   for (size_t i = 0; i < detections.size(); ++i) {
     const Detection& d = detections[i];
-    const double value = last ? proximity_weight * boxProximity(d.box, *last, image) + (1 - proximity_weight) * d.score
-                              : d.score;
+    const double value =
+        last ? proximity_weight * boxProximity(d.box, *last, image) + (1 - proximity_weight) * d.score : d.score;
     if (value > best_value) {
       best_value = value;
       best = i;

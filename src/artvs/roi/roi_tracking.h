@@ -36,8 +36,8 @@ struct RoiUpdate {
 double boxProximity(const cv::Rect2d& box, const cv::Rect2d& last, cv::Size image);
 // The detection to follow: the highest weight * proximity + (1 - weight) * score, or the highest score when there
 // is no last box. An Error for an empty list.
-size_t chooseDetection(const std::vector<Detection>& detections, const std::optional<cv::Rect2d>& last,
-                       cv::Size image, double proximity_weight = 0.7);
+size_t chooseDetection(const std::vector<Detection>& detections, const std::optional<cv::Rect2d>& last, cv::Size image,
+                       double proximity_weight = 0.7);
 
 class RoiTracking {
  public:

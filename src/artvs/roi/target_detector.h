@@ -12,9 +12,9 @@
 namespace artvs {
 
 struct Detection {
-  cv::Rect2d box;  // full-image pixels, x y w h
+  cv::Rect2d box;    // full-image pixels, x y w h
   double score = 0;  // in [0, 1], higher is surer
-  cv::Mat mask;    // optional: 8-bit, the frame's size, non-zero on the target
+  cv::Mat mask;      // optional: 8-bit, the frame's size, non-zero on the target
 };
 
 class TargetDetector {

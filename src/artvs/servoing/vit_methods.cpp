@@ -258,13 +258,15 @@ void ArtVsMethod::setDesired(const Frame& desired, uint64_t seed) {
     desired_tiles_ = {g.cols, g.rows, s, target_.image.size()};
     tile_options_.quota = g.per_tile;
     const int side = s / backbone_->patchSize();
-    const double tw = static_cast<double>(target_.mask.cols) / g.cols, th = static_cast<double>(target_.mask.rows) / g.rows;
+    const double tw = static_cast<double>(target_.mask.cols) / g.cols,
+                 th = static_cast<double>(target_.mask.rows) / g.rows;
     for (int t = 0; t < desired_tiles_.count(); ++t)
       tile_options_.desired_keep.push_back(
           patchMask(target_.mask, {(t % g.cols) * tw, (t / g.cols) * th, tw, th}, side, side));
   } else {
-    desired_tiles_ = params_.preserve_aspect && params_.grid == 0 ? roiTileGrid(desired_image_.size(), s)
-                                                                  : squareTileGrid(desired_image_.size(), s, params_.grid);
+    desired_tiles_ = params_.preserve_aspect && params_.grid == 0
+                         ? roiTileGrid(desired_image_.size(), s)
+                         : squareTileGrid(desired_image_.size(), s, params_.grid);
   }
   desired_tile_features_.clear();
   phase_ = params_.phase;

@@ -64,10 +64,10 @@ bool isBuiltinBackbone(const std::string& backbone);
 // What the ViT methods match on the desired side: the whole image, or in ROI mode the crop of the padded target box
 // with its place in the image and its mask.
 struct RoiTarget {
-  cv::Mat image;                     // the desired image or its crop
-  cv::Point2d offset{0, 0};          // where the crop starts in the image
-  cv::Mat mask;                      // ROI mode: the target mask over the crop (8-bit); empty: no suppression
-  cv::Size2d box{0, 0};              // ROI mode: the unpadded target box's size (the tiled grid's)
+  cv::Mat image;             // the desired image or its crop
+  cv::Point2d offset{0, 0};  // where the crop starts in the image
+  cv::Mat mask;              // ROI mode: the target mask over the crop (8-bit); empty: no suppression
+  cv::Size2d box{0, 0};      // ROI mode: the unpadded target box's size (the tiled grid's)
 };
 
 // The rotation alignment settings of a method for a network input of `input`.
@@ -89,8 +89,8 @@ class VitVsMethod : public ServoMethod {
   VitMethodParams params_;
   Rng rng_{0};
   cv::Size desired_size_, input_;
-  cv::Mat desired_image_;  // for alignment at align_size
-  RoiTarget target_;       // ROI mode: the desired crop; otherwise the whole image
+  cv::Mat desired_image_;   // for alignment at align_size
+  RoiTarget target_;        // ROI mode: the desired crop; otherwise the whole image
   std::vector<bool> keep_;  // ROI mode with a mask: the desired patches on the target
   FeatureGrid desired_;
   SimilarityWorkspace similarity_;  // the single pass's similarity matrices, kept across iterations

@@ -23,7 +23,7 @@ struct SceneObject {
 };
 
 struct ClutteredScene {
-  cv::Mat ground_texture;  // 8-bit BGR, centred on the world origin
+  cv::Mat ground_texture;                              // 8-bit BGR, centred on the world origin
   double ground_width_m = 2.0, ground_height_m = 1.5;  // along world y (texture columns) and world x (rows)
   cv::Scalar outside_bgr{128, 128, 128};               // the ground beyond its texture
   std::vector<SceneObject> objects;
@@ -31,14 +31,15 @@ struct ClutteredScene {
 };
 
 struct ClutterParams {
-  int objects = 5;           // the target and objects - 1 distractors
+  int objects = 5;                                   // the target and objects - 1 distractors
   double object_width = 0.16, object_height = 0.12;  // metres
-  double spread_x = 0.16, spread_y = 0.22;            // objects' centres within +- these (world x, y)
-  double target_spread = 0.06;                        // the target's centre within +- this of the origin
+  double spread_x = 0.16, spread_y = 0.22;           // objects' centres within +- these (world x, y)
+  double target_spread = 0.06;                       // the target's centre within +- this of the origin
   double min_z = 0.02, max_z = 0.10;  // plane heights: the target's is max_z, the distractors' below max_z - 0.01
   // The objects' textures are crops of this image (the Solvay photograph: faces among faces), the ground is the
   // other; both from Debian's visp-images-data, never a benchmark poster.
-  std::string object_image = "/usr/share/visp-images-data/ViSP-images/Solvay/Solvay_conference_1927_Version2_2126x1463.png";
+  std::string object_image =
+      "/usr/share/visp-images-data/ViSP-images/Solvay/Solvay_conference_1927_Version2_2126x1463.png";
   std::string ground_image = "/usr/share/visp-images-data/ViSP-images/Klimt/Klimt.png";
 };
 
@@ -64,13 +65,13 @@ class ClutteredRenderer : public FrameRenderer {
 
  private:
   struct Plane {
-    std::vector<cv::Mat> mips;  // texture pyramid (INTER_AREA halvings)
+    std::vector<cv::Mat> mips;                   // texture pyramid (INTER_AREA halvings)
     Eigen::Vector3d origin, axis_col, axis_row;  // world: texel (0, 0) corner and one texel along cols and rows
   };
   ClutteredScene scene_;
   CameraIntrinsics camera_;
   Plane ground_;
-  std::vector<Plane> objects_;  // in scene order
+  std::vector<Plane> objects_;   // in scene order
   std::vector<int> draw_order_;  // lowest plane first
 };
 

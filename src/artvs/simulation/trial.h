@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "artvs/servoing/convergence.h"
 #include "artvs/roi/roi_tracking.h"
+#include "artvs/servoing/convergence.h"
 #include "artvs/servoing/ibvs.h"
 #include "artvs/servoing/servo_method.h"
 #include "artvs/simulation/clock.h"
@@ -65,9 +65,9 @@ struct TrialResult {
   double compute_s = 0;          // method + control time over all iterations (rendering excluded)
   double detect_s = 0, match_s = 0, control_s = 0;
   double align_s = 0;
-  double track_s = 0;            // ROI tracking (tracker and re-detection), part of compute_s
-  int roi_lost_iterations = 0;   // ROI mode: iterations without a box (zero command)
-  int roi_redetections = 0;      // ROI mode: re-detections after a loss
+  double track_s = 0;           // ROI tracking (tracker and re-detection), part of compute_s
+  int roi_lost_iterations = 0;  // ROI mode: iterations without a box (zero command)
+  int roi_redetections = 0;     // ROI mode: re-detections after a loss
   std::vector<IterationTrace> trace;
 };
 
