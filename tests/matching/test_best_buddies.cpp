@@ -7,6 +7,7 @@
 
 #include <opencv2/features2d.hpp>
 
+#include "artvs/core/error.h"
 #include "artvs/core/random.h"
 #include "artvs/features/dense_descriptors.h"
 #include "artvs/matching/best_buddies.h"
@@ -166,4 +167,29 @@ TEST(BestBuddies, FullSizeSimilarityIsTheSameOnOneOrSeveralThreads) {
   std::set<std::pair<int, int>> ours;
   for (const PatchMatch& m : bestBuddies(two)) ours.insert({m.desired, m.current});
   EXPECT_EQ(ours, crossCheckedPairs(d, c));
+}
+
+TEST(BestBuddies, SuppressedDesiredPatchesNeitherMatchNorBlock) {
+  // Desired 0 and 1 both prefer current 0; desired 0 wins it. With desired 0 suppressed (background of the target
+  // mask), desired 1 gets current 0 instead; an empty mask keeps everything; a wrong-sized mask is an Error.
+  Eigen::MatrixXf sim(3, 2);
+  sim << 0.9f, 0.1f,  //
+      0.8f, 0.2f,     //
+      0.1f, 0.7f;
+  Eigen::MatrixXf all = sim;
+  const PatchMatches plain = bestBuddies(all, {});
+  ASSERT_EQ(plain.size(), 2u);
+  EXPECT_EQ(plain[0].desired, 0);
+  EXPECT_EQ(plain[0].current, 0);
+  Eigen::MatrixXf masked = sim;
+  const PatchMatches m = bestBuddies(masked, std::vector<bool>{false, true, true});
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m[0].desired, 1);
+  EXPECT_EQ(m[0].current, 0);
+  EXPECT_FLOAT_EQ(m[0].cosine, 0.8f);
+  EXPECT_EQ(m[1].desired, 2);
+  Eigen::MatrixXf none = sim;
+  EXPECT_TRUE(bestBuddies(none, std::vector<bool>{false, false, false}).empty());
+  Eigen::MatrixXf wrong = sim;
+  EXPECT_THROW(bestBuddies(wrong, std::vector<bool>{true}), Error);
 }

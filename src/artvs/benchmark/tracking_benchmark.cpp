@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -105,6 +106,23 @@ class TimedDetector : public TargetDetector {
   std::shared_ptr<TargetDetector> inner_;
 };
 
+// One detector shared by a detector's tracker rows: the rows see the same frame, so the first row's detection is
+// every row's (the detectors are deterministic); the instance loop starts each frame afresh.
+class SharedFrameDetector : public TargetDetector {
+ public:
+  explicit SharedFrameDetector(std::shared_ptr<TargetDetector> inner) : inner_(std::move(inner)) {}
+  std::string name() const override { return inner_->name(); }
+  void beginFrame() { cached_.reset(); }
+  std::vector<Detection> detect(const cv::Mat& frame, const std::string& prompt) override {
+    if (!cached_) cached_ = inner_->detect(frame, prompt);
+    return *cached_;
+  }
+
+ private:
+  std::shared_ptr<TargetDetector> inner_;
+  std::optional<std::vector<Detection>> cached_;
+};
+
 struct Row {
   std::string tracker, detector;
   std::unique_ptr<RoiTracking> tracking;
@@ -152,19 +170,23 @@ std::vector<nlohmann::json> runTrackingInstance(const TrackingBenchConfig& confi
   const ClutteredFrame desired = renderer.render(desiredCameraPose());
   ClutteredFrame frame;
   std::vector<Row> rows;
-  for (const std::string& d : config.detectors)
+  std::vector<std::shared_ptr<SharedFrameDetector>> shared;
+  for (const std::string& d : config.detectors) {
+    shared.push_back(std::make_shared<SharedFrameDetector>(
+        detectors(d, desired, target, [&frame, target] { return frame.boxes[static_cast<size_t>(target)]; })));
     for (const std::string& t : config.trackers) {
       Row row;
       row.tracker = t;
       row.detector = d;
-      row.detector_timing = std::make_shared<TimedDetector>(
-          detectors(d, desired, target, [&frame, target] { return frame.boxes[static_cast<size_t>(target)]; }));
+      row.detector_timing = std::make_shared<TimedDetector>(shared.back());
       row.tracking = std::make_unique<RoiTracking>(makeBoxTracker(parseTrackerKind(t)), row.detector_timing);
       rows.push_back(std::move(row));
     }
+  }
   int scored = 0;
   for (const Pose& wMc : inst.wMc) {
     frame = renderer.render(wMc);
+    for (const auto& d : shared) d->beginFrame();
     const cv::Rect2d truth = frame.boxes[static_cast<size_t>(target)];
     const bool visible = truth.area() > 0;
     scored += visible ? 1 : 0;
