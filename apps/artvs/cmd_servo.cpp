@@ -9,8 +9,10 @@
 #include "artvs/core/error.h"
 #include "artvs/core/npy.h"
 #include "artvs/live/match_overlay.h"
+#include "artvs/roi/external_detector.h"
 #include "artvs/roi/feature_detector.h"
 #include "artvs/roi/roi_box.h"
+#include "artvs/roi/roi_tracking.h"
 #include "artvs/servoing/ibvs.h"
 #include "artvs/servoing/method_factory.h"
 #include "commands.h"
@@ -71,7 +73,8 @@ void addServoCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("servo", "One servo step on your own images: matches, twist and an overlay");
   struct Options {
     std::string desired, current, depth, intrinsics, method = "artvs", backbone = "builtin", tiled_backbone,
-                                                     phase = "coarse", out, alignment, roi, roi_mask, current_roi;
+                                                     phase = "coarse", out, alignment, roi, roi_mask, current_roi,
+                                                     detect_with, prompt;
     BackboneFlags backbone_flags;
     double gain = 0.1;
     int matches = 24;
@@ -103,6 +106,10 @@ void addServoCommand(CLI::App& app) {
                   "default)");
   cmd->add_option("--current-roi", o->current_roi,
                   "ROI mode: the target's box in the current image (default: found by the built-in detector)");
+  cmd->add_option("--detect-with", o->detect_with,
+                  "ROI mode from a detector process (docs/detector-protocol.md): the program and its arguments, "
+                  "split at spaces; it gives the desired target (its mask, else its box) and the current box");
+  cmd->add_option("--prompt", o->prompt, "the text prompt for --detect-with (an open-vocabulary model's)");
   cmd->add_option("--out", o->out, "overlay PNG: desired | current with the correspondences");
   cmd->callback([o] {
     if (o->method == "oracle") throw Error("the oracle needs ground truth: use artvs sim");
@@ -124,7 +131,27 @@ void addServoCommand(CLI::App& app) {
     mc.backbone_options = backboneOptions(o->backbone_flags);
     Frame desired_frame(desired, cv::Mat());
     Frame frame(current, depth);
-    if (!o->roi.empty() || !o->roi_mask.empty()) {
+    if (!o->detect_with.empty()) {
+      if (o->method != "artvs" && o->method != "vitvs") throw Error("--detect-with needs --method artvs or vitvs");
+      if (!o->roi.empty() || !o->roi_mask.empty() || !o->current_roi.empty())
+        throw Error("--detect-with gives the boxes itself: no --roi, --roi-mask or --current-roi with it");
+      mc.vit.roi = true;
+      ExternalDetectorParams dp;
+      std::istringstream words(o->detect_with);
+      for (std::string w; words >> w;) dp.argv.push_back(w);
+      ExternalDetector detector(dp);
+      const auto in_desired = detector.detect(desired, o->prompt);
+      if (in_desired.empty()) throw Error(detector.name() + " found no target in the desired image");
+      const Detection& target = in_desired.front();  // best first
+      desired_frame.roi = target.box;
+      desired_frame.roi_mask = target.mask;
+      const auto in_current = detector.detect(current, o->prompt);
+      if (in_current.empty()) throw Error(detector.name() + " found no target in the current image");
+      frame.roi = in_current[chooseDetection(in_current, target.box, current.size())].box;
+      std::printf("roi: desired [%.1f, %.1f, %.1f, %.1f], current [%.1f, %.1f, %.1f, %.1f] (%s)\n",
+                  desired_frame.roi->x, desired_frame.roi->y, desired_frame.roi->width, desired_frame.roi->height,
+                  frame.roi->x, frame.roi->y, frame.roi->width, frame.roi->height, detector.name().c_str());
+    } else if (!o->roi.empty() || !o->roi_mask.empty()) {
       if (o->method != "artvs" && o->method != "vitvs") throw Error("--roi needs --method artvs or vitvs");
       mc.vit.roi = true;
       if (!o->roi_mask.empty()) {

@@ -241,6 +241,16 @@ TEST(Cli, ServoInTheRoiOfAClutteredScene) {
     }
     EXPECT_GE(pairs, 4) << r.output;
   }
+  // The target source a detector process: here `artvs detect --serve` shown the desired box (a user's wrapper of
+  // LangSAM or SAM3 would answer a prompt instead), speaking the detector protocol.
+  const std::string artvs = std::string(ARTVS_BINARY_DIR) + "/bin/artvs";
+  const CliRun served = runArtvs("servo --desired " + d + " --current " + c + " --depth " + depth +
+                                 " --intrinsics 1130.1787,1130.1787,720,540 --prompt 'the target' --detect-with '" +
+                                 artvs + " detect --serve --reference " + d + " --box " + box + "'");
+  ASSERT_EQ(served.code, 0) << served.output;
+  EXPECT_NE(served.output.find("roi: desired ["), std::string::npos) << served.output;
+  EXPECT_NE(served.output.find("(artvs-features-akaze)"), std::string::npos) << served.output;
+  EXPECT_NE(served.output.find("correspondences: "), std::string::npos) << served.output;
   EXPECT_NE(runArtvs("servo" + common + " --method orb").code, 0);
   const CliRun outside = runArtvs("servo --desired " + d + " --current " + c + " --depth " + depth +
                                   " --intrinsics 1130.1787,1130.1787,720,540 --roi 2000,0,100,100");
