@@ -25,6 +25,7 @@ struct FakeBehaviour {
   Correspondences matches;
   int set_desired_calls = 0, align_calls = 0, match_calls = 0;
   uint64_t seed = 0;
+  std::vector<std::optional<cv::Rect2d>> align_rois, match_rois;  // the boxes the frames carried
 };
 
 class FakeMethod : public ServoMethod {
@@ -35,15 +36,17 @@ class FakeMethod : public ServoMethod {
     ++b_->set_desired_calls;
     b_->seed = seed;
   }
-  std::optional<RotationAlignment> alignRotation(const Frame& /*current*/) override {
+  std::optional<RotationAlignment> alignRotation(const Frame& current) override {
     ++b_->align_calls;
+    b_->align_rois.push_back(current.roi);
     if (!b_->rotation) return std::nullopt;
     RotationAlignment a;
     a.angle = *b_->rotation;
     return a;
   }
-  MethodStep match(const Frame& /*current*/) override {
+  MethodStep match(const Frame& current) override {
     ++b_->match_calls;
+    b_->match_rois.push_back(current.roi);
     if (b_->throw_in_match) throw std::runtime_error("fake backbone failure");
     MethodStep s;
     if (!b_->no_matches) s.matches = b_->matches;
@@ -573,4 +576,85 @@ TEST(LiveServo, ConvergenceWithoutGraspEndsTheRun) {
   EXPECT_EQ(out.report.stop_reason, "converged_pixels");
   EXPECT_FALSE(rig.servo->running());
   EXPECT_EQ(rig.next().command, Twist::Zero());
+}
+
+namespace {
+
+// A tracker that answers a script (nullopt: lost), and a detector that answers a list: the ROI mode's parts, here
+// only as far as the loop needs them (tests/roi tests the real ones).
+class ScriptedTracker : public BoxTracker {
+ public:
+  explicit ScriptedTracker(std::vector<std::optional<cv::Rect2d>> script) : script_(std::move(script)) {}
+  std::string name() const override { return "scripted"; }
+  void init(const cv::Mat&, const cv::Rect2d&) override {}
+  std::optional<cv::Rect2d> update(const cv::Mat&) override {
+    return step_ < script_.size() ? script_[step_++] : std::nullopt;
+  }
+
+ private:
+  std::vector<std::optional<cv::Rect2d>> script_;
+  size_t step_ = 0;
+};
+
+class OneBoxDetector : public TargetDetector {
+ public:
+  std::string name() const override { return "one-box"; }
+  std::vector<Detection> detect(const cv::Mat&, const std::string&) override {
+    if (!found) return {};
+    return {{cv::Rect2d(40, 30, 100, 80), 0.9, {}}};
+  }
+  bool found = true;
+};
+
+}  // namespace
+
+TEST(LiveServo, RoiModeFeedsTrackedBoxesAndALossIsAZeroWithItsReason) {
+  LiveServoConfig c = config();
+  c.stop.max_consecutive_failures = 2;
+  Rig rig(c, 0);  // aligns (angle 0: no roll)
+  auto detector = std::make_shared<OneBoxDetector>();
+  RoiTrackingParams params;
+  params.cached_frames = 0;  // no cached box: a loss shows at once
+  rig.servo->setRoiTracking(std::make_unique<RoiTracking>(
+      std::make_unique<ScriptedTracker>(std::vector<std::optional<cv::Rect2d>>{cv::Rect2d(50, 30, 100, 80)}), detector,
+      params));
+  const cv::Rect2d detected(40, 30, 100, 80);
+  rig.next();  // run start: detected for the alignment
+  ASSERT_EQ(rig.fake->align_rois.size(), 1u);
+  EXPECT_EQ(rig.fake->align_rois[0], detected);
+  EXPECT_GT(rig.next().command.norm(), 0);  // after the alignment: detected afresh
+  EXPECT_GT(rig.next().command.norm(), 0);  // then tracked
+  ASSERT_EQ(rig.fake->match_rois.size(), 2u);
+  EXPECT_EQ(rig.fake->match_rois[0], detected);
+  EXPECT_EQ(rig.fake->match_rois[1], cv::Rect2d(50, 30, 100, 80));
+  // The tracker loses the target and the detector finds nothing: zero, the reason, the method not asked.
+  detector->found = false;
+  const LiveOutput lost = rig.next();
+  EXPECT_EQ(lost.command, Twist::Zero());
+  EXPECT_EQ(lost.report.fault.rfind("roi_lost: ", 0), 0u) << lost.report.fault;
+  EXPECT_NE(lost.report.fault.find("one-box found no target"), std::string::npos) << lost.report.fault;
+  EXPECT_EQ(rig.fake->match_calls, 2);
+  EXPECT_EQ(lost.report.state, LiveState::Servoing);
+  const LiveOutput stopped = rig.next();  // the second failure in a row: the no-matches stop
+  EXPECT_EQ(stopped.command, Twist::Zero());
+  EXPECT_EQ(stopped.report.state, LiveState::Stopped);
+  EXPECT_EQ(stopped.report.stop_reason, "no_matches");
+}
+
+TEST(LiveServo, RoiModeWaitsForAFirstDetectionBeforeAligning) {
+  Rig rig(config(), 0);
+  auto detector = std::make_shared<OneBoxDetector>();
+  detector->found = false;
+  rig.servo->setRoiTracking(std::make_unique<RoiTracking>(
+      std::make_unique<ScriptedTracker>(std::vector<std::optional<cv::Rect2d>>{}), detector));
+  for (int i = 0; i < 3; ++i) {
+    const LiveOutput out = rig.next();
+    EXPECT_EQ(out.command, Twist::Zero());
+    EXPECT_EQ(out.report.fault.rfind("roi_lost: ", 0), 0u) << out.report.fault;
+  }
+  EXPECT_EQ(rig.fake->align_calls, 0);
+  detector->found = true;
+  rig.next();
+  EXPECT_EQ(rig.fake->align_calls, 1);
+  EXPECT_EQ(rig.fake->align_rois[0], cv::Rect2d(40, 30, 100, 80));
 }

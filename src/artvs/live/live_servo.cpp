@@ -106,13 +106,33 @@ LiveOutput LiveServo::step(const Frame& frame, const CameraIntrinsics& camera, d
   }
 }
 
+std::optional<Frame> LiveServo::withRoi(const Frame& frame, std::string& why) {
+  if (!roi_) return frame;
+  const RoiUpdate u = roi_->update(frame.image);
+  if (!u.box) {
+    why = "roi_lost: " + u.reason;
+    return std::nullopt;
+  }
+  Frame f = frame;  // shallow: the images are shared
+  f.roi = u.box;
+  return f;
+}
+
 LiveOutput LiveServo::beginRun(const Frame& frame) {
   pending_start_ = false;
   method_->setDesired(desired_, config_.seed);
   report_.state = LiveState::Servoing;
+  if (roi_) roi_->reset();
   if (!config_.rotation_alignment) return zero("");
+  std::string why;
+  const std::optional<Frame> tracked = withRoi(frame, why);
+  if (!tracked) {
+    pending_start_ = true;  // alignment compares the target crops: try again on the next frame
+    return zero(why);
+  }
   Stopwatch sw;
-  const std::optional<RotationAlignment> a = method_->alignRotation(frame);
+  const std::optional<RotationAlignment> a = method_->alignRotation(*tracked);
+  if (roi_) roi_->reset();  // the roll moves the view: servoing detects afresh
   report_.method_s = sw.seconds();
   if (!a) return zero("");
   report_.rotation_deg = a->angle;
@@ -164,7 +184,9 @@ LiveOutput LiveServo::servo(const Frame& frame, const CameraIntrinsics& camera, 
     ramp_pending_ = false;
   }
   Stopwatch sw;
-  MethodStep step = method_->match(frame);
+  std::string roi_fault;
+  const std::optional<Frame> tracked = withRoi(frame, roi_fault);
+  MethodStep step = tracked ? method_->match(*tracked) : MethodStep{};
   const PointFeatures features = control_->features(step.matches, frame.depth);
   const IbvsOutput law = control_->update(features);
   report_.method_s = sw.seconds();
@@ -175,13 +197,15 @@ LiveOutput LiveServo::servo(const Frame& frame, const CameraIntrinsics& camera, 
 
   LiveOutput out;
   std::string why;
-  if (law.valid) {
+  if (!tracked) {
+    why = roi_fault;
+  } else if (law.valid) {
     out.command = filter_.apply(law.command, t, &why);
   } else {
     why = law.reason.empty() ? "too_few_points" : law.reason;
   }
   report_.fault = why;
-  if (monitor_.tooManyFailures(law.valid && why.empty())) {
+  if (monitor_.tooManyFailures(tracked && law.valid && why.empty())) {
     stop("no_matches");
     out.command.setZero();
   } else if (const auto settled = monitor_.settled(report_.iteration, law.valid, report_.mean_px, law.command)) {

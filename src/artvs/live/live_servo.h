@@ -9,6 +9,7 @@
 
 #include "artvs/live/grasp.h"
 #include "artvs/live/twist_safety.h"
+#include "artvs/roi/roi_tracking.h"
 #include "artvs/servoing/convergence.h"
 #include "artvs/servoing/ibvs.h"
 #include "artvs/servoing/servo_method.h"
@@ -66,6 +67,10 @@ class LiveServo {
   // The goal view; Error when its image is empty. Replacing it during a run stops the run ("desired_replaced").
   void setDesired(const Frame& desired);
   bool hasDesired() const { return !desired_.image.empty(); }
+  // ROI mode (METHOD.md section 7; the method's params say roi and the desired frame carries the target box): the
+  // tracking gives every frame its box, detecting afresh at the start and after the alignment roll. A frame without
+  // a box is a fault ("roi_lost: ..."): zero command, and it counts towards the no-matches stop. Null: off.
+  void setRoiTracking(std::unique_ptr<RoiTracking> tracking) { roi_ = std::move(tracking); }
   // Starts a run on the next frame (Error without a desired image); a running run is restarted.
   void start();
   void stop(const std::string& reason);  // ends the run: zero commands from now on
@@ -89,7 +94,11 @@ class LiveServo {
   LiveOutput grasp(double t);
   LiveOutput zero(const std::string& fault);
 
+  // The frame with the tracked box (ROI mode), or the reason it has none.
+  std::optional<Frame> withRoi(const Frame& frame, std::string& why);
+
   std::unique_ptr<ServoMethod> method_;
+  std::unique_ptr<RoiTracking> roi_;
   LiveServoConfig config_;
   CommandFilter filter_;
   Frame desired_;
