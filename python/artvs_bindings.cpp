@@ -168,9 +168,28 @@ std::optional<Pose> optionalPose(const py::object& obj, const std::string& what)
 }
 
 // A frame of headers over the caller's arrays; depth (if any) must have the image's size.
-Frame frameFrom(const py::object& image, const py::object& depth, const py::object& ground_truth) {
+// ROI mode: the box (x, y, w, h) and the optional 8-bit target mask a frame carries (Frame::roi).
+void roiFrom(Frame& f, const py::object& roi, const py::object& roi_mask) {
+  if (!roi.is_none()) {
+    const auto b = roi.cast<std::vector<double>>();
+    if (b.size() != 4) throw py::value_error("roi must be (x, y, w, h) in pixels");
+    f.roi = cv::Rect2d(b[0], b[1], b[2], b[3]);
+  }
+  if (!roi_mask.is_none()) {
+    const auto m = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(roi_mask);
+    if (!m || m.ndim() != 2) throw py::value_error("roi_mask must be a 2-D uint8 array (H x W)");
+    f.roi_mask = cv::Mat(static_cast<int>(m.shape(0)), static_cast<int>(m.shape(1)), CV_8UC1,
+                         const_cast<std::uint8_t*>(m.data()))
+                     .clone();
+    if (!f.roi) throw py::value_error("roi_mask needs roi (the target's box)");
+  }
+}
+
+Frame frameFrom(const py::object& image, const py::object& depth, const py::object& ground_truth,
+                const py::object& roi = py::none(), const py::object& roi_mask = py::none()) {
   Frame f;
   f.image = imageView(image);
+  roiFrom(f, roi, roi_mask);
   if (!depth.is_none()) {
     f.depth = depthView(depth);
     if (f.depth.size() != f.image.size())
@@ -267,12 +286,31 @@ SimSettings settingsFrom(const py::object& settings, const py::kwargs& extra = {
 
 // The preset keys that configure a method (the rest belong to the control law or the simulation run).
 const std::set<std::string>& methodKeys() {
-  static const std::set<std::string> keys = {
-      "method",        "backbone",         "tiled_backbone",  "precision",     "pos_interp",
-      "threads",       "matches",          "ratio",           "tau",           "grid",
-      "align_matches", "min_matches",      "preserve_aspect", "phase",         "size",
-      "binning",       "align_score",      "align_spacing",   "align_refine",  "align_size",
-      "match_filter",  "filter_tolerance", "alignment",       "refine_matches"};
+  static const std::set<std::string> keys = {"method",
+                                             "backbone",
+                                             "tiled_backbone",
+                                             "precision",
+                                             "pos_interp",
+                                             "threads",
+                                             "matches",
+                                             "ratio",
+                                             "tau",
+                                             "grid",
+                                             "align_matches",
+                                             "min_matches",
+                                             "preserve_aspect",
+                                             "phase",
+                                             "size",
+                                             "binning",
+                                             "align_score",
+                                             "align_spacing",
+                                             "align_refine",
+                                             "align_size",
+                                             "match_filter",
+                                             "filter_tolerance",
+                                             "alignment",
+                                             "refine_matches",
+                                             "roi"};
   return keys;
 }
 
@@ -358,16 +396,17 @@ class PyMethod {
     return out;
   }
 
-  void setDesired(const py::object& image, const py::object& depth, std::uint64_t seed,
-                  const py::object& ground_truth) {
-    const Frame f = frameFrom(image, depth, ground_truth);
+  void setDesired(const py::object& image, const py::object& depth, std::uint64_t seed, const py::object& ground_truth,
+                  const py::object& roi, const py::object& roi_mask) {
+    const Frame f = frameFrom(image, depth, ground_truth, roi, roi_mask);
     const py::gil_scoped_release release;
     const MethodLock lock(mutex_, backbones_);
     method_->setDesired(f, seed);
   }
 
-  py::object alignRotation(const py::object& image, const py::object& depth, const py::object& ground_truth) {
-    const Frame f = frameFrom(image, depth, ground_truth);
+  py::object alignRotation(const py::object& image, const py::object& depth, const py::object& ground_truth,
+                           const py::object& roi) {
+    const Frame f = frameFrom(image, depth, ground_truth, roi);
     std::optional<RotationAlignment> a;
     {
       const py::gil_scoped_release release;
@@ -377,8 +416,9 @@ class PyMethod {
     return a ? py::object(py::float_(a->angle)) : py::object(py::none());
   }
 
-  PyStep match(const py::object& image, const py::object& depth, const py::object& ground_truth) {
-    const Frame f = frameFrom(image, depth, ground_truth);
+  PyStep match(const py::object& image, const py::object& depth, const py::object& ground_truth,
+               const py::object& roi) {
+    const Frame f = frameFrom(image, depth, ground_truth, roi);
     PyStep out;
     {
       const py::gil_scoped_release release;
@@ -754,16 +794,18 @@ PYBIND11_MODULE(artvs, m) {
       .def_property_readonly("name", &PyMethod::name)
       .def("describe", &PyMethod::describe, "{'name', 'backbones', 'phase' (of the next match)}")
       .def("set_desired", &PyMethod::setDesired, py::arg("image"), py::arg("depth") = py::none(), py::arg("seed") = 0,
-           py::arg("ground_truth") = py::none(),
+           py::arg("ground_truth") = py::none(), py::arg("roi") = py::none(), py::arg("roi_mask") = py::none(),
            "The goal frame; resets the run. Every random draw of the run comes from `seed`. ground_truth (4 x 4 "
-           "wMc): the oracle only.")
+           "wMc): the oracle only. ROI mode (settings roi=true): roi = the target's box (x, y, w, h), roi_mask = its "
+           "optional uint8 H x W mask.")
       .def("align_rotation", &PyMethod::alignRotation, py::arg("image"), py::arg("depth") = py::none(),
-           py::arg("ground_truth") = py::none(),
+           py::arg("ground_truth") = py::none(), py::arg("roi") = py::none(),
            "The angle a in degrees (the paper's presets: one of 0, 90, 180, 270) to rotate the current image by to "
            "look like the desired one (roll the camera by -a about its optical axis); None when the method does not "
            "align.")
       .def("match", &PyMethod::match, py::arg("image"), py::arg("depth") = py::none(),
-           py::arg("ground_truth") = py::none(), "Correspondences for one servo iteration (a MethodStep).");
+           py::arg("ground_truth") = py::none(), py::arg("roi") = py::none(),
+           "Correspondences for one servo iteration (a MethodStep). ROI mode: roi = the target's tracked box.");
 
   py::class_<MethodFactory>(m, "MethodFactory",
                             "Loads a method's backbones once and builds fresh methods from them (one per run).")

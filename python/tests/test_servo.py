@@ -1,5 +1,7 @@
 """A method step from Python equals the CLI's `artvs servo` on the same images: the same correspondences, phase,
 alignment angle and IBVS twist, compared as the program prints them."""
+import re
+
 import numpy as np
 import pytest
 
@@ -110,3 +112,34 @@ def test_oracle_and_factory(artvs_module, renderer):
     a, b = factory.make(), factory.make()
     assert a is not b and a.describe() == b.describe() == {
         "name": "artvs", "backbones": ["builtin", "builtin-centred"], "phase": "coarse"}
+
+
+def test_roi_step_equals_cli_servo(artvs_module, tmp_path):
+    """ROI mode from Python (roi= on set_desired, align_rotation and match) equals `artvs servo --roi --current-roi`
+    on a cluttered scene; the pairs lie in their boxes."""
+    d, c, depth_path = tmp_path / "d.png", tmp_path / "c.png", tmp_path / "c.npy"
+    listing = run_cli("render", "--clutter", 3, "--desired", "--out", d)
+    run_cli("render", "--clutter", 3, "--pose-index", 25, "--out", c, "--depth-out", depth_path)
+    # "object 0 (target): box [W x H from (X, Y)], visible V"
+    w, h, x, y = (float(v) for v in re.search(r"box \[(\S+) x (\S+) from \((\S+), (\S+)\)\]", listing).groups())
+    box, current_box = (x, y, w, h), (700.0, 300.0, 500.0, 500.0)
+    k = artvs_module.simulation_camera()
+    expected = run_cli("servo", "--desired", d, "--current", c, "--depth", depth_path, "--intrinsics",
+                       f"{k.fx!r},{k.fy!r},{k.cx!r},{k.cy!r}", "--align", "--roi", f"{x!r},{y!r},{w!r},{h!r}",
+                       "--current-roi", "700,300,500,500")
+    desired, current = artvs_module.imread(str(d)), artvs_module.imread(str(c))
+    depth = np.load(depth_path)
+    method = artvs_module.make_method({"method": "artvs", "backbone": "builtin", "roi": "true"})
+    method.set_desired(desired, roi=box)
+    method.align_rotation(current, depth, roi=current_box)
+    step = method.match(current, depth, roi=current_box)
+    rows = ["%d %.2f %.2f %.2f %.2f %.4f" % (t, cc[0], cc[1], dd[0], dd[1], s)
+            for t, cc, dd, s in zip(step.matches.tile, step.matches.current, step.matches.desired, step.matches.score)]
+    table = expected.split("# tile current_u current_v desired_u desired_v score\n")[1].splitlines()
+    assert rows == table[:len(rows)] and len(rows) >= 4
+    for cc in step.matches.current:
+        assert 700 <= cc[0] <= 1200 and 300 <= cc[1] <= 800
+    with pytest.raises(ValueError):
+        method.match(current, depth, roi=(1, 2, 3))
+    with pytest.raises(RuntimeError, match="tracked box"):
+        method.match(current, depth)  # ROI mode without the current box

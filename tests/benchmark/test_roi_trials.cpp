@@ -58,7 +58,14 @@ TEST(RoiTrials, SettingsThatCannotWorkAreErrors) {
       EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
     }
   };
-  expectError({{"method", "artvs"}, {"roi", "true"}}, "--roi needs --scene cluttered");
+  // The ROI mode alone is a valid setting (a robot's, a script's); a simulated run of it needs the cluttered scene.
+  EXPECT_TRUE(simRunConfigFrom({{"method", "artvs"}, {"roi", "true"}}).method.vit.roi);
+  try {
+    SimTrials trials(simRunConfigFrom({{"method", "artvs"}, {"roi", "true"}}));
+    ADD_FAILURE() << "a poster-scene run in ROI mode was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--roi needs --scene cluttered"), std::string::npos) << e.what();
+  }
   expectError({{"method", "orb"}, {"scene", "cluttered"}, {"roi", "true"}}, "vitvs and artvs");
   expectError({{"method", "artvs"}, {"scene", "cluttered"}, {"perturb", "true"}}, "no --perturb");
   expectError({{"method", "artvs"}, {"scene", "table"}}, "poster or cluttered");

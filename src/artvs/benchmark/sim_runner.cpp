@@ -36,8 +36,6 @@ void validate(const SimRunConfig& c) {
   if (c.scene == "cluttered" && (c.perturb || c.method.method == "oracle"))
     throw Error("--scene cluttered: no --perturb and no oracle method (both belong to the poster scene)");
   if (c.method.vit.roi && !isVitMethod(c.method.method)) throw Error("--roi applies to vitvs and artvs");
-  if (c.method.vit.roi && c.scene != "cluttered")
-    throw Error("--roi needs --scene cluttered (the simulator knows the target's box there)");
   if (c.method.vit.roi) {
     parseTrackerKind(c.roi_tracker);
     if (c.roi_detector != "builtin") throw Error("--roi-detector must be builtin, got '" + c.roi_detector + "'");
@@ -184,6 +182,9 @@ PoseSamplerParams poseSetOf(const SimRunConfig& config) {
 
 SimRunConfig withLabel(SimRunConfig config) {
   validate(config);
+  // A simulated run's rule (the settings alone may turn the ROI mode on for a robot or a script).
+  if (config.method.vit.roi && config.scene != "cluttered")
+    throw Error("--roi needs --scene cluttered (the simulator knows the target's box there)");
   if (config.label.empty()) config.label = config.method.method;
   return config;
 }
