@@ -192,10 +192,16 @@ TEST(SimSettings, EveryShippedPresetLoads) {
     SimRunConfig c;
     ASSERT_NO_THROW(c = simRunConfigFrom(loadSimSettingsYaml(e.path().string()))) << e.path();
     EXPECT_FALSE(c.label.empty()) << e.path();
-    EXPECT_EQ(c.trial.clock.mode, SimClock::Mode::Fps) << e.path();
     EXPECT_EQ(c.perturb, e.path().stem().string().find("perturbed") != std::string::npos) << e.path();
+    if (e.path().stem() == "artvs-builtin-roi") {  // issue 26's ROI row, not a Table I row: its own scene
+      EXPECT_TRUE(c.method.vit.roi);
+      EXPECT_EQ(c.scene, "cluttered");
+      EXPECT_EQ(c.roi_tracker, "flow");
+      continue;
+    }
+    EXPECT_EQ(c.trial.clock.mode, SimClock::Mode::Fps) << e.path();  // Table I rows run at the paper's FPS
   }
-  EXPECT_GE(n, 18);
+  EXPECT_GE(n, 19);
 }
 
 TEST(MethodFactory, TiledBackboneIsForArtVsOnly) {
