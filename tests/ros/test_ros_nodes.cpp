@@ -297,7 +297,12 @@ TEST(Ros, BadInputGivesADiagnosticAndAZeroTwist) {
   ros::Publisher info = nh.advertise<sensor_msgs::CameraInfo>("/color/camera_info", 1);
   ros::Publisher desired = nh.advertise<sensor_msgs::Image>("/desired/image", 1, true);
   ChildProcess& servo = world.start("artvs_servo_node", {"_method:=orb", "_autostart:=true", "_timeout:=0.5"});
-  ASSERT_TRUE(waitFor(30, [&] { return colour.getNumSubscribers() > 0 && desired.getNumSubscribers() > 0; }));
+  // Every input connected before the first frame: a depth or camera info sent before its subscriber is there is
+  // lost, and the synchroniser never answers that frame (seen on a loaded machine).
+  ASSERT_TRUE(waitFor(30, [&] {
+    return colour.getNumSubscribers() > 0 && depth.getNumSubscribers() > 0 && info.getNumSubscribers() > 0 &&
+           desired.getNumSubscribers() > 0;
+  }));
 
   const int w = 320, h = 240;
   cv::Mat image(h, w, CV_8UC3);
