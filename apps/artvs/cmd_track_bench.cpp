@@ -7,7 +7,6 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <map>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -32,20 +31,14 @@ std::vector<std::string> splitList(const std::string& s) {
 
 // The rows' detectors: oracle (the exact box), builtin (the feature detector shown the desired view's target) and
 // external (the same detector served by a second process, `artvs detect --serve`, over the detector protocol).
-// One detector per instance and name, shared by the instance's tracker rows (they run one after another).
+// runTrackingInstance asks for one per instance and name; its tracker rows share it.
 DetectorFactory benchDetectors(const std::string& work_dir) {
-  auto cache = std::make_shared<std::map<std::string, std::shared_ptr<TargetDetector>>>();
-  auto last_instance = std::make_shared<const uchar*>(nullptr);
   return [=](const std::string& name, const ClutteredFrame& desired, int target,
              std::function<cv::Rect2d()> truth) -> std::shared_ptr<TargetDetector> {
     if (name == "oracle") return oracleDetectorFactory()(name, desired, target, std::move(truth));
-    if (*last_instance != desired.image.data) cache->clear(), *last_instance = desired.image.data;
-    auto& slot = (*cache)[name];
-    if (slot) return slot;
     const cv::Mat mask = desired.mask(target);
-    if (name == "builtin") {
-      slot = std::make_shared<FeatureTargetDetector>(desired.image, mask);
-    } else if (name == "external") {
+    if (name == "builtin") return std::make_shared<FeatureTargetDetector>(desired.image, mask);
+    if (name == "external") {
       std::filesystem::create_directories(work_dir);
       const std::string image = work_dir + "/desired.png", mask_path = work_dir + "/mask.png";
       if (!cv::imwrite(image, desired.image) || !cv::imwrite(mask_path, mask))
@@ -58,11 +51,9 @@ DetectorFactory benchDetectors(const std::string& work_dir) {
                 image,
                 "--mask",
                 mask_path};
-      slot = std::make_shared<ExternalDetector>(p);
-    } else {
-      throw Error("track-bench: unknown detector '" + name + "' (oracle, builtin, external)");
+      return std::make_shared<ExternalDetector>(p);
     }
-    return slot;
+    throw Error("track-bench: unknown detector '" + name + "' (oracle, builtin, external)");
   };
 }
 
