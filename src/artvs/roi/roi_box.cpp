@@ -84,7 +84,7 @@ RoiGrid roiGrid(cv::Size2d roi, int tile_size, int matches, int max_side) {
 }
 
 std::vector<bool> patchMask(const cv::Mat& mask, const cv::Rect2d& box, int cols, int rows, double min_fraction) {
-  checkMask(mask, mask.size());
+  if (mask.empty() || mask.type() != CV_8UC1) throw Error("patchMask: the mask must be 8-bit single-channel");
   if (cols <= 0 || rows <= 0) throw Error("patchMask: the grid is empty");
   const cv::Rect r = pixelRect(box, mask.size());
   // Area-averaging the crop to one value per patch gives each patch's fraction of target pixels.

@@ -49,7 +49,6 @@ class RoiTracking {
   // The ROI of the next frame. Before start(): detect.
   RoiUpdate update(const cv::Mat& frame);
   void reset();
-  std::string trackerName() const { return tracker_->name(); }
   int redetections() const { return redetections_; }
 
  private:

@@ -245,8 +245,9 @@ ArtVsMethod::ArtVsMethod(std::shared_ptr<Backbone> backbone, const VitMethodPara
 void ArtVsMethod::setDesired(const Frame& desired, uint64_t seed) {
   checkImage(desired.image, "desired");
   rng_ = Rng(seed);
-  desired_image_ = desired.image.clone();
   target_ = desiredTarget(desired, params_, name());
+  // One copy of the desired image: without the ROI mode the target is the whole image.
+  desired_image_ = params_.roi ? desired.image.clone() : target_.image;
   input_ = singlePassInput(params_, *backbone_, target_.image.size());
   desired_coarse_ = backbone_->extract(std::vector<cv::Mat>{target_.image}, input_).front();
   coarse_keep_ = coarseKeep(target_, desired_coarse_);

@@ -105,12 +105,14 @@ ClutteredRenderer::ClutteredRenderer(ClutteredScene scene, const CameraIntrinsic
 }
 
 void ClutteredRenderer::render(const Pose& wMc, RenderedFrame& frame) const {
-  ClutteredFrame f = render(wMc);
+  ClutteredFrame f = draw(wMc, false);  // a servo loop's frame: no labels, boxes or visible fractions
   frame.image = std::move(f.image);
   frame.depth = std::move(f.depth);
 }
 
-ClutteredFrame ClutteredRenderer::render(const Pose& wMc) const {
+ClutteredFrame ClutteredRenderer::render(const Pose& wMc) const { return draw(wMc, true); }
+
+ClutteredFrame ClutteredRenderer::draw(const Pose& wMc, bool ground_truth) const {
   const cv::Size size(camera_.width, camera_.height);
   const Pose cMw = wMc.inverse();
   const Eigen::Matrix3d K = intrinsics(camera_), Kinv = K.inverse();
@@ -118,7 +120,7 @@ ClutteredFrame ClutteredRenderer::render(const Pose& wMc) const {
   out.image.create(size, CV_8UC3);
   out.image.setTo(scene_.outside_bgr);
   out.depth.create(size, CV_32F);
-  out.labels = cv::Mat::zeros(size, CV_8U);
+  if (ground_truth) out.labels = cv::Mat::zeros(size, CV_8U);
   std::vector<double> projected(scene_.objects.size(), 0);
 
   // Inverse depth of a horizontal world plane z = h is affine in the pixel: 1/Z = n.(K^-1 p) / d with n the plane
@@ -137,7 +139,7 @@ ClutteredFrame ClutteredRenderer::render(const Pose& wMc) const {
   };
 
   // One textured plane drawn over the frame where it lies in front of the camera; returns its coverage mask.
-  auto draw = [&](const Plane& plane, double h) {
+  auto drawPlane = [&](const Plane& plane, double h) {
     Eigen::Matrix3d M;
     M.col(0) = cMw.linear() * plane.axis_col;
     M.col(1) = cMw.linear() * plane.axis_row;
@@ -184,12 +186,14 @@ ClutteredFrame ClutteredRenderer::render(const Pose& wMc) const {
   cv::Mat ground_depth;
   cv::divide(1.0, ground_inv, ground_depth, CV_32F);
   ground_depth.copyTo(out.depth, ground_inv > 0);
-  draw(ground_, 0);
+  drawPlane(ground_, 0);
   for (const int i : draw_order_) {
-    const cv::Mat cover = draw(objects_[static_cast<size_t>(i)], scene_.objects[static_cast<size_t>(i)].z);
+    const cv::Mat cover = drawPlane(objects_[static_cast<size_t>(i)], scene_.objects[static_cast<size_t>(i)].z);
+    if (!ground_truth) continue;
     projected[static_cast<size_t>(i)] = cv::countNonZero(cover);
     out.labels.setTo(i + 1, cover);
   }
+  if (!ground_truth) return out;
   for (size_t i = 0; i < scene_.objects.size(); ++i) {
     const cv::Mat m = out.labels == static_cast<int>(i + 1);
     const int visible = cv::countNonZero(m);

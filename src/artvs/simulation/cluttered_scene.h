@@ -64,6 +64,8 @@ class ClutteredRenderer : public FrameRenderer {
   const CameraIntrinsics& camera() const override { return camera_; }
 
  private:
+  ClutteredFrame draw(const Pose& wMc, bool ground_truth) const;
+
   struct Plane {
     std::vector<cv::Mat> mips;                   // texture pyramid (INTER_AREA halvings)
     Eigen::Vector3d origin, axis_col, axis_row;  // world: texel (0, 0) corner and one texel along cols and rows
