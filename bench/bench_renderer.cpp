@@ -6,6 +6,7 @@
 #include <chrono>
 #include <opencv2/imgproc.hpp>
 
+#include "artvs/simulation/cluttered_scene.h"
 #include "artvs/simulation/perturbation.h"
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/renderer.h"
@@ -94,6 +95,28 @@ void BM_RenderAllocating(benchmark::State& state) {
   if (warpSecondsPerFrame() > 0) state.counters["x_warp"] = seconds / warpSecondsPerFrame();
 }
 
+// A cluttered scene (ROI mode): the ground to the horizon and five objects drawn over it. The servo loop's frame
+// (colour and depth), and the ground-truth frame with every object's label, box and visible fraction.
+void BM_RenderCluttered(benchmark::State& state) {
+  static const ClutteredRenderer renderer(makeClutteredScene(3), simulationCamera());
+  static const std::vector<InitialPose> poses = sampleInitialPoses();
+  const Pose wMc = poses[static_cast<size_t>(state.range(0))].wMc;
+  RenderedFrame frame;
+  double seconds = 0;
+  if (state.range(1) == 0) {
+    timeFrames(
+        state,
+        [&] {
+          renderer.render(wMc, frame);
+          benchmark::DoNotOptimize(frame.depth.data);
+        },
+        &seconds);
+  } else {
+    timeFrames(state, [&] { benchmark::DoNotOptimize(renderer.render(wMc).labels.data); }, &seconds);
+  }
+  if (warpSecondsPerFrame() > 0) state.counters["x_warp"] = seconds / warpSecondsPerFrame();
+}
+
 void BM_PerturbTexture(benchmark::State& state) {
   // Once per perturbed trial, on the default poster's 1948 x 1461 texture.
   Rng rng(7);
@@ -113,6 +136,14 @@ BENCHMARK(BM_RenderInitialPose)
     ->UseRealTime()
     ->MinTime(1.0);
 BENCHMARK(BM_RenderAllocating)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_RenderCluttered)
+    ->ArgNames({"pose", "truth"})
+    ->Args({0, 0})
+    ->Args({250, 0})
+    ->Args({0, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
 
 BENCHMARK(BM_PerturbTexture)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 

@@ -30,6 +30,13 @@ std::vector<cv::Mat> pyramid(const cv::Mat& texture) {
   return mips;
 }
 
+// Per mip level an all-255 image of its size: warped with nearest sampling, it marks the pixels a plane covers.
+std::vector<cv::Mat> coverage(const std::vector<cv::Mat>& mips) {
+  std::vector<cv::Mat> out;
+  for (const cv::Mat& m : mips) out.emplace_back(m.size(), CV_8U, cv::Scalar(255));
+  return out;
+}
+
 Eigen::Matrix3d intrinsics(const CameraIntrinsics& c) {
   Eigen::Matrix3d K;
   K << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1;
@@ -82,6 +89,7 @@ ClutteredRenderer::ClutteredRenderer(ClutteredScene scene, const CameraIntrinsic
   // The ground: columns along world -y, rows along world -x (as the poster scene's texture).
   const cv::Mat& g = scene_.ground_texture;
   ground_.mips = pyramid(g);
+  ground_.coverage = coverage(ground_.mips);
   ground_.origin = {0.5 * scene_.ground_height_m, 0.5 * scene_.ground_width_m, 0};
   ground_.axis_col = {0, -scene_.ground_width_m / g.cols, 0};
   ground_.axis_row = {-scene_.ground_height_m / g.rows, 0, 0};
@@ -91,6 +99,7 @@ ClutteredRenderer::ClutteredRenderer(ClutteredScene scene, const CameraIntrinsic
     if (!(o.width_m > 0 && o.height_m > 0)) throw Error("cluttered renderer: an object has no size");
     Plane plane;
     plane.mips = pyramid(o.texture);
+    plane.coverage = coverage(plane.mips);
     const Eigen::Vector3d ax(std::cos(o.yaw), std::sin(o.yaw), 0), ay(-std::sin(o.yaw), std::cos(o.yaw), 0);
     const Eigen::Vector3d centre(o.centre.x(), o.centre.y(), o.z);
     plane.origin = centre - 0.5 * o.width_m * ax - 0.5 * o.height_m * ay;
@@ -105,41 +114,48 @@ ClutteredRenderer::ClutteredRenderer(ClutteredScene scene, const CameraIntrinsic
 }
 
 void ClutteredRenderer::render(const Pose& wMc, RenderedFrame& frame) const {
-  ClutteredFrame f = draw(wMc, false);  // a servo loop's frame: no labels, boxes or visible fractions
-  frame.image = std::move(f.image);
-  frame.depth = std::move(f.depth);
+  // A servo loop's frame: no labels, boxes or visible fractions; the caller's buffers are drawn into in place.
+  ClutteredFrame f;
+  f.image = frame.image;
+  f.depth = frame.depth;
+  draw(wMc, f, false);
+  frame.image = f.image;
+  frame.depth = f.depth;
 }
 
-ClutteredFrame ClutteredRenderer::render(const Pose& wMc) const { return draw(wMc, true); }
+ClutteredFrame ClutteredRenderer::render(const Pose& wMc) const {
+  ClutteredFrame f;
+  draw(wMc, f, true);
+  return f;
+}
 
-ClutteredFrame ClutteredRenderer::draw(const Pose& wMc, bool ground_truth) const {
+void ClutteredRenderer::draw(const Pose& wMc, ClutteredFrame& out, bool ground_truth) const {
   const cv::Size size(camera_.width, camera_.height);
+  const cv::Rect frame_rect({0, 0}, size);
   const Pose cMw = wMc.inverse();
   const Eigen::Matrix3d K = intrinsics(camera_), Kinv = K.inverse();
-  ClutteredFrame out;
   out.image.create(size, CV_8UC3);
   out.image.setTo(scene_.outside_bgr);
   out.depth.create(size, CV_32F);
   if (ground_truth) out.labels = cv::Mat::zeros(size, CV_8U);
   std::vector<double> projected(scene_.objects.size(), 0);
 
-  // Inverse depth of a horizontal world plane z = h is affine in the pixel: 1/Z = n.(K^-1 p) / d with n the plane
-  // normal in the camera frame and d its distance; the camera is above every plane, so 1/Z > 0 where rays meet it.
-  auto inverseDepth = [&](double h) {
+  // Inverse depth of a horizontal world plane z = h is affine in the pixel: 1/Z = a . (u, v, 1) with
+  // a = n^T K^-1 / d, n the plane normal in the camera frame and d its distance; the camera is above every plane,
+  // so 1/Z > 0 where rays meet it.
+  auto inverseDepth = [&](double h) -> Eigen::RowVector3d {
     const Eigen::Vector3d n = cMw.linear() * Eigen::Vector3d::UnitZ();
     const double d = n.dot(cMw * Eigen::Vector3d(0, 0, h));
-    const Eigen::RowVector3d a = n.transpose() * Kinv / d;
-    cv::Mat inv(size, CV_32F);
-    for (int v = 0; v < size.height; ++v) {
-      float* row = inv.ptr<float>(v);
-      const double base = a(1) * v + a(2);
-      for (int u = 0; u < size.width; ++u) row[u] = static_cast<float>(a(0) * u + base);
-    }
-    return inv;
+    return n.transpose() * Kinv / d;
   };
 
-  // One textured plane drawn over the frame where it lies in front of the camera; returns its coverage mask.
-  auto drawPlane = [&](const Plane& plane, double h) {
+  // Scratch images of the warps, kept from frame to frame: a fresh multi-megabyte buffer per plane and frame cost
+  // more in page faults than the warps themselves.
+  thread_local cv::Mat colour, cover;
+
+  // One textured plane drawn over the frame where it lies in front of the camera; with label > 0 also into the
+  // labels. Returns the number of pixels it covers.
+  auto drawPlane = [&](const Plane& plane, double h, int label) -> int {
     Eigen::Matrix3d M;
     M.col(0) = cMw.linear() * plane.axis_col;
     M.col(1) = cMw.linear() * plane.axis_row;
@@ -163,44 +179,88 @@ ClutteredFrame ClutteredRenderer::draw(const Pose& wMc, bool ground_truth) const
     S(1, 1) = static_cast<double>(base.rows) / tex.rows;
     S(0, 2) = 0.5 * S(0, 0);
     S(1, 2) = 0.5 * S(1, 1);
+    // Only the frame region the plane can cover is drawn: the bounding box of its projected corners when all four
+    // lie in front of the camera (an object seen from above), else the whole frame.
+    cv::Rect region = frame_rect;
+    bool in_front = true;
+    double u0 = INFINITY, v0 = INFINITY, u1 = -INFINITY, v1 = -INFINITY;
+    for (const auto& [tc, tr] : {std::pair{0, 0}, {base.cols, 0}, {base.cols, base.rows}, {0, base.rows}}) {
+      const Eigen::Vector3d p = H * Eigen::Vector3d(tc, tr, 1);
+      if (!(p.z() > 0)) {
+        in_front = false;
+        break;
+      }
+      u0 = std::min(u0, p.x() / p.z());
+      u1 = std::max(u1, p.x() / p.z());
+      v0 = std::min(v0, p.y() / p.z());
+      v1 = std::max(v1, p.y() / p.z());
+    }
+    if (in_front) {
+      // Two pixels of margin: bilinear and nearest sampling reach past the corners by less.
+      const double lo = -1, hi_u = size.width + 1.0, hi_v = size.height + 1.0;
+      const cv::Point tl(static_cast<int>(std::floor(std::clamp(u0, lo, hi_u))) - 1,
+                         static_cast<int>(std::floor(std::clamp(v0, lo, hi_v))) - 1);
+      const cv::Point br(static_cast<int>(std::ceil(std::clamp(u1, lo, hi_u))) + 2,
+                         static_cast<int>(std::ceil(std::clamp(v1, lo, hi_v))) + 2);
+      region = cv::Rect(tl, br) & frame_rect;
+    }
+    if (region.empty()) return 0;
+    // The warp into the region: pixel (u, v) of the frame is (u - x, v - y) of the region.
+    Eigen::Matrix3d T = Eigen::Matrix3d::Identity();
+    T(0, 2) = -region.x;
+    T(1, 2) = -region.y;
+    const Eigen::Matrix3d Hr = T * H * S;
     cv::Matx33d Hcv;
-    const Eigen::Matrix3d Hl = H * S;
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) Hcv(i, j) = Hl(i, j);
-    cv::Mat colour, cover;
-    cv::warpPerspective(tex, colour, Hcv, size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-    cv::warpPerspective(cv::Mat(tex.size(), CV_8U, cv::Scalar(255)), cover, Hcv, size, cv::INTER_NEAREST,
+      for (int j = 0; j < 3; ++j) Hcv(i, j) = Hr(i, j);
+    cv::warpPerspective(tex, colour, Hcv, region.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::warpPerspective(plane.coverage[static_cast<size_t>(level)], cover, Hcv, region.size(), cv::INTER_NEAREST,
                         cv::BORDER_CONSTANT, 0);
-    const cv::Mat inv = inverseDepth(h);
-    cover &= inv > 0;  // only where the plane is in front of the camera
-    colour.copyTo(out.image, cover);
-    cv::Mat depth;
-    cv::divide(1.0, inv, depth, CV_32F);
-    depth.copyTo(out.depth, cover);
-    return cover;
+    // Colour and depth where the plane covers the pixel and lies in front of the camera.
+    const Eigen::RowVector3d a = inverseDepth(h);
+    int covered = 0;
+    for (int r = 0; r < region.height; ++r) {
+      uchar* on = cover.ptr<uchar>(r);
+      const cv::Vec3b* from = colour.ptr<cv::Vec3b>(r);
+      cv::Vec3b* to = out.image.ptr<cv::Vec3b>(region.y + r) + region.x;
+      float* z = out.depth.ptr<float>(region.y + r) + region.x;
+      uchar* labels = label > 0 ? out.labels.ptr<uchar>(region.y + r) + region.x : nullptr;
+      const double row_term = a(1) * (region.y + r) + a(2);
+      for (int col = 0; col < region.width; ++col) {
+        const float inv = static_cast<float>(a(0) * (region.x + col) + row_term);
+        if (!on[col] || !(inv > 0)) continue;
+        to[col] = from[col];
+        z[col] = 1.0f / inv;
+        if (labels) labels[col] = static_cast<uchar>(label);
+        ++covered;
+      }
+    }
+    return covered;
   };
 
   // The ground everywhere below the horizon, its texture where it has one; NaN depth above the horizon.
-  const cv::Mat ground_inv = inverseDepth(0);
-  out.depth.setTo(std::numeric_limits<float>::quiet_NaN());
-  cv::Mat ground_depth;
-  cv::divide(1.0, ground_inv, ground_depth, CV_32F);
-  ground_depth.copyTo(out.depth, ground_inv > 0);
-  drawPlane(ground_, 0);
-  for (const int i : draw_order_) {
-    const cv::Mat cover = drawPlane(objects_[static_cast<size_t>(i)], scene_.objects[static_cast<size_t>(i)].z);
-    if (!ground_truth) continue;
-    projected[static_cast<size_t>(i)] = cv::countNonZero(cover);
-    out.labels.setTo(i + 1, cover);
+  const Eigen::RowVector3d ground = inverseDepth(0);
+  for (int v = 0; v < size.height; ++v) {
+    float* z = out.depth.ptr<float>(v);
+    const double row_term = ground(1) * v + ground(2);
+    for (int u = 0; u < size.width; ++u) {
+      const float inv = static_cast<float>(ground(0) * u + row_term);
+      z[u] = inv > 0 ? 1.0f / inv : std::numeric_limits<float>::quiet_NaN();
+    }
   }
-  if (!ground_truth) return out;
+  drawPlane(ground_, 0, 0);
+  for (const int i : draw_order_)
+    projected[static_cast<size_t>(i)] =
+        drawPlane(objects_[static_cast<size_t>(i)], scene_.objects[static_cast<size_t>(i)].z, ground_truth ? i + 1 : 0);
+  if (!ground_truth) return;
+  out.boxes.clear();
+  out.visible.clear();
   for (size_t i = 0; i < scene_.objects.size(); ++i) {
     const cv::Mat m = out.labels == static_cast<int>(i + 1);
     const int visible = cv::countNonZero(m);
     out.boxes.push_back(visible > 0 ? cv::Rect2d(cv::boundingRect(m)) : cv::Rect2d());
     out.visible.push_back(projected[i] > 0 ? visible / projected[i] : 0.0);
   }
-  return out;
 }
 
 }  // namespace artvs

@@ -64,10 +64,11 @@ class ClutteredRenderer : public FrameRenderer {
   const CameraIntrinsics& camera() const override { return camera_; }
 
  private:
-  ClutteredFrame draw(const Pose& wMc, bool ground_truth) const;
+  void draw(const Pose& wMc, ClutteredFrame& out, bool ground_truth) const;
 
   struct Plane {
     std::vector<cv::Mat> mips;                   // texture pyramid (INTER_AREA halvings)
+    std::vector<cv::Mat> coverage;               // per level, all 255 (the warp of it is the plane's footprint)
     Eigen::Vector3d origin, axis_col, axis_row;  // world: texel (0, 0) corner and one texel along cols and rows
   };
   ClutteredScene scene_;
