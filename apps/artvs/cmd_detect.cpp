@@ -15,6 +15,7 @@
 
 #include "artvs/core/error.h"
 #include "artvs/roi/feature_detector.h"
+#include "artvs/roi/roi_target.h"
 #include "commands.h"
 
 namespace artvs::cli {
@@ -29,21 +30,13 @@ struct DetectOptions {
   bool serve = false;
 };
 
-cv::Rect2d parseBox(const std::string& text) {
-  cv::Rect2d box;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf%c", &box.x, &box.y, &box.width, &box.height, &tail) != 4)
-    throw Error("--box must be x,y,w,h in pixels, got '" + text + "'");
-  return box;
-}
-
 std::unique_ptr<FeatureTargetDetector> makeDetector(const DetectOptions& o) {
   const cv::Mat reference = cv::imread(o.reference, cv::IMREAD_COLOR);
   if (reference.empty()) throw Error("cannot read the reference image " + o.reference);
   FeatureDetectorParams params;
   params.features = targetFeaturesFromName(o.features);
   params.min_inliers = o.min_inliers;
-  if (!o.box.empty()) return std::make_unique<FeatureTargetDetector>(reference, parseBox(o.box), params);
+  if (!o.box.empty()) return std::make_unique<FeatureTargetDetector>(reference, parseBox(o.box, "--box"), params);
   const cv::Mat mask = cv::imread(o.mask, cv::IMREAD_GRAYSCALE);
   if (mask.empty()) throw Error("cannot read the mask " + o.mask);
   return std::make_unique<FeatureTargetDetector>(reference, mask, params);

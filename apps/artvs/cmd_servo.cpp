@@ -10,8 +10,8 @@
 #include "artvs/core/npy.h"
 #include "artvs/live/match_overlay.h"
 #include "artvs/roi/external_detector.h"
-#include "artvs/roi/feature_detector.h"
 #include "artvs/roi/roi_box.h"
+#include "artvs/roi/roi_target.h"
 #include "artvs/roi/roi_tracking.h"
 #include "artvs/servoing/ibvs.h"
 #include "artvs/servoing/method_factory.h"
@@ -57,14 +57,6 @@ CameraIntrinsics parseIntrinsics(const std::string& text, cv::Size size) {
   k.width = size.width;
   k.height = size.height;
   return k;
-}
-
-cv::Rect2d parseBox(const std::string& text, const std::string& flag) {
-  cv::Rect2d b;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf%c", &b.x, &b.y, &b.width, &b.height, &tail) != 4)
-    throw Error(flag + " must be x,y,w,h in pixels, got '" + text + "'");
-  return b;
 }
 
 }  // namespace
@@ -139,12 +131,13 @@ void addServoCommand(CLI::App& app) {
       ExternalDetectorParams dp;
       std::istringstream words(o->detect_with);
       for (std::string w; words >> w;) dp.argv.push_back(w);
-      ExternalDetector detector(dp);
-      const auto in_desired = detector.detect(desired, o->prompt);
-      if (in_desired.empty()) throw Error(detector.name() + " found no target in the desired image");
-      const Detection& target = in_desired.front();  // best first
+      TargetSource source;
+      source.detector = std::make_shared<ExternalDetector>(dp);
+      source.prompt = o->prompt;
+      const DesiredTarget target = findDesiredTarget(desired, source);
       desired_frame.roi = target.box;
       desired_frame.roi_mask = target.mask;
+      TargetDetector& detector = *target.detector;
       const auto in_current = detector.detect(current, o->prompt);
       if (in_current.empty()) throw Error(detector.name() + " found no target in the current image");
       frame.roi = in_current[chooseDetection(in_current, target.box, current.size())].box;
@@ -154,20 +147,19 @@ void addServoCommand(CLI::App& app) {
     } else if (!o->roi.empty() || !o->roi_mask.empty()) {
       if (o->method != "artvs" && o->method != "vitvs") throw Error("--roi needs --method artvs or vitvs");
       mc.vit.roi = true;
+      TargetSource source;
       if (!o->roi_mask.empty()) {
-        desired_frame.roi_mask = cv::imread(o->roi_mask, cv::IMREAD_GRAYSCALE);
-        if (desired_frame.roi_mask.empty()) throw Error("cannot read ROI mask " + o->roi_mask);
-        checkMask(desired_frame.roi_mask, desired.size());
+        source.mask = cv::imread(o->roi_mask, cv::IMREAD_GRAYSCALE);
+        if (source.mask.empty()) throw Error("cannot read ROI mask " + o->roi_mask);
       }
-      desired_frame.roi =
-          o->roi.empty() ? maskBox(desired_frame.roi_mask) : clipBox(parseBox(o->roi, "--roi"), desired.size());
+      if (!o->roi.empty()) source.box = parseBox(o->roi, "--roi");
+      const DesiredTarget target = findDesiredTarget(desired, source);
+      desired_frame.roi = target.box;
+      desired_frame.roi_mask = target.mask;
       if (!o->current_roi.empty()) {
         frame.roi = clipBox(parseBox(o->current_roi, "--current-roi"), current.size());
       } else {
-        FeatureTargetDetector detector = desired_frame.roi_mask.empty()
-                                             ? FeatureTargetDetector(desired, *desired_frame.roi)
-                                             : FeatureTargetDetector(desired, desired_frame.roi_mask);
-        const auto found = detector.detect(current);
+        const auto found = target.detector->detect(current, {});
         if (found.empty())
           throw Error("the built-in detector found no target in the current image: give --current-roi");
         frame.roi = found.front().box;

@@ -155,20 +155,25 @@ SimSettings settingsFromParams(const ParamLookup& lookup) {
 }
 
 nlohmann::json stateJson(const LiveReport& r, const ros::Time& stamp) {
-  return {{"stamp", stamp.toSec()},
-          {"stamp_ns", stamp.toNSec()},
-          {"state", liveStateName(r.state)},
-          {"phase", phaseName(r.phase)},
-          {"iteration", r.iteration},
-          {"matches", r.matches},
-          {"mean_px", r.mean_px},
-          {"converged", r.converged},
-          {"stop_reason", r.stop_reason},
-          {"fault", r.fault},
-          {"rotation_deg", r.rotation_deg},
-          {"method_ms", r.method_s * 1e3},
-          {"grasp_stage", r.grasp_stage},
-          {"grasp_descent_m", r.grasp_descent_m}};
+  nlohmann::json j = {{"stamp", stamp.toSec()},
+                      {"stamp_ns", stamp.toNSec()},
+                      {"state", liveStateName(r.state)},
+                      {"phase", phaseName(r.phase)},
+                      {"iteration", r.iteration},
+                      {"matches", r.matches},
+                      {"mean_px", r.mean_px},
+                      {"converged", r.converged},
+                      {"stop_reason", r.stop_reason},
+                      {"fault", r.fault},
+                      {"rotation_deg", r.rotation_deg},
+                      {"method_ms", r.method_s * 1e3},
+                      {"grasp_stage", r.grasp_stage},
+                      {"grasp_descent_m", r.grasp_descent_m}};
+  if (!r.roi_source.empty()) {  // ROI mode
+    j["roi_source"] = r.roi_source;
+    j["roi"] = r.roi ? nlohmann::json{r.roi->x, r.roi->y, r.roi->width, r.roi->height} : nlohmann::json(nullptr);
+  }
+  return j;
 }
 
 }  // namespace artvs::ros_io

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -14,6 +15,7 @@
 #include "artvs/core/timer.h"
 #include "artvs/live/depth_image.h"
 #include "artvs/live/match_overlay.h"
+#include "artvs/roi/external_detector.h"
 #include "artvs/servoing/method_factory.h"
 
 namespace artvs::ros_nodes {
@@ -59,8 +61,35 @@ LiveServoConfig liveConfig(const ros_io::ParamLookup& p, const SimRunConfig& sim
 ServoCore::ServoCore(const ros_io::ParamLookup& p) {
   SimSettings settings = ros_io::settingsFromParams(p);
   if (!settings.count("method")) settings["method"] = "artvs";  // the paper's method on the built-in backbone
+  // ROI mode (docs/ros.md): the desired image's target from a box, a mask or a detector process; giving one turns
+  // the mode on.
+  const std::string roi_box = param(p, "roi_box", std::string()), roi_mask = param(p, "roi_mask", std::string()),
+                    detect_with = param(p, "roi_detect_with", std::string());
+  if (!roi_box.empty() || !roi_mask.empty() || !detect_with.empty()) settings["roi"] = "true";
   const SimRunConfig sim = simRunConfigFrom(settings);
   validate(sim.method);
+  if (sim.method.vit.roi) {
+    if (sim.method.method != "artvs" && sim.method.method != "vitvs")
+      throw Error("the ROI mode needs ~method artvs or vitvs, got '" + sim.method.method + "'");
+    if (!roi_box.empty()) roi_source_.box = parseBox(roi_box, "~roi_box");
+    if (!roi_mask.empty()) {
+      roi_source_.mask = cv::imread(roi_mask, cv::IMREAD_GRAYSCALE);
+      if (roi_source_.mask.empty()) throw Error("cannot read the ROI mask '" + roi_mask + "' (~roi_mask)");
+    }
+    if (!detect_with.empty()) {
+      ExternalDetectorParams dp;
+      std::istringstream words(detect_with);
+      for (std::string w; words >> w;) dp.argv.push_back(w);
+      // Started here, on the node's main thread, which lives as long as the detector (its parent-death signal).
+      roi_source_.detector = std::make_shared<ExternalDetector>(dp);
+    }
+    roi_source_.prompt = param(p, "roi_prompt", std::string());
+    if (!roi_source_.given()) throw Error("the ROI mode (~roi) needs ~roi_box, ~roi_mask or ~roi_detect_with");
+    roi_tracker_ = parseTrackerKind(sim.roi_tracker);
+    roi_tracking_.prompt = roi_source_.prompt;
+    roi_tracking_.cached_frames = param(p, "roi_cached_frames", roi_tracking_.cached_frames);
+    roi_mode_ = true;
+  }
   servo_ = std::make_unique<LiveServo>(MethodFactory(sim.method).make(), liveConfig(p, sim));
   autostart_ = param(p, "autostart", false);
   max_stamp_age_ = param(p, "max_stamp_age", 0.0);
@@ -70,7 +99,18 @@ ServoCore::ServoCore(const ros_io::ParamLookup& p) {
 
 void ServoCore::setDesired(const cv::Mat& image) {
   if (image.empty()) throw Error("empty_desired_image");
-  servo_->setDesired(Frame{image, cv::Mat(), std::nullopt});
+  Frame desired(image, cv::Mat());
+  std::unique_ptr<RoiTracking> tracking;
+  if (roi_mode_) {  // found before anything changes: a refused desired image leaves the last one in place
+    const DesiredTarget target = findDesiredTarget(image, roi_source_);
+    desired.roi = target.box;
+    desired.roi_mask = target.mask;
+    tracking = makeRoiTracking(target, roi_tracker_, roi_tracking_);
+    ROS_INFO("artvs_servo_node: ROI target [%.1f, %.1f, %.1f, %.1f] in the desired image, tracked by %s",
+             target.box.x, target.box.y, target.box.width, target.box.height, trackerName(roi_tracker_));
+  }
+  servo_->setDesired(desired);
+  servo_->setRoiTracking(std::move(tracking));
   desired_image_ = image;
   started_once_ = false;
 }

@@ -19,6 +19,7 @@
 #include <std_srvs/Trigger.h>
 
 #include "artvs/live/live_servo.h"
+#include "artvs/roi/roi_target.h"
 #include "ros_io.h"
 
 namespace artvs::ros_nodes {
@@ -54,6 +55,10 @@ class ServoCore {
 
  private:
   std::unique_ptr<LiveServo> servo_;
+  bool roi_mode_ = false;
+  TargetSource roi_source_;  // where each desired image's target comes from
+  TrackerKind roi_tracker_ = TrackerKind::Csrt;
+  RoiTrackingParams roi_tracking_;
   bool autostart_ = false;
   bool started_once_ = false;
   double max_stamp_age_ = 0;

@@ -396,6 +396,71 @@ TEST(Ros, BadInputGivesADiagnosticAndAZeroTwist) {
   EXPECT_TRUE(servo.running()) << "bad input must never take the node down";
 }
 
+// ROI mode on a robot: a box in the desired image turns it on; the built-in detector finds the target in the first
+// frame, the flow tracker follows it, and the run closes in on the goal. A box outside the desired image refuses that
+// image with the reason, and the ROI mode with a method that has none does not start.
+TEST(Ros, RoiModeServoesInTheTrackedBoxAndRefusesABadBox) {
+  requireRos();
+  RosWorld world("roi");
+  Inbox<std_msgs::String> states(world.nh(), "/artvs_servo_node/state");
+  Inbox<geometry_msgs::TwistStamped> twists(world.nh(), "/artvs_servo_node/cmd_vel");
+  const nlohmann::json got = runOverRos(
+      world,
+      {"_method:=artvs", "_index:=0", "_roi_box:=470,340,500,400", "_roi_tracker:=flow", "_external_alignment:=true",
+       "_limits/ramp_in_s:=0", "_limits/max_linear:=1.0", "_limits/max_angular:=1.0"},
+      {"_index:=0", "_instant_alignment:=true", "_max_frames:=40"}, 300);
+  ASSERT_FALSE(got.is_null()) << "no result record in " << world.dir();
+  int tracked = 0, detected = 0;
+  for (const auto& m : states.all()) {
+    const nlohmann::json j = parse(m);
+    if (!j.contains("roi_source")) continue;
+    const std::string source = j["roi_source"].get<std::string>();
+    EXPECT_NE(source, "lost") << j.dump();
+    EXPECT_EQ(j["fault"].get<std::string>().rfind("roi_lost", 0), std::string::npos) << j.dump();
+    if (source == "tracker") ++tracked;
+    if (source == "detector") ++detected;
+    if (j["roi"].is_null()) continue;
+    const auto box = j["roi"].get<std::vector<double>>();
+    ASSERT_EQ(box.size(), 4u);
+    EXPECT_GE(box[0], 0);
+    EXPECT_GE(box[1], 0);
+    EXPECT_GT(box[2], 8);
+    EXPECT_GT(box[3], 8);
+    EXPECT_LE(box[0] + box[2], 1440 + 1e-6);
+    EXPECT_LE(box[1] + box[3], 1080 + 1e-6);
+  }
+  EXPECT_GE(detected, 1) << "the first frame and the one after the roll are detections";
+  EXPECT_GE(tracked, 30) << "then the tracker follows the box";
+  int moving = 0;
+  for (const auto& t : twists.all()) {
+    EXPECT_TRUE(ros_io::twistOf(t.twist).allFinite());
+    moving += isZero(t) ? 0 : 1;
+  }
+  EXPECT_GE(moving, 30);
+  EXPECT_LT(got["et_cm"].get<double>(), 0.9 * got["et0_cm"].get<double>()) << got.dump();
+
+  // A box outside the desired image: that image is refused with the reason; the node keeps running.
+  states.clear();
+  ros::Publisher desired = world.nh().advertise<sensor_msgs::Image>("/desired/image", 1, true);
+  ChildProcess& bad_box = world.start("artvs_servo_node", {"_method:=artvs", "_roi_box:=5000,5000,10,10"});
+  ASSERT_TRUE(waitFor(30, [&] { return desired.getNumSubscribers() > 0; }));
+  cv::Mat image(480, 640, CV_8UC3);
+  cv::randu(image, 0, 255);
+  desired.publish(ros_io::imageMessage(image, "bgr8", std_msgs::Header()));
+  EXPECT_TRUE(waitFor(30, [&] {
+    for (const auto& s : states.all())
+      if (parse(s)["fault"].get<std::string>().find("has no pixel inside the 640 x 480") != std::string::npos)
+        return true;
+    return false;
+  })) << "the refusal names the box and the image size";
+  EXPECT_TRUE(bad_box.running());
+  bad_box.stop();
+
+  // The ROI mode needs a ViT method: the node does not start.
+  ChildProcess& orb = world.start("artvs_servo_node", {"_method:=orb", "_roi_box:=10,10,100,100"});
+  EXPECT_NE(orb.wait(30), 0);
+}
+
 // (d) The UR adapter: camera-frame twist -> base-frame tool-point twist through tf, with numbers worked by hand.
 TEST(Ros, UrAdapterChangesTheTwistFrameExactly) {
   requireRos();

@@ -109,6 +109,8 @@ LiveOutput LiveServo::step(const Frame& frame, const CameraIntrinsics& camera, d
 std::optional<Frame> LiveServo::withRoi(const Frame& frame, std::string& why) {
   if (!roi_) return frame;
   const RoiUpdate u = roi_->update(frame.image);
+  report_.roi = u.box;
+  report_.roi_source = roiSourceName(u.source);
   if (!u.box) {
     why = "roi_lost: " + u.reason;
     return std::nullopt;

@@ -49,6 +49,9 @@ struct LiveReport {
   double method_s = 0;       // the method's compute for this frame
   double grasp_descent_m = 0;
   std::string grasp_stage;
+  // ROI mode: the last frame's box (none when lost) and where it came from (tracker, detector, cached, lost).
+  std::optional<cv::Rect2d> roi;
+  std::string roi_source;
 };
 
 struct LiveOutput {
