@@ -622,8 +622,14 @@ TEST(LiveServo, RoiModeFeedsTrackedBoxesAndALossIsAZeroWithItsReason) {
   rig.next();  // run start: detected for the alignment
   ASSERT_EQ(rig.fake->align_rois.size(), 1u);
   EXPECT_EQ(rig.fake->align_rois[0], detected);
-  EXPECT_GT(rig.next().command.norm(), 0);  // after the alignment: detected afresh
-  EXPECT_GT(rig.next().command.norm(), 0);  // then tracked
+  const LiveOutput redetected = rig.next();  // after the alignment: detected afresh
+  EXPECT_GT(redetected.command.norm(), 0);
+  EXPECT_EQ(redetected.report.roi_source, "detector");
+  EXPECT_EQ(redetected.report.roi, detected);
+  const LiveOutput tracked = rig.next();  // then tracked
+  EXPECT_GT(tracked.command.norm(), 0);
+  EXPECT_EQ(tracked.report.roi_source, "tracker");
+  EXPECT_EQ(tracked.report.roi, cv::Rect2d(50, 30, 100, 80));
   ASSERT_EQ(rig.fake->match_rois.size(), 2u);
   EXPECT_EQ(rig.fake->match_rois[0], detected);
   EXPECT_EQ(rig.fake->match_rois[1], cv::Rect2d(50, 30, 100, 80));
@@ -633,6 +639,8 @@ TEST(LiveServo, RoiModeFeedsTrackedBoxesAndALossIsAZeroWithItsReason) {
   EXPECT_EQ(lost.command, Twist::Zero());
   EXPECT_EQ(lost.report.fault.rfind("roi_lost: ", 0), 0u) << lost.report.fault;
   EXPECT_NE(lost.report.fault.find("one-box found no target"), std::string::npos) << lost.report.fault;
+  EXPECT_EQ(lost.report.roi_source, "lost");
+  EXPECT_FALSE(lost.report.roi);
   EXPECT_EQ(rig.fake->match_calls, 2);
   EXPECT_EQ(lost.report.state, LiveState::Servoing);
   const LiveOutput stopped = rig.next();  // the second failure in a row: the no-matches stop
