@@ -112,7 +112,8 @@ void BM_RenderCluttered(benchmark::State& state) {
         },
         &seconds);
   } else {
-    timeFrames(state, [&] { benchmark::DoNotOptimize(renderer.render(wMc).labels.data); }, &seconds);
+    timeFrames(
+        state, [&] { benchmark::DoNotOptimize(renderer.render(wMc).labels.data); }, &seconds);
   }
   if (warpSecondsPerFrame() > 0) state.counters["x_warp"] = seconds / warpSecondsPerFrame();
 }

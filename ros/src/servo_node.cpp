@@ -106,8 +106,8 @@ void ServoCore::setDesired(const cv::Mat& image) {
     desired.roi = target.box;
     desired.roi_mask = target.mask;
     tracking = makeRoiTracking(target, roi_tracker_, roi_tracking_);
-    ROS_INFO("artvs_servo_node: ROI target [%.1f, %.1f, %.1f, %.1f] in the desired image, tracked by %s",
-             target.box.x, target.box.y, target.box.width, target.box.height, trackerName(roi_tracker_));
+    ROS_INFO("artvs_servo_node: ROI target [%.1f, %.1f, %.1f, %.1f] in the desired image, tracked by %s", target.box.x,
+             target.box.y, target.box.width, target.box.height, trackerName(roi_tracker_));
   }
   servo_->setDesired(desired);
   servo_->setRoiTracking(std::move(tracking));

@@ -121,8 +121,11 @@ TEST(RoiTarget, DetectorFindsTheDesiredTargetAndFollowsTheCurrentFrames) {
 TEST(RoiTarget, BadSourcesAreErrorsThatSayWhy) {
   const cv::Mat desired = randomTexture({640, 480}, 6);
   expectErrorMentioning([&] { findDesiredTarget(desired, {}); }, "give a box, a mask or a detector");
-  expectErrorMentioning([&] { findDesiredTarget(cv::Mat(), TargetSource{cv::Rect2d(0, 0, 5, 5), {}, {}, {}}); },
-                        "desired image is empty");
+  expectErrorMentioning(
+      [&] {
+        findDesiredTarget(cv::Mat(), TargetSource{cv::Rect2d(0, 0, 5, 5), {}, {}, {}});
+      },
+      "desired image is empty");
   TargetSource outside;
   outside.box = cv::Rect2d(5000, 5000, 10, 10);
   expectErrorMentioning([&] { findDesiredTarget(desired, outside); }, "has no pixel inside");

@@ -115,3 +115,40 @@ TEST(ClutteredScene, SeededScenesFromDebianImages) {
   bad.objects = 0;
   EXPECT_THROW(makeClutteredScene(1, bad), Error);
 }
+
+// The clutter moved between the desired view and the run: every distractor elsewhere, the target and the ground as
+// they were, so the target's pixels at the desired pose are the same in both scenes.
+TEST(ClutteredScene, RearrangedDistractorsMoveAndTheTargetStays) {
+  if (!std::filesystem::exists(ClutterParams{}.object_image)) GTEST_SKIP() << "visp-images-data not installed";
+  const ClutterParams p;
+  const ClutteredScene a = makeClutteredScene(8), moved = rearrangeDistractors(a, 8);
+  ASSERT_EQ(moved.objects.size(), a.objects.size());
+  EXPECT_EQ(moved.target, a.target);
+  for (size_t i = 0; i < a.objects.size(); ++i) {
+    const SceneObject &before = a.objects[i], &after = moved.objects[i];
+    EXPECT_EQ(cv::norm(before.texture, after.texture), 0.0);
+    if (static_cast<int>(i) == a.target) {
+      EXPECT_EQ(before.centre, after.centre);
+      EXPECT_EQ(before.yaw, after.yaw);
+      EXPECT_EQ(before.z, after.z);
+      continue;
+    }
+    EXPECT_GT((before.centre - after.centre).norm(), 1e-3) << i;
+    EXPECT_LE(std::abs(after.centre.x()), p.spread_x);
+    EXPECT_LE(std::abs(after.centre.y()), p.spread_y);
+    EXPECT_GE(after.z, p.min_z);
+    EXPECT_LT(after.z, a.objects[static_cast<size_t>(a.target)].z);  // the target stays on top
+  }
+  const ClutteredFrame f0 = ClutteredRenderer(a, simulationCamera()).render(desiredCameraPose());
+  const ClutteredFrame f1 = ClutteredRenderer(moved, simulationCamera()).render(desiredCameraPose());
+  const cv::Mat target0 = f0.mask(a.target), target1 = f1.mask(a.target);
+  EXPECT_EQ(cv::countNonZero(target0 != target1), 0);
+  cv::Mat diff;
+  cv::absdiff(f0.image, f1.image, diff);
+  cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
+  EXPECT_EQ(cv::countNonZero(diff & target0), 0) << "the target looks the same";
+  EXPECT_GT(cv::countNonZero(diff), 10000) << "the distractors moved";
+  // Seeded: the same arrangement again.
+  EXPECT_EQ(rearrangeDistractors(a, 8).objects[1].centre, moved.objects[1].centre);
+  EXPECT_NE(rearrangeDistractors(a, 9).objects[1].centre, moved.objects[1].centre);
+}

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <set>
 
 #include "artvs/benchmark/report.h"
@@ -79,6 +80,7 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
   if (c.scene != "poster") {
     j["scene"] = c.scene;
     j["clutter_objects"] = c.clutter.objects;
+    j["clutter_moved"] = c.clutter.moved_distractors;
   }
   j["seed"] = c.seed;
   j["trials"] = c.trials;
@@ -224,9 +226,14 @@ uint64_t SimTrials::clutterSeed(int index) const {
 TrialResult SimTrials::runCluttered(int index) const {
   if (index < 0 || index >= static_cast<int>(poses_.size()))
     throw Error("trial index " + std::to_string(index) + " outside [0, trials)");
-  const ClutteredRenderer renderer(makeClutteredScene(clutterSeed(index), config_.clutter), camera_);
+  const uint64_t seed = clutterSeed(index);
+  const ClutteredRenderer renderer(makeClutteredScene(seed, config_.clutter), camera_);
   const int target = renderer.scene().target;
   const ClutteredFrame d = renderer.render(desired_wMc_);
+  // The run's frames: the same scene, or the distractors moved since the desired view was taken.
+  std::optional<ClutteredRenderer> moved;
+  if (config_.clutter.moved_distractors)
+    moved.emplace(rearrangeDistractors(renderer.scene(), seed, config_.clutter), camera_);
   Frame desired(d.image, d.depth, desired_wMc_);
   std::unique_ptr<RoiTracking> tracking;
   if (config_.method.vit.roi) {
@@ -237,8 +244,9 @@ TrialResult SimTrials::runCluttered(int index) const {
     tracking = std::make_unique<RoiTracking>(makeBoxTracker(parseTrackerKind(config_.roi_tracker)), detector);
   }
   const std::unique_ptr<ServoMethod> method = factory_.make();
-  TrialResult r = runTrial(*method, desired, desired_wMc_, renderer, poses_[static_cast<size_t>(index)].wMc,
-                           methodSeed(config_.seed, index), config_.trial, tracking.get());
+  TrialResult r =
+      runTrial(*method, desired, desired_wMc_, moved ? *moved : renderer, poses_[static_cast<size_t>(index)].wMc,
+               methodSeed(config_.seed, index), config_.trial, tracking.get());
   r.index = index;
   return r;
 }

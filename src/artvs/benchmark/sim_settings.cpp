@@ -31,6 +31,7 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"poster", "poster image (default: Solvay 1927 from visp-images-data)"},
       {"scene", "poster (SIMULATION.md) | cluttered (per trial: the target among distractors, ROI mode)"},
       {"clutter_objects", "cluttered scene: objects, the target included (default 5)"},
+      {"clutter_moved", "cluttered scene: the distractors moved between the desired view and the run (true/false)"},
       {"roi", "ViT methods: ROI mode, match inside the target's tracked box (true/false; needs scene cluttered)"},
       {"roi_tracker", "ROI mode's box tracker: csrt | kcf | mil | flow"},
       {"roi_detector", "ROI mode's detector for the start and re-detection: builtin"},
@@ -169,6 +170,7 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "poster") c.poster = v;
     else if (key == "scene") c.scene = v;
     else if (key == "clutter_objects") c.clutter.objects = static_cast<int>(toInt(key, v));
+    else if (key == "clutter_moved") c.clutter.moved_distractors = toBool(key, v);
     else if (key == "roi") c.method.vit.roi = toBool(key, v);
     else if (key == "roi_tracker") c.roi_tracker = v;
     else if (key == "roi_detector") c.roi_detector = v;

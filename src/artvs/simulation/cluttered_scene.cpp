@@ -76,6 +76,19 @@ ClutteredScene makeClutteredScene(uint64_t seed, const ClutterParams& p) {
   return scene;
 }
 
+ClutteredScene rearrangeDistractors(const ClutteredScene& scene, uint64_t seed, const ClutterParams& p) {
+  Rng rng = Rng::forStream(seed, 27);
+  ClutteredScene moved = scene;  // the textures are shared (cv::Mat headers), never written
+  for (size_t i = 0; i < moved.objects.size(); ++i) {
+    if (static_cast<int>(i) == moved.target) continue;
+    SceneObject& o = moved.objects[i];
+    o.centre = {rng.uniform(-p.spread_x, p.spread_x), rng.uniform(-p.spread_y, p.spread_y)};
+    o.yaw = rng.uniform(-M_PI, M_PI);
+    o.z = rng.uniform(p.min_z, p.max_z - 0.01);
+  }
+  return moved;
+}
+
 cv::Mat ClutteredFrame::mask(int object) const { return labels == object + 1; }
 
 ClutteredRenderer::ClutteredRenderer(ClutteredScene scene, const CameraIntrinsics& camera)

@@ -36,6 +36,9 @@ struct ClutterParams {
   double spread_x = 0.16, spread_y = 0.22;           // objects' centres within +- these (world x, y)
   double target_spread = 0.06;                       // the target's centre within +- this of the origin
   double min_z = 0.02, max_z = 0.10;  // plane heights: the target's is max_z, the distractors' below max_z - 0.01
+  // Servo trials: the current frames see the distractors rearranged (rearrangeDistractors) while the desired view
+  // saw them where makeClutteredScene put them; false: one rigid scene for both.
+  bool moved_distractors = false;
   // The objects' textures are crops of this image (the Solvay photograph: faces among faces), the ground is the
   // other; both from Debian's visp-images-data, never a benchmark poster.
   std::string object_image =
@@ -45,6 +48,11 @@ struct ClutterParams {
 
 // A random scene from a seed: object places, yaws, heights and texture crops. Unreadable images are an Error.
 ClutteredScene makeClutteredScene(uint64_t seed, const ClutterParams& params = {});
+
+// The same scene with every distractor at a new random place, yaw and height drawn as makeClutteredScene draws them
+// (textures, target and ground unchanged): the table after the clutter was moved, the target still where the
+// desired view saw it.
+ClutteredScene rearrangeDistractors(const ClutteredScene& scene, uint64_t seed, const ClutterParams& params = {});
 
 struct ClutteredFrame {
   cv::Mat image;                   // CV_8UC3
