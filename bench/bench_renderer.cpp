@@ -65,8 +65,7 @@ void BM_WarpPerspectiveOnly(benchmark::State& state) {
       &warpSecondsPerFrame());
 }
 
-void renderAt(benchmark::State& state, const Pose& wMc) {
-  const Renderer renderer(scene(), simulationCamera());
+void renderAt(benchmark::State& state, const FrameRenderer& renderer, const Pose& wMc) {
   RenderedFrame frame;
   double seconds = 0;
   timeFrames(
@@ -78,6 +77,8 @@ void renderAt(benchmark::State& state, const Pose& wMc) {
       &seconds);
   if (warpSecondsPerFrame() > 0) state.counters["x_warp"] = seconds / warpSecondsPerFrame();
 }
+
+void renderAt(benchmark::State& state, const Pose& wMc) { renderAt(state, Renderer(scene(), simulationCamera()), wMc); }
 
 void BM_RenderDesired(benchmark::State& state) { renderAt(state, desiredCameraPose()); }
 
@@ -101,20 +102,10 @@ void BM_RenderCluttered(benchmark::State& state) {
   static const ClutteredRenderer renderer(makeClutteredScene(3), simulationCamera());
   static const std::vector<InitialPose> poses = sampleInitialPoses();
   const Pose wMc = poses[static_cast<size_t>(state.range(0))].wMc;
-  RenderedFrame frame;
+  if (state.range(1) == 0) return renderAt(state, renderer, wMc);
   double seconds = 0;
-  if (state.range(1) == 0) {
-    timeFrames(
-        state,
-        [&] {
-          renderer.render(wMc, frame);
-          benchmark::DoNotOptimize(frame.depth.data);
-        },
-        &seconds);
-  } else {
-    timeFrames(
-        state, [&] { benchmark::DoNotOptimize(renderer.render(wMc).labels.data); }, &seconds);
-  }
+  timeFrames(
+      state, [&] { benchmark::DoNotOptimize(renderer.render(wMc).labels.data); }, &seconds);
   if (warpSecondsPerFrame() > 0) state.counters["x_warp"] = seconds / warpSecondsPerFrame();
 }
 

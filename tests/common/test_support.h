@@ -3,6 +3,7 @@
 // fail when CI=true so that CI never passes by skipping.
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -15,6 +16,16 @@ inline bool runningInCi() {
 }
 
 inline std::filesystem::path sharedDir() { return std::filesystem::path(ARTVS_SHARED_DIR); }
+
+// `call` throws an artvs::Error (or another std::exception) whose message contains `text`.
+inline void expectErrorMentioning(const std::function<void()>& call, const std::string& text) {
+  try {
+    call();
+    ADD_FAILURE() << "no error; expected one mentioning '" << text << "'";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+  }
+}
 
 }  // namespace artvs::test
 

@@ -10,9 +10,11 @@
 #include "artvs/core/error.h"
 #include "artvs/roi/feature_detector.h"
 #include "artvs/roi/roi_box.h"
+#include "common/test_support.h"
 #include "roi_test_images.h"
 
 using namespace artvs;
+using artvs::test::expectErrorMentioning;
 using artvs::test::randomTexture;
 
 namespace {
@@ -58,15 +60,6 @@ cv::Matx33d motion(double angle_deg, double scale, double dx, double dy, cv::Poi
   cv::Matx33d h(r.at<double>(0, 0), r.at<double>(0, 1), r.at<double>(0, 2) + dx, r.at<double>(1, 0), r.at<double>(1, 1),
                 r.at<double>(1, 2) + dy, 0, 0, 1);
   return cv::Matx33d(1, 0, 0, 0, 1, 0, 2e-4, -1e-4, 1) * h;
-}
-
-void expectErrorMentioning(const std::function<void()>& call, const std::string& text) {
-  try {
-    call();
-    ADD_FAILURE() << "no error; expected one mentioning '" << text << "'";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
-  }
 }
 
 }  // namespace

@@ -11,21 +11,14 @@
 #include "artvs/core/error.h"
 #include "artvs/roi/roi_box.h"
 #include "artvs/roi/roi_target.h"
+#include "common/test_support.h"
 #include "roi_test_images.h"
 
 using namespace artvs;
+using artvs::test::expectErrorMentioning;
 using artvs::test::randomTexture;
 
 namespace {
-
-void expectErrorMentioning(const std::function<void()>& call, const std::string& text) {
-  try {
-    call();
-    ADD_FAILURE() << "no error; expected one mentioning '" << text << "'";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
-  }
-}
 
 // A detector with fixed answers, counting its calls (the process boundary has its own tests).
 class FixedDetector : public TargetDetector {
