@@ -25,21 +25,28 @@ namespace {
 using nlohmann::json;
 
 struct DetectOptions {
-  std::string reference, box, mask, features = "akaze", image, out, mask_out, mask_dir;
+  std::string reference, box, mask, features = "akaze+orb", image, out, mask_out, mask_dir;
   int min_inliers = 12;
   bool serve = false;
 };
 
-std::unique_ptr<FeatureTargetDetector> makeDetector(const DetectOptions& o) {
+std::unique_ptr<TargetDetector> makeDetector(const DetectOptions& o) {
   const cv::Mat reference = cv::imread(o.reference, cv::IMREAD_COLOR);
   if (reference.empty()) throw Error("cannot read the reference image " + o.reference);
-  FeatureDetectorParams params;
-  params.features = targetFeaturesFromName(o.features);
-  params.min_inliers = o.min_inliers;
-  if (!o.box.empty()) return std::make_unique<FeatureTargetDetector>(reference, parseBox(o.box, "--box"), params);
-  const cv::Mat mask = cv::imread(o.mask, cv::IMREAD_GRAYSCALE);
-  if (mask.empty()) throw Error("cannot read the mask " + o.mask);
-  return std::make_unique<FeatureTargetDetector>(reference, mask, params);
+  cv::Mat mask;
+  if (o.box.empty()) {
+    mask = cv::imread(o.mask, cv::IMREAD_GRAYSCALE);
+    if (mask.empty()) throw Error("cannot read the mask " + o.mask);
+  }
+  const auto make = [&](auto target) -> std::unique_ptr<TargetDetector> {
+    if (o.features == "akaze+orb") return std::make_unique<BuiltinTargetDetector>(reference, target, o.min_inliers);
+    FeatureDetectorParams params;
+    params.features = targetFeaturesFromName(o.features);
+    params.min_inliers = o.min_inliers;
+    return std::make_unique<FeatureTargetDetector>(reference, target, params);
+  };
+  if (!o.box.empty()) return make(parseBox(o.box, "--box"));
+  return make(mask);
 }
 
 // One detection as the protocol answers it; the mask, when there is one and `mask_path` is given, goes to that file.
@@ -70,7 +77,7 @@ void detectOnce(const DetectOptions& o) {
 std::string excerpt(const std::string& line) { return line.size() <= 200 ? line : line.substr(0, 200) + "..."; }
 
 // The answer to one request line; never throws for a bad request (the server keeps serving).
-json answer(FeatureTargetDetector& detector, const std::string& line, const std::string& mask_dir) {
+json answer(TargetDetector& detector, const std::string& line, const std::string& mask_dir) {
   json request;
   try {
     request = json::parse(line);
@@ -117,8 +124,7 @@ void serve(const DetectOptions& o) {
     }
   };
   auto detector = makeDetector(o);
-  spdlog::info("artvs detect --serve: {} with {} target features in {}", detector->name(),
-               detector->referenceFeatures(), o.reference);
+  spdlog::info("artvs detect --serve: {} on the target of {}", detector->name(), o.reference);
   send({{"ready", true}, {"name", "artvs-" + detector->name()}});
   std::string line;
   while (std::getline(std::cin, line)) {
@@ -139,7 +145,9 @@ void addDetectCommand(CLI::App& app) {
   auto* box = cmd->add_option("--box", o->box, "the target in the reference: x,y,w,h in pixels");
   auto* mask = cmd->add_option("--mask", o->mask, "the target in the reference: a mask PNG (non-zero on it)");
   box->excludes(mask);
-  cmd->add_option("--features", o->features, "akaze | orb")->check(CLI::IsMember({"akaze", "orb"}));
+  cmd->add_option("--features", o->features,
+                  "akaze+orb (the built-in detector: AKAZE, then ORB where AKAZE finds nothing) | akaze | orb")
+      ->check(CLI::IsMember({"akaze+orb", "akaze", "orb"}));
   cmd->add_option("--min-inliers", o->min_inliers, "homography inliers needed for a detection (default 12)");
   auto* image = cmd->add_option("--image", o->image, "find the target in this frame (one detection as JSON)");
   cmd->add_option("--out", o->out, "with --image: write the JSON here instead of stdout")->needs(image);

@@ -37,7 +37,7 @@ DetectorFactory benchDetectors(const std::string& work_dir) {
              std::function<cv::Rect2d()> truth) -> std::shared_ptr<TargetDetector> {
     if (name == "oracle") return oracleDetectorFactory()(name, desired, target, std::move(truth));
     const cv::Mat mask = desired.mask(target);
-    if (name == "builtin") return std::make_shared<FeatureTargetDetector>(desired.image, mask);
+    if (name == "builtin") return std::make_shared<BuiltinTargetDetector>(desired.image, mask);
     if (name == "external") {
       std::filesystem::create_directories(work_dir);
       const std::string image = work_dir + "/desired.png", mask_path = work_dir + "/mask.png";

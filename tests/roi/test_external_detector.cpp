@@ -94,7 +94,7 @@ TEST_F(ExternalDetectorTest, ServedBuiltinDetectorMatchesTheInProcessOne) {
   const cv::Mat reference = artvs::test::randomTexture({640, 480}, 11);
   const std::string reference_png = (dir_ / "reference.png").string();
   ASSERT_TRUE(cv::imwrite(reference_png, reference));
-  FeatureTargetDetector local(reference, cv::Rect2d(200, 150, 240, 180));
+  BuiltinTargetDetector local(reference, cv::Rect2d(200, 150, 240, 180));
   cv::Mat frame;
   cv::warpAffine(reference, frame, cv::getRotationMatrix2D({320, 240}, 12, 0.9), reference.size());
   const std::vector<Detection> expected = local.detect(frame, {});
@@ -105,7 +105,7 @@ TEST_F(ExternalDetectorTest, ServedBuiltinDetectorMatchesTheInProcessOne) {
   {
     ExternalDetector served(params({ARTVS_BINARY_DIR "/bin/artvs", "detect", "--serve", "--reference", reference_png,
                                     "--box", "200,150,240,180"}));
-    EXPECT_EQ(served.name(), "artvs-features-akaze");
+    EXPECT_EQ(served.name(), "artvs-features-akaze+orb");
     child = served.pid();
     work_dir = served.workDir();
     ASSERT_GT(child, 0);

@@ -6,8 +6,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "artvs/core/error.h"
+#include "artvs/core/random.h"
+#include "artvs/roi/feature_detector.h"
 #include "artvs/roi/roi_box.h"
 #include "artvs/simulation/cluttered_scene.h"
+#include "artvs/simulation/poses.h"
 #include "artvs/simulation/scene.h"
 
 using namespace artvs;
@@ -100,6 +103,12 @@ TEST(ClutteredScene, SeededScenesFromDebianImages) {
     EXPECT_EQ(cv::norm(a.objects[i].texture, b.objects[i].texture), 0.0);
   }
   EXPECT_NE(a.objects[1].centre, c.objects[1].centre);
+  // No distractor shares a pixel of the target's texture, in any seeded scene.
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    const ClutteredScene s = makeClutteredScene(seed);
+    for (size_t i = 1; i < s.objects.size(); ++i)
+      ASSERT_EQ((s.objects[i].crop & s.objects[0].crop).area(), 0) << "seed " << seed << ", object " << i;
+  }
   // At the desired pose the target (near the centre) is visible in every seeded scene.
   for (uint64_t seed = 0; seed < 5; ++seed) {
     const ClutteredRenderer r(makeClutteredScene(seed), simulationCamera());
@@ -151,4 +160,25 @@ TEST(ClutteredScene, RearrangedDistractorsMoveAndTheTargetStays) {
   // Seeded: the same arrangement again.
   EXPECT_EQ(rearrangeDistractors(a, 8).objects[1].centre, moved.objects[1].centre);
   EXPECT_NE(rearrangeDistractors(a, 9).objects[1].centre, moved.objects[1].centre);
+}
+
+// The built-in detector of the ROI mode falls back to ORB where AKAZE finds nothing: the start view of the cluttered
+// servo trial 100 (its scene seed as SimTrials::clutterSeed draws it), where the target is small and tilted.
+TEST(ClutteredScene, BuiltinDetectorFallsBackToOrbWhereAkazeFindsNothing) {
+  if (!std::filesystem::exists(ClutterParams{}.object_image)) GTEST_SKIP() << "visp-images-data not installed";
+  const ClutteredRenderer r(makeClutteredScene(Rng::forStream(0, 1000000 + 100).next()), simulationCamera());
+  const ClutteredFrame desired = r.render(desiredCameraPose());
+  const ClutteredFrame start = r.render(sampleInitialPoses()[100].wMc);
+  const cv::Mat mask = desired.mask(r.scene().target);
+  BuiltinTargetDetector builtin(desired.image, mask);
+  ASSERT_EQ(builtin.name(), "features-akaze+orb");
+  EXPECT_TRUE(FeatureTargetDetector(desired.image, mask).detect(start.image).empty()) << "AKAZE alone finds it now";
+  const auto found = builtin.detect(start.image);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_GT(boxIou(found[0].box, start.boxes[static_cast<size_t>(r.scene().target)]), 0.9);
+  // Where AKAZE finds the target, its answer is the detector's.
+  const ClutteredFrame near = r.render(desiredCameraPose() * Eigen::Translation3d(0.02, -0.01, 0.05));
+  const auto akaze = FeatureTargetDetector(desired.image, mask).detect(near.image);
+  ASSERT_EQ(akaze.size(), 1u);
+  EXPECT_EQ(builtin.detect(near.image).front().box, akaze.front().box);
 }

@@ -240,7 +240,7 @@ TrialResult SimTrials::runCluttered(int index) const {
     desired.roi = d.boxes[static_cast<size_t>(target)];
     desired.roi_mask = d.mask(target);
     // The built-in detector, shown the desired view's target; it finds it again after a loss.
-    const auto detector = std::make_shared<FeatureTargetDetector>(d.image, desired.roi_mask);
+    const auto detector = std::make_shared<BuiltinTargetDetector>(d.image, desired.roi_mask);
     tracking = std::make_unique<RoiTracking>(makeBoxTracker(parseTrackerKind(config_.roi_tracker)), detector);
   }
   const std::unique_ptr<ServoMethod> method = factory_.make();

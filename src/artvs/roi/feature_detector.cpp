@@ -144,4 +144,45 @@ std::vector<Detection> FeatureTargetDetector::detect(const cv::Mat& frame, const
   return {d};
 }
 
+template <class Target>
+void BuiltinTargetDetector::build(const cv::Mat& reference, const Target& target, int min_inliers) {
+  std::string why;
+  for (const TargetFeatures f : {TargetFeatures::Akaze, TargetFeatures::Orb}) {
+    FeatureDetectorParams params;
+    params.features = f;
+    params.min_inliers = min_inliers;
+    try {
+      stages_.emplace_back(reference, target, params);
+    } catch (const Error& e) {
+      if (why.empty()) why = e.what();
+      if (std::string(e.what()).find("fewer than min_inliers") == std::string::npos) throw;  // bad input
+    }
+  }
+  if (stages_.empty()) throw Error(why);
+}
+
+BuiltinTargetDetector::BuiltinTargetDetector(const cv::Mat& reference, const cv::Rect2d& box, int min_inliers) {
+  build(reference, box, min_inliers);
+}
+
+BuiltinTargetDetector::BuiltinTargetDetector(const cv::Mat& reference, const cv::Mat& mask, int min_inliers) {
+  build(reference, mask, min_inliers);
+}
+
+std::string BuiltinTargetDetector::name() const {
+  const std::string prefix = "features-";
+  std::string n = prefix;
+  for (size_t i = 0; i < stages_.size(); ++i) {
+    if (i > 0) n.push_back('+');
+    n.append(stages_[i].name(), prefix.size());
+  }
+  return n;
+}
+
+std::vector<Detection> BuiltinTargetDetector::detect(const cv::Mat& frame, const std::string& prompt) {
+  for (FeatureTargetDetector& stage : stages_)
+    if (std::vector<Detection> found = stage.detect(frame, prompt); !found.empty()) return found;
+  return {};
+}
+
 }  // namespace artvs

@@ -36,9 +36,9 @@ DesiredTarget findDesiredTarget(const cv::Mat& desired, const TargetSource& sour
   if (source.detector) {
     t.detector = source.detector;
   } else if (t.mask.empty()) {
-    t.detector = std::make_shared<FeatureTargetDetector>(desired, t.box);
+    t.detector = std::make_shared<BuiltinTargetDetector>(desired, t.box);
   } else {
-    t.detector = std::make_shared<FeatureTargetDetector>(desired, t.mask);
+    t.detector = std::make_shared<BuiltinTargetDetector>(desired, t.mask);
   }
   return t;
 }

@@ -57,11 +57,21 @@ ClutteredScene makeClutteredScene(uint64_t seed, const ClutterParams& p) {
   const int crop_w = std::max(8, source.cols / 5);
   const int crop_h = std::max(6, static_cast<int>(std::lround(crop_w * p.object_height / p.object_width)));
   if (crop_w > source.cols || crop_h > source.rows) throw Error("cluttered scene: the object image is too small");
-  for (int i = 0; i < p.objects; ++i) {
-    SceneObject o;
+  const auto randomCrop = [&] {
     const int x0 = static_cast<int>(rng.below(static_cast<uint64_t>(source.cols - crop_w + 1)));
     const int y0 = static_cast<int>(rng.below(static_cast<uint64_t>(source.rows - crop_h + 1)));
-    o.texture = source(cv::Rect(x0, y0, crop_w, crop_h)).clone();
+    return cv::Rect(x0, y0, crop_w, crop_h);
+  };
+  for (int i = 0; i < p.objects; ++i) {
+    SceneObject o;
+    o.crop = randomCrop();
+    // Distractors are other faces of the photograph, never a piece of the target's own texture (a partial copy of
+    // the target is the target, for any detector).
+    for (int tries = 0; i > 0 && (o.crop & scene.objects.front().crop).area() > 0; ++tries) {
+      if (tries == 1000) throw Error("cluttered scene: no distractor crop apart from the target's");
+      o.crop = randomCrop();
+    }
+    o.texture = source(o.crop).clone();
     o.width_m = p.object_width;
     o.height_m = p.object_height;
     const double sx = i == 0 ? p.target_spread : p.spread_x, sy = i == 0 ? p.target_spread : p.spread_y;

@@ -16,6 +16,7 @@ namespace artvs {
 
 struct SceneObject {
   cv::Mat texture;  // 8-bit BGR; columns along the object's own x axis
+  cv::Rect crop;    // where the texture was cut from the object image
   double width_m = 0.16, height_m = 0.12;
   Eigen::Vector2d centre{0, 0};  // world x, y
   double yaw = 0;                // radians: the object's x axis from world x towards world y
