@@ -261,6 +261,10 @@ ServoNode::ServoNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   // ~stop: the zero twist leaves now, before the method has returned; the run is stopped when it has.
   services_.push_back(pnh_.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
       "stop", [this](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+        {
+          std::lock_guard<std::mutex> lock(publish_mutex_);
+          stopping_ = true;
+        }
         raise("stopped_by_user");
         return trigger(
             res,
@@ -268,6 +272,7 @@ ServoNode::ServoNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
               core_.stop("stopped_by_user");
               std::lock_guard<std::mutex> lock(publish_mutex_);
               pending_fault_.clear();
+              stopping_ = false;
             },
             "stop");
       }));
@@ -331,9 +336,10 @@ void ServoNode::onFrame(const sensor_msgs::ImageConstPtr& colour, const sensor_m
   const double node_s = ros::WallTime::now().toSec() - entry;
   std::lock_guard<std::mutex> lock(publish_mutex_);
   if (!colour->header.frame_id.empty()) frame_id_ = colour->header.frame_id;
-  if (!pending_fault_.empty()) {
-    // A stop or the watchdog spoke while the method computed: its zero is out; this command must not follow it.
-    r = core_.fault(pending_fault_, colour->header.stamp, frame_id_);
+  if (!pending_fault_.empty() || stopping_) {
+    // A stop or the watchdog spoke while the method computed (or a stop is on its way to the run): its zero is
+    // out; this command must not follow it.
+    r = core_.fault(stopping_ ? "stopped_by_user" : pending_fault_, colour->header.stamp, frame_id_);
     pending_fault_.clear();
   } else if (r.twist && node_s > timeout_s_) {
     // A command computed for longer than the watchdog timeout acts on a stale view of the scene: not sent.

@@ -108,6 +108,9 @@ class ServoNode {
   bool faulted_ = false;
   nlohmann::json last_state_;  // the state last published, for a zero sent while the method computes
   std::string pending_fault_;  // a fault raised while the method computed: applied to the run when it returns
+  // ~stop called and the run not stopped yet: every frame until then ends in a zero (with publish_mutex_ held). A
+  // frame that takes the core before the service does must not send a command after the stop's zero.
+  bool stopping_ = false;
   std::atomic<bool> running_{false};
   double last_publish_ms_ = 0;  // serialising and sending the previous frame's twist and state
   std::thread worker_;

@@ -249,7 +249,7 @@ TEST(Cli, ServoInTheRoiOfAClutteredScene) {
                                  artvs + " detect --serve --reference " + d + " --box " + box + "'");
   ASSERT_EQ(served.code, 0) << served.output;
   EXPECT_NE(served.output.find("roi: desired ["), std::string::npos) << served.output;
-  EXPECT_NE(served.output.find("(artvs-features-akaze)"), std::string::npos) << served.output;
+  EXPECT_NE(served.output.find("(artvs-features-akaze+orb)"), std::string::npos) << served.output;
   EXPECT_NE(served.output.find("correspondences: "), std::string::npos) << served.output;
   EXPECT_NE(runArtvs("servo" + common + " --method orb").code, 0);
   const CliRun outside = runArtvs("servo --desired " + d + " --current " + c + " --depth " + depth +
