@@ -382,6 +382,29 @@ TEST(RoiMode, PatchesOutsideTheMaskNeverMatch) {
   }
 }
 
+TEST(RoiMode, CurrentPaddingFramesBothCropsAlikeAtTheGoal) {
+  // At the goal the tracker gives the target's own box. Unpadded (the reference), the current crop is 1.2x smaller
+  // than the padded desired one: the two patch grids differ and pairs of the same view are off by up to a patch.
+  // Padded alike (roi_current_padding = roi_padding), the crops are the same pixels and every pair is exact.
+  const cv::Rect2d box(128, 128, 224, 160);
+  for (const double pad : {0.0, 0.1}) {
+    auto backbone = std::make_shared<BlockCodeBackbone>();
+    VitMethodParams p = roiParams();
+    p.roi_current_padding = pad;
+    VitVsMethod m(backbone, p);
+    m.setDesired(roiFrame(shiftedImage(0, 0), box), 3);
+    const MethodStep step = m.match(roiFrame(shiftedImage(0, 0), box));
+    ASSERT_GE(step.matches.size(), 20u);
+    double worst = 0;
+    for (const Correspondence& c : step.matches) worst = std::max(worst, (c.desired - c.current).norm());
+    if (pad == 0) EXPECT_GT(worst, 1.0) << "unpadded: the grids differ";
+    else EXPECT_LT(worst, 1e-9) << "padded alike: exact pairs";
+  }
+  VitMethodParams bad = roiParams();
+  bad.roi_current_padding = -0.1;
+  EXPECT_THROW(VitVsMethod(std::make_shared<BlockCodeBackbone>(), bad), Error);
+}
+
 TEST(RoiMode, TiledGridFollowsTheBoxAspectWithItsQuota) {
   // A 512 x 200 box: 2 x 1 tiles of 256 (the reference's ceil(W / S) x ceil(H / S)). K = 6 gives the ROI quota
   // K_t = max(1, floor(6 / 2)) = 3 per tile; the full-image quota max(4, 3) = 4 would give 4 + 2.

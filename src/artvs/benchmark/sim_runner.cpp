@@ -124,6 +124,7 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
     j["roi"] = c.method.vit.roi;
     if (c.method.vit.roi) {
       j["roi_tracker"] = c.roi_tracker;
+      j["roi_current_padding"] = c.method.vit.roi_current_padding;
       j["roi_detector"] = c.roi_detector;
       j["roi_lost_iterations"] = r.roi_lost_iterations;
       j["roi_redetections"] = r.roi_redetections;

@@ -34,6 +34,7 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"clutter_moved", "cluttered scene: the distractors moved between the desired view and the run (true/false)"},
       {"roi", "ViT methods: ROI mode, match inside the target's tracked box (true/false; needs scene cluttered)"},
       {"roi_tracker", "ROI mode's box tracker: csrt | kcf | mil | flow"},
+      {"roi_current_padding", "ROI mode: pad the tracked box by this fraction of its size (0: the reference)"},
       {"roi_detector", "ROI mode's detector for the start and re-detection: builtin"},
       {"clock", "fixed | wall | fps:F"},
       {"max_iterations", "iteration cap"},
@@ -173,6 +174,7 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "clutter_moved") c.clutter.moved_distractors = toBool(key, v);
     else if (key == "roi") c.method.vit.roi = toBool(key, v);
     else if (key == "roi_tracker") c.roi_tracker = v;
+    else if (key == "roi_current_padding") c.method.vit.roi_current_padding = toDouble(key, v);
     else if (key == "roi_detector") c.roi_detector = v;
     else if (key == "clock") c.trial.clock = SimClock::parse(v);
     else if (key == "max_iterations") c.trial.max_iterations = static_cast<int>(toInt(key, v));

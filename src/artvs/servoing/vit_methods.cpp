@@ -23,6 +23,8 @@ void validate(const VitMethodParams& p) {
   if (p.align_size < 0) throw Error("ViT method: align_size must be 0 (the single-pass input) or positive");
   if (p.min_matches < 1) throw Error("ViT method: min_matches must be at least 1");
   if (!(p.roi_padding >= 0 && p.roi_padding <= 1)) throw Error("ViT method: roi_padding must lie in [0, 1]");
+  if (!(p.roi_current_padding >= 0 && p.roi_current_padding <= 1))
+    throw Error("ViT method: roi_current_padding must lie in [0, 1]");
   if (p.roi_max_side < 1) throw Error("ViT method: roi_max_side must be at least 1");
   validate(alignmentParams(p, {}));
 }
@@ -159,7 +161,8 @@ struct CurrentView {
 CurrentView currentView(const Frame& current, const VitMethodParams& p, const std::string& method) {
   if (!p.roi) return {current.image, {0, 0}};
   if (!current.roi) throw Error(method + ": ROI mode needs the current frame's tracked box");
-  const cv::Rect r = pixelRect(*current.roi, current.image.size());
+  const cv::Size size = current.image.size();
+  const cv::Rect r = pixelRect(padBox(clipBox(*current.roi, size), p.roi_current_padding, size), size);
   return {current.image(r), r.tl()};
 }
 

@@ -44,6 +44,9 @@ struct VitMethodParams {
   // from the unpadded desired box, each side clamped to [1, roi_max_side], K_t = max(1, floor(K / tiles)).
   bool roi = false;
   double roi_padding = 0.1;
+  // The current crop is the tracked box padded by this (0: the reference, which pads the goal box only). Equal to
+  // roi_padding, both crops frame the target alike, so that at the goal they hold the same patch grid.
+  double roi_current_padding = 0;
   int roi_max_side = 5;
   int min_matches = 4;          // fewer: empty correspondences (the caller publishes zero velocity)
   Phase phase = Phase::Coarse;  // ART-VS: the phase a run starts in (tiled: offline steps, a restart near the goal)
