@@ -59,7 +59,7 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
   report "Issue 26: ART-VS (built-in backbone) among distractors, ROI mode (flow tracker, built-in detector) against the full image on the same cluttered-scene trials, fixed clock" \
     results/roi/artvs.builtin.{roi-flow,full}.cluttered.s25.jsonl
   report "Issue 26: the same with the distractors moved between the desired view and the run (--clutter-moved true)" \
-    results/roi/artvs.builtin.{roi-flow,full}.cluttered-moved.s25.jsonl
+    results/roi/artvs.builtin.{roi-flow,roi-flow-pad,full}.cluttered-moved.s25.jsonl
   if [ -s results/roi/tracking.i100.f30.md ]; then
     printf '## Issue 26: ROI tracking benchmark, 100 cluttered-scene instances of 30 frames at 1440 x 1080 (IoU and Dice of the boxes over all scored frames)\n\n'
     cat results/roi/tracking.i100.f30.md
