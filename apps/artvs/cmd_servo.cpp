@@ -1,7 +1,6 @@
 // artvs servo: one servo step on the user's own images: correspondences, the IBVS twist, and an overlay picture.
 #include <cstdio>
 #include <iostream>
-#include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -129,8 +128,7 @@ void addServoCommand(CLI::App& app) {
         throw Error("--detect-with gives the boxes itself: no --roi, --roi-mask or --current-roi with it");
       mc.vit.roi = true;
       ExternalDetectorParams dp;
-      std::istringstream words(o->detect_with);
-      for (std::string w; words >> w;) dp.argv.push_back(w);
+      dp.argv = splitCommand(o->detect_with);
       TargetSource source;
       source.detector = std::make_shared<ExternalDetector>(dp);
       source.prompt = o->prompt;

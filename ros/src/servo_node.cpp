@@ -2,7 +2,6 @@
 
 #include <cstdio>
 #include <fstream>
-#include <sstream>
 
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -78,8 +77,7 @@ ServoCore::ServoCore(const ros_io::ParamLookup& p) {
     }
     if (!detect_with.empty()) {
       ExternalDetectorParams dp;
-      std::istringstream words(detect_with);
-      for (std::string w; words >> w;) dp.argv.push_back(w);
+      dp.argv = splitCommand(detect_with);
       // Started here, on the node's main thread, which lives as long as the detector (its parent-death signal).
       roi_source_.detector = std::make_shared<ExternalDetector>(dp);
     }

@@ -360,3 +360,12 @@ TEST_F(ExternalDetectorTest, ChildDiesWithItsParent) {
   EXPECT_TRUE(WIFSIGNALED(status));
   EXPECT_EQ(WTERMSIG(status), SIGKILL);
 }
+
+TEST(SplitCommand, WordsAsAShellSplitsThemWithoutCommandSubstitution) {
+  EXPECT_EQ(splitCommand("python3 my_wrapper.py --model sam3"),
+            (std::vector<std::string>{"python3", "my_wrapper.py", "--model", "sam3"}));
+  EXPECT_EQ(splitCommand("'/opt/my models/run.sh' \"a b\" c\\ d"),
+            (std::vector<std::string>{"/opt/my models/run.sh", "a b", "c d"}));
+  for (const char* bad : {"", "   ", "run $(rm -rf x)", "run `id`", "a | b", "run 'unterminated"})
+    EXPECT_THROW(splitCommand(bad), Error) << bad;
+}

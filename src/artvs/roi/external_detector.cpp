@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <wordexp.h>
 
 #include <algorithm>
 #include <array>
@@ -120,6 +121,22 @@ class ScopedSigpipeBlock {
 };
 
 }  // namespace
+
+std::vector<std::string> splitCommand(const std::string& command) {
+  wordexp_t words{};
+  const int rc = wordexp(command.c_str(), &words, WRDE_NOCMD);
+  if (rc != 0) {
+    if (rc == WRDE_NOSPACE) wordfree(&words);
+    const char* why = rc == WRDE_CMDSUB    ? "command substitution is not allowed"
+                      : rc == WRDE_BADCHAR ? "an unquoted | & ; < > ( ) { } or newline"
+                                           : "bad syntax (an unmatched quote?)";
+    throw Error("detector command '" + command + "': " + why);
+  }
+  std::vector<std::string> argv(words.we_wordv, words.we_wordv + words.we_wordc);
+  wordfree(&words);
+  if (argv.empty()) throw Error("detector command is empty");
+  return argv;
+}
 
 ExternalDetector::ExternalDetector(const ExternalDetectorParams& params) : params_(params) {
   if (params_.argv.empty()) throw Error("external detector: no program given (argv is empty)");

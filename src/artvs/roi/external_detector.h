@@ -36,6 +36,11 @@ struct ExternalDetectorParams {
   int max_restarts = 3;           // failures in a row after which detect() no longer restarts the child
 };
 
+// The words of a detector command line as a shell splits them (wordexp(3): quotes and backslashes group words, so
+// a path with spaces stays one argument; variables expand), with command substitution refused. An Error for an
+// empty command or bad syntax.
+std::vector<std::string> splitCommand(const std::string& command);
+
 class ExternalDetector : public TargetDetector {
  public:
   // Starts the program and waits for its ready line: an Error when it cannot be started, exits or times out first.

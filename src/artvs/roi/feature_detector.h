@@ -65,7 +65,6 @@ class BuiltinTargetDetector : public TargetDetector {
   BuiltinTargetDetector(const cv::Mat& reference, const cv::Mat& mask, int min_inliers = 12);
   std::string name() const override;  // "features-akaze+orb" (or one of the two)
   std::vector<Detection> detect(const cv::Mat& frame, const std::string& prompt = {}) override;
-  const std::vector<FeatureTargetDetector>& stages() const { return stages_; }
 
  private:
   template <class Target>
