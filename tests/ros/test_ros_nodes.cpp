@@ -278,8 +278,12 @@ TEST(Ros, StopAnswersWithAZeroTwistWhileTheMethodComputes) {
   }
   std::sort(method_ms.begin(), method_ms.end());
   const double method_median = method_ms[method_ms.size() / 2];
-  for (const double ms : stop_ms)
-    EXPECT_LT(ms, 0.3 * method_median) << "stop waited for the method (median method " << method_median << " ms)";
+  // The median of the five stops: a stop that waited for the method would take half a method step on average; one
+  // stop delayed by the scheduler on a loaded machine (seen: 25-120 ms for the first under -j2) does not move it.
+  std::vector<double> sorted_stops = stop_ms;
+  std::sort(sorted_stops.begin(), sorted_stops.end());
+  EXPECT_LT(sorted_stops[sorted_stops.size() / 2], 0.3 * method_median)
+      << "stop waited for the method (median method " << method_median << " ms)";
   std::printf("stop -> zero twist: ");
   for (const double ms : stop_ms) std::printf("%.1f ", ms);
   std::printf("ms; method median %.1f ms\n", method_median);
