@@ -60,6 +60,8 @@ class Inbox {
     std::lock_guard<std::mutex> lock(mutex_);
     return arrivals_;
   }
+  // The publisher is connected: a message it sends from now on reaches this inbox.
+  bool connected() const { return sub_.getNumPublishers() > 0; }
   void clear() {
     std::lock_guard<std::mutex> lock(mutex_);
     all_.clear();
@@ -301,11 +303,12 @@ TEST(Ros, BadInputGivesADiagnosticAndAZeroTwist) {
   ros::Publisher info = nh.advertise<sensor_msgs::CameraInfo>("/color/camera_info", 1);
   ros::Publisher desired = nh.advertise<sensor_msgs::Image>("/desired/image", 1, true);
   ChildProcess& servo = world.start("artvs_servo_node", {"_method:=orb", "_autostart:=true", "_timeout:=0.5"});
-  // Every input connected before the first frame: a depth or camera info sent before its subscriber is there is
-  // lost, and the synchroniser never answers that frame (seen on a loaded machine).
+  // Every link connected before the first frame, both ways: a depth or camera info sent before its subscriber is
+  // there is lost, and the synchroniser never answers that frame; a state published before this process's inbox is
+  // connected is lost too, and the frame looks unanswered (both seen on a loaded machine; CI failed on the second).
   ASSERT_TRUE(waitFor(30, [&] {
     return colour.getNumSubscribers() > 0 && depth.getNumSubscribers() > 0 && info.getNumSubscribers() > 0 &&
-           desired.getNumSubscribers() > 0;
+           desired.getNumSubscribers() > 0 && states.connected() && twists.connected();
   }));
 
   const int w = 320, h = 240;
@@ -447,7 +450,7 @@ TEST(Ros, RoiModeServoesInTheTrackedBoxAndRefusesABadBox) {
   states.clear();
   ros::Publisher desired = world.nh().advertise<sensor_msgs::Image>("/desired/image", 1, true);
   ChildProcess& bad_box = world.start("artvs_servo_node", {"_method:=artvs", "_roi_box:=5000,5000,10,10"});
-  ASSERT_TRUE(waitFor(30, [&] { return desired.getNumSubscribers() > 0; }));
+  ASSERT_TRUE(waitFor(30, [&] { return desired.getNumSubscribers() > 0 && states.connected(); }));
   cv::Mat image(480, 640, CV_8UC3);
   cv::randu(image, 0, 255);
   desired.publish(ros_io::imageMessage(image, "bgr8", std_msgs::Header()));
