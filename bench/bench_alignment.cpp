@@ -1,8 +1,9 @@
-// What the rotation alignment options, the coarse match filter and the tiled match refinement cost with the
-// built-in backbone (issue 25). Alignment runs once per run, so it is set against one servo iteration; the filter
-// and the refinement run every coarse or tiled iteration, so each is set against the same iteration without it
-// (the target: at most +10 %). One rendered benchmark pose of the default poster, single-threaded, every case timed
-// in this run (ratios, not absolute times, are the figures).
+// What the rotation alignment options, the coarse match filter, the tiled match refinement and the coarse phase at
+// 512 x 512 cost with the built-in backbone (issue 25). Alignment runs once per run, so it is set against one servo
+// iteration; the filter and the refinement run every coarse or tiled iteration, so each is set against the same
+// iteration without it (the target: at most +10 %); the coarse input size is a setting, set against both phases at
+// their defaults. One rendered benchmark pose of the default poster, single-threaded, every case timed in this run
+// (ratios, not absolute times, are the figures).
 // Usage: bench_alignment [--repeats N]
 #include <algorithm>
 #include <cstdio>
@@ -53,9 +54,11 @@ int main(int argc, char** argv) {
   std::shared_ptr<Backbone> coarse = openBackbone("builtin", one_thread);
   std::shared_ptr<Backbone> tiles = openBackbone("builtin-centred", one_thread);
 
-  const auto method = [&](const std::string& alignment, MatchFilter filter, Phase phase, bool refine = false) {
+  const auto method = [&](const std::string& alignment, MatchFilter filter, Phase phase, bool refine = false,
+                          int coarse_side = 0) {
     VitMethodParams p;
     applyAlignmentPreset(alignment, p);
+    p.size = {coarse_side, coarse_side};
     p.match_filter = filter;
     p.phase = phase;
     p.refine_matches = refine;
@@ -66,6 +69,7 @@ int main(int argc, char** argv) {
   auto paper = method("paper", MatchFilter::None, Phase::Coarse);
   auto fine = method("fine", MatchFilter::None, Phase::Coarse);
   auto filtered = method("paper", MatchFilter::Homography, Phase::Coarse);
+  auto coarse512 = method("paper", MatchFilter::None, Phase::Coarse, false, 512);
   auto tiled = method("paper", MatchFilter::None, Phase::Tiled);
   auto refined = method("paper", MatchFilter::None, Phase::Tiled, true);
   tiled->match(current);  // caches the desired tiles
@@ -75,6 +79,7 @@ int main(int argc, char** argv) {
   const double align_fine = medianSeconds(repeats, [&] { fine->alignRotation(current); });
   const double coarse_plain = medianSeconds(3 * repeats, [&] { paper->match(current); });
   const double coarse_filtered = medianSeconds(3 * repeats, [&] { filtered->match(current); });
+  const double coarse_at_512 = medianSeconds(3 * repeats, [&] { coarse512->match(current); });
   const double tiled_step = medianSeconds(repeats, [&] { tiled->match(current); });
   const double tiled_refined = medianSeconds(repeats, [&] { refined->match(current); });
 
@@ -85,6 +90,8 @@ int main(int argc, char** argv) {
   std::printf("coarse iteration, method only:                    %8.2f ms\n", 1e3 * coarse_plain);
   std::printf("coarse iteration with match_filter homography:    %8.2f ms  = %.3f x without\n", 1e3 * coarse_filtered,
               coarse_filtered / coarse_plain);
+  std::printf("coarse iteration at 512 x 512 (size 512):         %8.2f ms  = %.3f x at 256, %.3f x a tiled one\n",
+              1e3 * coarse_at_512, coarse_at_512 / coarse_plain, coarse_at_512 / tiled_step);
   std::printf("tiled iteration (6 x 6), method only:             %8.2f ms\n", 1e3 * tiled_step);
   std::printf("tiled iteration with refine_matches:              %8.2f ms  = %.3f x without\n", 1e3 * tiled_refined,
               tiled_refined / tiled_step);

@@ -47,7 +47,7 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"phase", "ART-VS: the phase a run starts in: coarse | tiled"},
       {"tau", "ART-VS phase switch threshold"},
       {"grid", "ART-VS tile grid n (0: from the image size)"},
-      {"size", "ViT-VS single-pass input WxH or S (default: backbone native)"},
+      {"size", "single-pass input WxH or S of ViT-VS and of the ART-VS coarse phase (default: backbone native)"},
       {"binning", "3x3 descriptor binning (true/false)"},
       {"alignment",
        "rotation alignment settings: paper (quarter turns) | fine (30-degree candidates, consistent score, refined, "
