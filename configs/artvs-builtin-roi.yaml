@@ -1,6 +1,6 @@
 # Issue 26: ART-VS on the built-in backbone in ROI mode, among distractors (a cluttered scene per trial). Reproduce
-# the servo table (results/roi/README.md) with
-#   artvs sim --config configs/artvs-builtin-roi.yaml --stride 25 --out results/roi/artvs.builtin.roi-flow.cluttered.s25.jsonl
+# the servo table (results/README.md, issue 26) with
+#   artvs sim --config configs/artvs-builtin-roi.yaml --stride 5 --out results/roi/artvs.builtin.roi-flow.cluttered.s5.jsonl
 # and the full-image row beside it with --roi false --label artvs-builtin-full.
 label: artvs-builtin-roi-flow
 method: artvs
@@ -13,3 +13,6 @@ clock: fixed
 roi: true
 roi_tracker: flow
 roi_detector: builtin
+# No box at all (tracker, detector and cached box failed): none as in the reference (zero command); full_image
+# matches the whole frame against the target's masked features until the detector finds it.
+roi_fallback: none
