@@ -850,6 +850,7 @@ PYBIND11_MODULE(artvs, m) {
       .def_readonly("dropped_depth", &IbvsOutput::dropped_depth)
       .def_readonly("rank", &IbvsOutput::rank)
       .def_readonly("smallest_singular_value", &IbvsOutput::smallest_singular_value)
+      .def_readonly("outliers", &IbvsOutput::outliers, "robust law: points of zero weight")
       .def_readonly("valid", &IbvsOutput::valid, "False: the iteration was skipped and the command is zero")
       .def_readonly("reason", &IbvsOutput::reason);
 
@@ -857,7 +858,7 @@ PYBIND11_MODULE(artvs, m) {
   py::class_<PyController>(m, "IbvsController",
                            "The IBVS law (paper eq. 1-2): stateful through its velocity smoothing; one per run.")
       .def(py::init([](const CameraIntrinsics& camera, double gain, double ema_alpha, double clip, double min_depth,
-                       double max_depth, int min_points, double pinv_tolerance) {
+                       double max_depth, int min_points, double pinv_tolerance, bool robust) {
              IbvsParams p;
              p.gain = gain;
              p.ema_alpha = ema_alpha;
@@ -866,12 +867,13 @@ PYBIND11_MODULE(artvs, m) {
              p.max_depth = max_depth;
              p.min_points = min_points;
              p.pinv_tolerance = pinv_tolerance;
+             p.robust = robust;
              return std::make_unique<PyController>(IbvsController(camera, p));
            }),
            py::arg("camera"), py::arg("gain") = ibvs_defaults.gain, py::arg("ema_alpha") = ibvs_defaults.ema_alpha,
            py::arg("clip") = ibvs_defaults.clip, py::arg("min_depth") = ibvs_defaults.min_depth,
            py::arg("max_depth") = ibvs_defaults.max_depth, py::arg("min_points") = ibvs_defaults.min_points,
-           py::arg("pinv_tolerance") = ibvs_defaults.pinv_tolerance)
+           py::arg("pinv_tolerance") = ibvs_defaults.pinv_tolerance, py::arg("robust") = ibvs_defaults.robust)
       .def("update", &PyController::update, py::arg("matches"), py::arg("depth"),
            "The camera twist from correspondences (Matches) and the current depth map (float32 H x W, metres).")
       .def(
@@ -893,6 +895,7 @@ PYBIND11_MODULE(artvs, m) {
         d["max_depth"] = p.max_depth;
         d["min_points"] = p.min_points;
         d["pinv_tolerance"] = p.pinv_tolerance;
+        d["robust"] = p.robust;
         return d;
       });
 

@@ -8,6 +8,7 @@
 #include "artvs/servoing/ibvs.h"
 
 #ifdef ARTVS_HAVE_VISP
+#include <visp3/core/vpRobust.h>
 #include <visp3/visual_features/vpFeaturePoint.h>
 #include <visp3/vs/vpServo.h>
 #endif
@@ -240,4 +241,57 @@ TEST(Ibvs, ClosedLoopOnExactPointsConverges) {
     current = integrateBodyTwist(current, out.command, 0.5);
   }
   EXPECT_LT((current.translation() - desired.translation()).norm(), 2e-3);
+}
+
+// The robust law's weights against ViSP's own M-estimator (vpRobust, Tukey), outliers included, both medians (odd
+// and even counts) and the scale floor.
+TEST(Ibvs, TukeyWeightsMatchVispRobust) {
+#ifndef ARTVS_HAVE_VISP
+  GTEST_SKIP() << "ViSP not available: reference comparison skipped";
+#else
+  for (uint64_t seed = 0; seed < 12; ++seed) {
+    Rng rng(seed);
+    const int n = 20 + static_cast<int>(seed % 2);  // even and odd counts
+    std::vector<double> r(static_cast<size_t>(n));
+    for (double& v : r) v = std::abs(rng.normal()) * 2.0 + 1.0;
+    for (int i = 0; i < 3; ++i) r[static_cast<size_t>(i) * 5] += 40.0 * (i + 1);  // gross outliers
+    const double floor = seed < 6 ? 0.5 : 5.0;  // the second half: the floor is the scale
+    const std::vector<double> ours = tukeyWeights(r, floor);
+    vpColVector residues(static_cast<unsigned>(n)), weights(static_cast<unsigned>(n));
+    for (int i = 0; i < n; ++i) residues[static_cast<unsigned>(i)] = r[static_cast<size_t>(i)];
+    vpRobust robust;
+    robust.setMinMedianAbsoluteDeviation(floor);
+    robust.MEstimator(vpRobust::TUKEY, residues, weights);
+    for (int i = 0; i < n; ++i)
+      EXPECT_NEAR(ours[static_cast<size_t>(i)], weights[static_cast<unsigned>(i)], 1e-9) << "seed " << seed << " " << i;
+    EXPECT_EQ(ours[0], 0.0) << "a gross outlier keeps no weight";
+  }
+#endif
+  EXPECT_TRUE(tukeyWeights({}, 1.0).empty());
+}
+
+// A few wrong correspondences among consistent ones: the robust law gives them no weight, so its command is the
+// command of the consistent ones alone; the plain law is pulled away by them.
+TEST(Ibvs, RobustLawIgnoresAFewWrongCorrespondences) {
+  auto s = randomScenario(5, 24);
+  for (auto& m : s.matches) m.desired = m.current + Eigen::Vector2d(2.0, -1.0);  // one coherent small error
+  Correspondences with_outliers = s.matches, inliers;
+  for (int i = 0; i < 3; ++i) with_outliers[static_cast<size_t>(i) * 7].desired += Eigen::Vector2d(60.0, 35.0 * i);
+  for (size_t i = 0; i < s.matches.size(); ++i)
+    if (i % 7 != 0 || i > 14) inliers.push_back(s.matches[i]);
+  ASSERT_EQ(inliers.size(), 21u);
+  IbvsParams plain, robust;
+  robust.robust = true;
+  const IbvsOutput clean = IbvsController(testCamera(), plain).update(inliers, s.depth);
+  const IbvsOutput pulled = IbvsController(testCamera(), plain).update(with_outliers, s.depth);
+  const IbvsOutput kept = IbvsController(testCamera(), robust).update(with_outliers, s.depth);
+  ASSERT_TRUE(clean.valid && pulled.valid && kept.valid);
+  EXPECT_LT((kept.raw - clean.raw).norm(), 1e-9 * clean.raw.norm());
+  EXPECT_EQ(kept.outliers, 3);
+  EXPECT_EQ(pulled.outliers, 0);
+  EXPECT_GT((pulled.raw - clean.raw).norm(), 0.5 * clean.raw.norm());
+  // Without outliers (equal error norms: every weight 1) the robust law is the plain one.
+  const IbvsOutput same = IbvsController(testCamera(), robust).update(inliers, s.depth);
+  EXPECT_EQ(same.outliers, 0);
+  EXPECT_LT((same.raw - clean.raw).norm(), 1e-9 * clean.raw.norm());
 }

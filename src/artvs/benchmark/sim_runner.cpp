@@ -85,6 +85,7 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
   j["perturbed"] = c.perturb;
   j["overflow"] = c.perturbation.overflow == Overflow::Wrap ? "wrap" : "clip";
   j["clock"] = c.trial.clock.toString();
+  if (c.trial.ibvs.robust) j["robust_control"] = true;  // absent: the paper's plain law (every older record)
   j["poster"] = recordedPoster(c);
   if (c.scene != "poster") {
     j["scene"] = c.scene;

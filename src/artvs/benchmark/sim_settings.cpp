@@ -40,6 +40,7 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"clock", "fixed | wall | fps:F"},
       {"max_iterations", "iteration cap"},
       {"gain", "IBVS gain lambda"},
+      {"robust_control", "IBVS with Tukey weights on the points' errors, outliers lose their pull (true/false; false: the paper)"},
       {"matches", "correspondences K per iteration"},
       {"ratio", "Lowe's ratio test threshold (SIFT)"},
       {"align_matches", "pairs per candidate angle in rotation alignment"},
@@ -181,6 +182,7 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "clock") c.trial.clock = SimClock::parse(v);
     else if (key == "max_iterations") c.trial.max_iterations = static_cast<int>(toInt(key, v));
     else if (key == "gain") c.trial.ibvs.gain = toDouble(key, v);
+    else if (key == "robust_control") c.trial.ibvs.robust = toBool(key, v);
     else if (key == "matches") c.method.vit.matches = c.method.classical.matches = static_cast<int>(toInt(key, v));
     else if (key == "ratio") c.method.classical.ratio = toDouble(key, v);
     else if (key == "tau") c.method.vit.tau = toDouble(key, v);

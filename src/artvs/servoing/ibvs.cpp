@@ -1,5 +1,6 @@
 #include "artvs/servoing/ibvs.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/SVD>
@@ -32,6 +33,30 @@ Eigen::MatrixXd pseudoInverse(const Eigen::MatrixXd& A, double relative_toleranc
   return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
 }
 
+namespace {
+
+double median(std::vector<double> v) {  // the lower median for an even count, as ViSP's vpRobust selects it
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>((v.size() - 1) / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+}  // namespace
+
+std::vector<double> tukeyWeights(const std::vector<double>& residuals, double min_sigma) {
+  if (residuals.empty()) return {};
+  const double med = median(residuals);
+  std::vector<double> deviation(residuals.size());
+  for (size_t i = 0; i < residuals.size(); ++i) deviation[i] = std::abs(residuals[i] - med);
+  const double sigma = std::max(1.4826 * median(deviation), min_sigma);
+  std::vector<double> w(residuals.size(), 0.0);
+  for (size_t i = 0; i < residuals.size(); ++i) {
+    const double u = deviation[i] / (4.6851 * sigma);
+    if (u <= 1) w[i] = (1 - u * u) * (1 - u * u);
+  }
+  return w;
+}
+
 IbvsController::IbvsController(const CameraIntrinsics& camera, const IbvsParams& params)
     : camera_(camera), params_(params) {}
 
@@ -60,7 +85,20 @@ IbvsOutput IbvsController::update(const PointFeatures& f) {
     e[2 * i] = f.x[i] - f.xd[i];
     e[2 * i + 1] = f.y[i] - f.yd[i];
   }
-  const Eigen::MatrixXd L = interactionMatrix(f.x, f.y, f.Z);
+  Eigen::MatrixXd L = interactionMatrix(f.x, f.y, f.Z);
+  if (params_.robust) {
+    // One weight per point, from its error's norm in pixels (both of its rows carry it).
+    std::vector<double> norms(static_cast<size_t>(k));
+    for (Eigen::Index i = 0; i < k; ++i)
+      norms[static_cast<size_t>(i)] = std::hypot(e[2 * i] * camera_.fx, e[2 * i + 1] * camera_.fy);
+    const std::vector<double> w = tukeyWeights(norms, params_.robust_min_sigma_px);
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const double wi = w[static_cast<size_t>(i)];
+      out.outliers += wi == 0 ? 1 : 0;
+      L.middleRows(2 * i, 2) *= wi;
+      e.segment(2 * i, 2) *= wi;
+    }
+  }
   Eigen::VectorXd singular_values;
   out.raw = -params_.gain * pseudoInverse(L, params_.pinv_tolerance, &out.rank, &singular_values) * e;
   out.smallest_singular_value = singular_values.size() ? singular_values[singular_values.size() - 1] : 0.0;

@@ -1,6 +1,9 @@
 #pragma once
 // The IBVS control law shared by every method (paper eq. 1-2, METHOD.md section 6): interaction matrix at the
-// current points and depths, SVD pseudo-inverse, gain, exponential smoothing and per-component clipping.
+// current points and depths, SVD pseudo-inverse, gain, exponential smoothing and per-component clipping; optionally
+// M-estimator weights on the points (statistically robust IBVS, Comport, Marchand & Chaumette 2006).
+#include <vector>
+
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -19,7 +22,15 @@ struct IbvsParams {
   double max_depth = 50.0;
   int min_points = 4;            // fewer valid points: skip the iteration, publish zero
   double pinv_tolerance = 1e-6;  // singular values below tolerance * largest are treated as zero
+  // Robust law: v = -lambda (W L)+ W e with Tukey weights of the points' error norms (tukeyWeights), so a few wrong
+  // correspondences lose their pull instead of biasing the pose (off: the paper's plain law).
+  bool robust = false;
+  double robust_min_sigma_px = 0.5;  // the weights' scale never drops below this (pixels): noise is not an outlier
 };
+
+// Tukey biweight of each residual, as ViSP's vpRobust::MEstimator(TUKEY): centred on the median, scale sigma =
+// 1.4826 x the median absolute deviation (at least min_sigma), w = (1 - (r / 4.6851 sigma)^2)^2, 0 beyond.
+std::vector<double> tukeyWeights(const std::vector<double>& residuals, double min_sigma);
 
 // Interaction matrix (2K x 6) of K normalised points x, y at depths Z (current-point depth).
 Eigen::MatrixXd interactionMatrix(const Eigen::VectorXd& x, const Eigen::VectorXd& y, const Eigen::VectorXd& Z);
@@ -38,6 +49,7 @@ struct IbvsOutput {
   // matrix at the pseudo-inverse tolerance, and its smallest singular value (near 0: a degenerate point layout).
   int rank = 0;
   double smallest_singular_value = 0;
+  int outliers = 0;  // robust law: points of zero weight
   bool valid = false;  // false: iteration skipped, command is zero
   std::string reason;  // why it was skipped
 };
