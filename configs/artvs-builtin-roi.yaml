@@ -13,6 +13,3 @@ clock: fixed
 roi: true
 roi_tracker: flow
 roi_detector: builtin
-# No box at all (tracker, detector and cached box failed): none as in the reference (zero command); full_image
-# matches the whole frame against the target's masked features until the detector finds it.
-roi_fallback: none

@@ -84,7 +84,6 @@ ServoCore::ServoCore(const ros_io::ParamLookup& p) {
     roi_source_.prompt = param(p, "roi_prompt", std::string());
     if (!roi_source_.given()) throw Error("the ROI mode (~roi) needs ~roi_box, ~roi_mask or ~roi_detect_with");
     roi_tracker_ = parseTrackerKind(sim.roi_tracker);
-    roi_tracking_ = roiTrackingParams(sim);  // preset key roi_fallback
     roi_tracking_.prompt = roi_source_.prompt;
     roi_tracking_.cached_frames = param(p, "roi_cached_frames", roi_tracking_.cached_frames);
     roi_mode_ = true;

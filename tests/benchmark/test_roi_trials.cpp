@@ -49,29 +49,6 @@ TEST(RoiTrials, TrackedBoxesFeedTheMethodAndTheTrialReplays) {
   EXPECT_EQ(f.et0_cm, a.et0_cm);
 }
 
-// Trial 5 starts where the built-in detector cannot find the target (its committed record: no_matches after 10
-// lost iterations). roi_fallback full_image matches the whole frame instead, so the method gets correspondences.
-TEST(RoiTrials, FullImageFallbackServoesWhileTheDetectorFindsNothing) {
-  if (!haveImages()) GTEST_SKIP() << "visp-images-data not installed";
-  SimRunConfig config = roiConfig(true);
-  config.trial.max_iterations = 4;
-  const SimTrials reference(config);
-  const TrialResult lost = reference.run(5);
-  EXPECT_EQ(lost.roi_lost_iterations, 4);
-  EXPECT_EQ(lost.skipped_iterations, 4);
-  EXPECT_EQ(lost.roi_full_image_iterations, 0);
-  EXPECT_EQ(reference.record(lost)["roi_fallback"], "none");
-  config.roi_fallback = "full_image";
-  const SimTrials fallback(config);
-  const TrialResult whole = fallback.run(5);
-  EXPECT_EQ(whole.roi_lost_iterations, 0);
-  EXPECT_GE(whole.roi_full_image_iterations, 1);
-  EXPECT_LT(whole.skipped_iterations, 4);
-  const nlohmann::json j = fallback.record(whole);
-  EXPECT_EQ(j["roi_fallback"], "full_image");
-  EXPECT_EQ(j["roi_full_image_iterations"], whole.roi_full_image_iterations);
-}
-
 TEST(RoiTrials, SettingsThatCannotWorkAreErrors) {
   auto expectError = [](SimSettings s, const std::string& part) {
     try {
@@ -95,8 +72,6 @@ TEST(RoiTrials, SettingsThatCannotWorkAreErrors) {
   expectError({{"method", "artvs"}, {"scene", "cluttered"}, {"roi", "true"}, {"roi_tracker", "lighttrack"}},
               "csrt, kcf, mil or flow");
   expectError({{"method", "artvs"}, {"scene", "cluttered"}, {"roi", "true"}, {"roi_detector", "sam3"}}, "builtin");
-  expectError({{"method", "artvs"}, {"scene", "cluttered"}, {"roi", "true"}, {"roi_fallback", "nearest"}},
-              "none or full_image");
 }
 
 TEST(TrackingBenchmark, OracleStartsExactAndRecordsEveryFrame) {

@@ -221,38 +221,6 @@ TEST(RoiTracking, CachedBoxForTenFramesThenLost) {
   EXPECT_EQ(detector->calls, 11);  // it kept trying to detect
 }
 
-// full_image_when_lost: a detector that cannot find the target from the start gives the whole frame (not nothing),
-// every frame until it finds the target; from then on the tracker's boxes, as without the option.
-TEST(RoiTracking, FullImageWhenLostUntilTheFirstDetection) {
-  const cv::Mat frame = cv::Mat::zeros(480, 640, CV_8UC3);
-  auto detector = std::make_shared<ListedDetector>(
-      std::vector<std::vector<Detection>>{{}, {}, {}, {{{200, 150, 60, 40}, 0.7, {}}}});
-  RoiTrackingParams params;
-  params.full_image_when_lost = true;
-  RoiTracking roi(std::make_unique<ScriptedTracker>(std::vector<std::optional<cv::Rect2d>>{cv::Rect2d(205, 150, 60, 40)}),
-                  detector, params);
-  for (int i = 0; i < 3; ++i) {
-    const RoiUpdate u = roi.update(frame);
-    EXPECT_EQ(u.source, RoiSource::FullImage) << i;
-    ASSERT_TRUE(u.box) << i;
-    EXPECT_EQ(*u.box, cv::Rect2d(0, 0, 640, 480)) << i;
-    EXPECT_NE(u.reason.find("found no target"), std::string::npos) << u.reason;
-  }
-  EXPECT_STREQ(roiSourceName(RoiSource::FullImage), "full_image");
-  RoiUpdate u = roi.update(frame);
-  EXPECT_EQ(u.source, RoiSource::Detector);
-  EXPECT_EQ(*u.box, cv::Rect2d(200, 150, 60, 40));
-  u = roi.update(frame);
-  EXPECT_EQ(u.source, RoiSource::Tracker);
-  EXPECT_EQ(*u.box, cv::Rect2d(205, 150, 60, 40));
-  EXPECT_EQ(detector->calls, 4);
-  // Without the option the same detector leaves the first frames without a box.
-  auto silent = std::make_shared<ListedDetector>(std::vector<std::vector<Detection>>{{}});
-  RoiTracking plain(std::make_unique<ScriptedTracker>(std::vector<std::optional<cv::Rect2d>>{}), silent);
-  EXPECT_EQ(plain.update(frame).source, RoiSource::Lost);
-  EXPECT_FALSE(plain.update(frame).box);
-}
-
 TEST(RoiTracking, DetectorErrorsAndDegenerateBoxesFallBack) {
   const cv::Mat frame = cv::Mat::zeros(480, 640, CV_8UC3);
   auto detector =

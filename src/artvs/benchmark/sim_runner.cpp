@@ -22,14 +22,6 @@
 
 namespace artvs {
 
-RoiTrackingParams roiTrackingParams(const SimRunConfig& c) {
-  if (c.roi_fallback != "none" && c.roi_fallback != "full_image")
-    throw Error("--roi-fallback must be none or full_image, got '" + c.roi_fallback + "'");
-  RoiTrackingParams p;
-  p.full_image_when_lost = c.roi_fallback == "full_image";
-  return p;
-}
-
 void validate(const SimRunConfig& c) {
   if (c.trials <= 0 || c.trials % 4 != 0)
     throw Error("--trials must be a positive multiple of 4 (got " + std::to_string(c.trials) + ")");
@@ -48,7 +40,6 @@ void validate(const SimRunConfig& c) {
   if (c.method.vit.roi) {
     parseTrackerKind(c.roi_tracker);
     if (c.roi_detector != "builtin") throw Error("--roi-detector must be builtin, got '" + c.roi_detector + "'");
-    roiTrackingParams(c);
   }
   // The oracle is the simulator's own; checked here without its scene (validate does not build anything).
   validate(c.method, simulationMethods(PosterScene{}, CameraIntrinsics{}));
@@ -136,8 +127,6 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
       j["roi_tracker"] = c.roi_tracker;
       j["roi_current_padding"] = c.method.vit.roi_current_padding;
       j["roi_detector"] = c.roi_detector;
-      j["roi_fallback"] = c.roi_fallback;
-      j["roi_full_image_iterations"] = r.roi_full_image_iterations;
       j["roi_lost_iterations"] = r.roi_lost_iterations;
       j["roi_redetections"] = r.roi_redetections;
       j["track_s"] = r.track_s;
@@ -254,8 +243,7 @@ TrialResult SimTrials::runCluttered(int index) const {
     desired.roi_mask = d.mask(target);
     // The built-in detector, shown the desired view's target; it finds it again after a loss.
     const auto detector = std::make_shared<BuiltinTargetDetector>(d.image, desired.roi_mask);
-    tracking = std::make_unique<RoiTracking>(makeBoxTracker(parseTrackerKind(config_.roi_tracker)), detector,
-                                             roiTrackingParams(config_));
+    tracking = std::make_unique<RoiTracking>(makeBoxTracker(parseTrackerKind(config_.roi_tracker)), detector);
   }
   const std::unique_ptr<ServoMethod> method = factory_.make();
   TrialResult r =

@@ -41,9 +41,6 @@ struct SimRunConfig {
   // ones (what the paper's segmenter gives), the current frames' boxes come from this tracker and detector.
   std::string roi_tracker = "csrt";
   std::string roi_detector = "builtin";  // builtin (feature_detector.h)
-  // When tracker, detector and cached box all fail: "none" (the reference: no box, a zero command) or "full_image"
-  // (the whole frame is the ROI until the detector finds the target; RoiTrackingParams::full_image_when_lost).
-  std::string roi_fallback = "none";
   TrialConfig trial;
   int shard_index = 0, shard_count = 1;
   std::string out_path;   // JSONL file; empty: standard output
@@ -122,8 +119,5 @@ SimRunSummary runSimulation(const SimRunConfig& config);
 
 // Checks a configuration for impossible values; throws Error naming the option.
 void validate(const SimRunConfig& config);
-
-// The ROI tracking settings a configuration names (roi_fallback); an Error for an unknown fallback.
-RoiTrackingParams roiTrackingParams(const SimRunConfig& config);
 
 }  // namespace artvs

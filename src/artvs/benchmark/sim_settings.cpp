@@ -36,7 +36,6 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"roi_tracker", "ROI mode's box tracker: csrt | kcf | mil | flow"},
       {"roi_current_padding", "ROI mode: pad the tracked box by this fraction of its size (0: the reference)"},
       {"roi_detector", "ROI mode's detector for the start and re-detection: builtin"},
-      {"roi_fallback", "ROI mode without any box: none (zero command, the reference) | full_image (match the whole frame)"},
       {"clock", "fixed | wall | fps:F"},
       {"max_iterations", "iteration cap"},
       {"gain", "IBVS gain lambda"},
@@ -178,7 +177,6 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "roi_tracker") c.roi_tracker = v;
     else if (key == "roi_current_padding") c.method.vit.roi_current_padding = toDouble(key, v);
     else if (key == "roi_detector") c.roi_detector = v;
-    else if (key == "roi_fallback") c.roi_fallback = v;
     else if (key == "clock") c.trial.clock = SimClock::parse(v);
     else if (key == "max_iterations") c.trial.max_iterations = static_cast<int>(toInt(key, v));
     else if (key == "gain") c.trial.ibvs.gain = toDouble(key, v);

@@ -13,7 +13,6 @@ const char* roiSourceName(RoiSource source) {
     case RoiSource::Tracker: return "tracker";
     case RoiSource::Detector: return "detector";
     case RoiSource::Cached: return "cached";
-    case RoiSource::FullImage: return "full_image";
     case RoiSource::Lost: return "lost";
   }
   return "?";
@@ -115,9 +114,6 @@ RoiUpdate RoiTracking::redetect(const cv::Mat& frame, std::string reason) {
     ++cached_;
     return {last_, RoiSource::Cached, reason};
   }
-  // last_ is kept: a later detection is still chosen by its proximity to where the target was last seen.
-  if (params_.full_image_when_lost)
-    return {cv::Rect2d(0, 0, frame.cols, frame.rows), RoiSource::FullImage, reason};
   return {std::nullopt, RoiSource::Lost, reason};
 }
 

@@ -1,9 +1,8 @@
 #pragma once
 // The current frame's ROI (METHOD.md section 7, LIVE.md "ROI mode in the reference"): one detection at the start,
 // then a box tracker; when it reports loss or its box degenerates, re-detect and restart it; when that fails too,
-// reuse the last box for up to `cached_frames` frames, then report the target lost (or, with full_image_when_lost,
-// give the whole frame as the ROI). Among several detections the one with the best 0.7 proximity to the last box +
-// 0.3 score wins.
+// reuse the last box for up to `cached_frames` frames, then report the target lost. Among several detections the
+// one with the best 0.7 proximity to the last box + 0.3 score wins.
 #include <memory>
 #include <optional>
 #include <string>
@@ -22,13 +21,10 @@ struct RoiTrackingParams {
   double min_side = 8;            // a tracked box with a shorter side (pixels) has degenerated
   double max_area_change = 4;     // ... or one whose area changed by more than this factor in one frame
   std::string prompt;             // passed to the detector (open-vocabulary models)
-  // No box at all (tracker, detector and cache failed): the whole frame instead of none, so that a run whose
-  // detector cannot find the target from far away still approaches it (the reference stops: the default).
-  bool full_image_when_lost = false;
 };
 
-enum class RoiSource { Tracker, Detector, Cached, FullImage, Lost };
-const char* roiSourceName(RoiSource source);  // "tracker", "detector", "cached", "full_image", "lost"
+enum class RoiSource { Tracker, Detector, Cached, Lost };
+const char* roiSourceName(RoiSource source);  // "tracker", "detector", "cached", "lost"
 
 struct RoiUpdate {
   std::optional<cv::Rect2d> box;  // none: the target is lost (servo publishes zero with `reason`)

@@ -73,19 +73,19 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
 
   // In-plane rotation alignment (METHOD.md section 4): in simulation an instantaneous roll by -a.
   if (roi) roi->reset();
-  // The ROI of a frame from the tracking; its source says Lost when there is no box.
+  // The ROI of a frame from the tracking; false when the target is lost.
   auto trackRoi = [&](Frame& frame) {
     Stopwatch sw;
     const RoiUpdate u = roi->update(frame.image);
     res.track_s += sw.seconds();
     frame.roi = u.box;
-    return u.box ? u.source : RoiSource::Lost;
+    return u.box.has_value();
   };
   if (config.rotation_alignment) {
     Stopwatch sw;
     Frame first = renderFrame(current_renderer, wMc);
     // ROI mode: alignment compares the target crops, so it needs the first detection; without one it is skipped.
-    const bool can_align = !roi || trackRoi(first) != RoiSource::Lost;
+    const bool can_align = !roi || trackRoi(first);
     if (auto a = can_align ? method.alignRotation(first) : std::nullopt) {
       res.rotation_deg = a->angle;
       res.ideal_rotation_deg = idealRotationDeg(wMc, desired_wMc);
@@ -107,10 +107,8 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     current_renderer.render(wMc, buffers);
     Frame frame{buffers.image, buffers.depth, wMc};
     const double track_before = res.track_s;
-    const RoiSource source = roi ? trackRoi(frame) : RoiSource::Tracker;
-    const bool tracked = source != RoiSource::Lost;
+    const bool tracked = !roi || trackRoi(frame);
     if (!tracked) ++res.roi_lost_iterations;
-    if (source == RoiSource::FullImage) ++res.roi_full_image_iterations;
     Stopwatch sw;
     const MethodStep step = tracked ? method.match(frame) : MethodStep{};
     const double track_dt = res.track_s - track_before;

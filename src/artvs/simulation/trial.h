@@ -68,7 +68,6 @@ struct TrialResult {
   double track_s = 0;           // ROI tracking (tracker and re-detection), part of compute_s
   int roi_lost_iterations = 0;  // ROI mode: iterations without a box (zero command)
   int roi_redetections = 0;     // ROI mode: re-detections after a loss
-  int roi_full_image_iterations = 0;  // ROI mode, roi_fallback full_image: iterations on the whole frame
   std::vector<IterationTrace> trace;
 };
 
