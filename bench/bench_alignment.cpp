@@ -1,5 +1,5 @@
-// What the rotation alignment options, the coarse match filter, the tiled match refinement and the coarse phase at
-// 512 x 512 cost with the built-in backbone (issue 25). Alignment runs once per run, so it is set against one servo
+// What the rotation alignment options, the coarse match filter, the tiled match refinement, the coarse phase at
+// 512 x 512 and the robust control law cost with the built-in backbone (issue 25). Alignment runs once per run, so it is set against one servo
 // iteration; the filter and the refinement run every coarse or tiled iteration, so each is set against the same
 // iteration without it (the target: at most +10 %); the coarse input size is a setting, set against both phases at
 // their defaults. One rendered benchmark pose of the default poster, single-threaded, every case timed in this run
@@ -14,6 +14,7 @@
 
 #include "artvs/backbone/backbone.h"
 #include "artvs/core/timer.h"
+#include "artvs/servoing/ibvs.h"
 #include "artvs/servoing/vit_methods.h"
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/renderer.h"
@@ -48,7 +49,8 @@ int main(int argc, char** argv) {
   const Renderer renderer(loadPosterScene(), simulationCamera());
   const Frame desired{renderer.render(desiredCameraPose()).image, cv::Mat(), std::nullopt};
   PoseSamplerParams sampler;
-  const Frame current{renderer.render(sampleInitialPoses(sampler)[0].wMc).image, cv::Mat(), std::nullopt};
+  const RenderedFrame current_view = renderer.render(sampleInitialPoses(sampler)[0].wMc);
+  const Frame current{current_view.image, cv::Mat(), std::nullopt};
   BackboneOptions one_thread;
   one_thread.threads = 1;
   std::shared_ptr<Backbone> coarse = openBackbone("builtin", one_thread);
@@ -82,6 +84,13 @@ int main(int argc, char** argv) {
   const double coarse_at_512 = medianSeconds(3 * repeats, [&] { coarse512->match(current); });
   const double tiled_step = medianSeconds(repeats, [&] { tiled->match(current); });
   const double tiled_refined = medianSeconds(repeats, [&] { refined->match(current); });
+  // The control law on one tiled iteration's matches, plain and robust (Tukey weights): per iteration as well.
+  const Correspondences tiled_matches = tiled->match(current).matches;
+  IbvsParams robust_params;
+  robust_params.robust = true;
+  IbvsController plain_law(simulationCamera()), robust_law(simulationCamera(), robust_params);
+  const double law_plain = medianSeconds(50 * repeats, [&] { plain_law.update(tiled_matches, current_view.depth); });
+  const double law_robust = medianSeconds(50 * repeats, [&] { robust_law.update(tiled_matches, current_view.depth); });
 
   std::printf("built-in backbone, one thread, pose 0 of the default poster, medians of %d runs\n", repeats);
   std::printf("alignment paper (4 x 90 deg at 256):              %8.1f ms  (once per run)\n", 1e3 * align_paper);
@@ -95,6 +104,9 @@ int main(int argc, char** argv) {
   std::printf("tiled iteration (6 x 6), method only:             %8.2f ms\n", 1e3 * tiled_step);
   std::printf("tiled iteration with refine_matches:              %8.2f ms  = %.3f x without\n", 1e3 * tiled_refined,
               tiled_refined / tiled_step);
+  std::printf("IBVS law on its %zu matches, plain:                %8.3f ms\n", tiled_matches.size(), 1e3 * law_plain);
+  std::printf("IBVS law, robust_control (Tukey weights):         %8.3f ms  = %.2f x plain, +%.5f x a tiled iteration\n",
+              1e3 * law_robust, law_robust / law_plain, (law_robust - law_plain) / tiled_step);
   std::printf("fine alignment in coarse iterations:              %8.1f\n", align_fine / coarse_plain);
   return 0;
 }
