@@ -1,9 +1,10 @@
 // What the rotation alignment options, the coarse match filter, the tiled match refinement, the coarse phase at
-// 512 x 512 and the robust control law cost with the built-in backbone (issue 25). Alignment runs once per run, so it is set against one servo
-// iteration; the filter and the refinement run every coarse or tiled iteration, so each is set against the same
-// iteration without it (the target: at most +10 %); the coarse input size is a setting, set against both phases at
-// their defaults. One rendered benchmark pose of the default poster, single-threaded, every case timed in this run
-// (ratios, not absolute times, are the figures).
+// 512 x 512 and the robust control law cost with the built-in backbone (issue 25). Alignment runs once per run, so
+// it is set against one servo iteration; the filter and the refinement run every coarse or tiled iteration, so each
+// is set against the same iteration without it (the target: at most +10 %); the coarse input size is a setting, set
+// against both phases at their defaults. One rendered benchmark pose of the default poster, single-threaded, every
+// case timed in this run (ratios, not absolute times, are the figures).
+//
 // Usage: bench_alignment [--repeats N]
 #include <algorithm>
 #include <cstdio>

@@ -49,7 +49,7 @@ struct IbvsOutput {
   // matrix at the pseudo-inverse tolerance, and its smallest singular value (near 0: a degenerate point layout).
   int rank = 0;
   double smallest_singular_value = 0;
-  int outliers = 0;  // robust law: points of zero weight
+  int outliers = 0;    // robust law: points of zero weight
   bool valid = false;  // false: iteration skipped, command is zero
   std::string reason;  // why it was skipped
 };
