@@ -1,7 +1,9 @@
 # Issue 26: ART-VS on the built-in backbone in ROI mode, among distractors (a cluttered scene per trial). Reproduce
-# the servo table (results/README.md, issue 26) with
-#   artvs sim --config configs/artvs-builtin-roi.yaml --stride 5 --out results/roi/artvs.builtin.roi-flow.cluttered.s5.jsonl
-# and the full-image row beside it with --roi false --label artvs-builtin-full.
+# the servo table (results/README.md, issue 26: the paper's plain IBVS law, the default before the robust one) with
+#   artvs sim --config configs/artvs-builtin-roi.yaml --robust-control false --stride 5 \
+#     --out results/roi/artvs.builtin.roi-flow.cluttered.s5.jsonl
+# and the full-image row beside it with --roi false --label artvs-builtin-full. Without --robust-control false the
+# built-in default, the robust law, steers (its development rows: results/campaigns/issue26-roi-robust-dev.jobs).
 label: artvs-builtin-roi-flow
 method: artvs
 backbone: builtin

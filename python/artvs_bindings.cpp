@@ -898,6 +898,9 @@ PYBIND11_MODULE(artvs, m) {
         d["robust"] = p.robust;
         return d;
       });
+  m.def("default_robust_control", &defaultRobustControl, py::arg("method"), py::arg("backbone"),
+        "whether the settings layer (artvs sim / servo, presets, ROS) steers this method and backbone with the robust "
+        "law when robust_control is not named: true for vitvs and artvs on the built-in backbones");
 
   // ----- geometry
   m.def(

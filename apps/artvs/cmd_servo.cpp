@@ -1,6 +1,7 @@
 // artvs servo: one servo step on the user's own images: correspondences, the IBVS twist, and an overlay picture.
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -66,6 +67,7 @@ void addServoCommand(CLI::App& app) {
     std::string desired, current, depth, intrinsics, method = "artvs", backbone = "builtin", tiled_backbone,
                                                      phase = "coarse", out, alignment, roi, roi_mask, current_roi,
                                                      detect_with, prompt;
+    std::optional<bool> robust_control;  // unset: the settings layer's default for the method and backbone
     BackboneFlags backbone_flags;
     double gain = 0.1;
     int matches = 24;
@@ -84,6 +86,9 @@ void addServoCommand(CLI::App& app) {
   cmd->add_option("--phase", o->phase, "ART-VS phase: coarse | tiled")->check(CLI::IsMember({"coarse", "tiled"}));
   addBackboneFlags(cmd, o->backbone_flags);
   cmd->add_option("--gain", o->gain, "IBVS gain (0.1 on the robot)");
+  cmd->add_option("--robust-control", o->robust_control,
+                  "IBVS with Tukey weights on the points' errors (true/false; default: true for vitvs and artvs on "
+                  "the built-in backbones, false, the paper's law, otherwise)");
   cmd->add_option("--matches", o->matches, "correspondences K");
   cmd->add_option("--seed", o->seed, "sampling seed");
   cmd->add_flag("--align", o->align, "also report the in-plane rotation alignment angle");
@@ -180,6 +185,7 @@ void addServoCommand(CLI::App& app) {
     const MethodStep step = method->match(frame);
     IbvsParams ip;
     ip.gain = o->gain;
+    ip.robust = o->robust_control.value_or(defaultRobustControl(o->method, o->backbone));
     IbvsController control(camera, ip);
     const IbvsOutput out = control.update(step.matches, depth);
     const MethodDescription about = method->describe();

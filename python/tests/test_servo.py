@@ -25,7 +25,8 @@ def servo_text(artvs, method_name, desired, current, depth, camera, seed, phase)
         lines.append(f"rotation alignment: rotate the image by {a:g} deg, i.e. roll the camera by {-a:g} deg about its "
                      "optical axis")
     step = method.match(current, depth)
-    out = artvs.IbvsController(camera, gain=0.1).update(step.matches, depth)
+    robust = artvs.default_robust_control(method_name, settings.get("backbone", "builtin"))
+    out = artvs.IbvsController(camera, gain=0.1, robust=robust).update(step.matches, depth)
     backbones = method.describe()["backbones"]
     if len(backbones) == 2:
         lines.append(f"backbones: {backbones[0]} (coarse), {backbones[1]} (tiles)")
@@ -143,3 +144,11 @@ def test_roi_step_equals_cli_servo(artvs_module, tmp_path):
         method.match(current, depth, roi=(1, 2, 3))
     with pytest.raises(RuntimeError, match="tracked box"):
         method.match(current, depth)  # ROI mode without the current box
+
+
+def test_default_robust_control_follows_the_settings_layer(artvs_module):
+    """The robust law is the built-in backbone's default for the ViT methods only (what `artvs servo` applies)."""
+    assert artvs_module.default_robust_control("artvs", "builtin")
+    assert artvs_module.default_robust_control("vitvs", "builtin-centred")
+    assert not artvs_module.default_robust_control("orb", "builtin")
+    assert not artvs_module.default_robust_control("artvs", "/weights/dinov2-small")

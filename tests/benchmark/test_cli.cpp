@@ -333,13 +333,20 @@ TEST(ReplaySlow, CommittedTrialsGiveTheirRecords) {
        false},
       {"results/vit/artvs.builtin-tiledcentred.clean.fixed.s5.jsonl",
        "--method artvs --backbone builtin --tiled-backbone builtin-centred --label artvs-builtin-tiledcentred-fixed "
-       "--poster ../shared/benchmark/hollywood/poster.png --clock fixed --alignment paper --refine-matches false",
+       "--poster ../shared/benchmark/hollywood/poster.png --clock fixed --alignment paper --refine-matches false "
+       "--robust-control false",
        440, true},
-      // The built-in defaults since issue 25 (fine alignment, refined tiled matches), named as its campaign names them.
+      // The built-in defaults of issue 25 (fine alignment, refined tiled matches) with the plain law, named as its
+      // campaign names them.
       {"results/vit/artvs.builtin-fine-refined.clean.fixed.s5.jsonl",
        "--method artvs --backbone builtin --tiled-backbone builtin-centred --label artvs-builtin-fine-refined-fixed "
-       "--poster ../shared/benchmark/hollywood/poster.png --clock fixed --alignment fine --refine-matches true",
-       200, true}};
+       "--poster ../shared/benchmark/hollywood/poster.png --clock fixed --alignment fine --refine-matches true "
+       "--robust-control false",
+       200, true},
+      // The built-in defaults now (the robust law, issue 25): a record written with the key named, replayed without.
+      {"results/vit/artvs.builtin-robust.solvay.perturbed.s25.jsonl",
+       "--method artvs --backbone builtin --label artvs-builtin-robust --clock fixed --perturb --poster " + solvay, 0,
+       false}};
   for (const Case& c : cases) {
     if (c.needs_shared) {
       ARTVS_REQUIRE_SHARED(poster, "benchmark/hollywood/poster.png");

@@ -140,6 +140,16 @@ TEST(SimSettings, AlignmentBundleDefaultsByBackboneAndSingleKeysAdjustIt) {
   EXPECT_TRUE(simRunConfigFrom({{"method", "artvs"}}).method.vit.refine_matches);
   EXPECT_FALSE(simRunConfigFrom({{"method", "artvs"}, {"refine_matches", "false"}}).method.vit.refine_matches);
   EXPECT_FALSE(simRunConfigFrom({{"method", "artvs"}, {"backbone", "/weights/dinov2"}}).method.vit.refine_matches);
+  // The robust IBVS law: the default of the ViT methods on the built-in backbones only; the paper's plain law for
+  // checkpoints (the paper's method) and for the classical rows, and a key overrides it either way.
+  EXPECT_TRUE(simRunConfigFrom({{"method", "artvs"}}).trial.ibvs.robust);
+  EXPECT_TRUE(simRunConfigFrom({{"method", "vitvs"}, {"backbone", "builtin-centred"}}).trial.ibvs.robust);
+  EXPECT_FALSE(simRunConfigFrom({{"method", "artvs"}, {"robust_control", "false"}}).trial.ibvs.robust);
+  EXPECT_FALSE(simRunConfigFrom({{"method", "artvs"}, {"backbone", "/weights/dinov2"}}).trial.ibvs.robust);
+  EXPECT_TRUE(simRunConfigFrom({{"method", "artvs"}, {"backbone", "/weights/dinov2"}, {"robust_control", "true"}})
+                  .trial.ibvs.robust);
+  EXPECT_FALSE(simRunConfigFrom({{"method", "orb"}}).trial.ibvs.robust);
+  EXPECT_FALSE(simRunConfigFrom({{"method", "oracle"}}).trial.ibvs.robust);
   EXPECT_THROW(simRunConfigFrom({{"alignment", "finest"}}), Error);
   EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"align_spacing", "7"}}), Error);
   EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"align_size", "-16"}}), Error);

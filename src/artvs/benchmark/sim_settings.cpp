@@ -40,7 +40,8 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"max_iterations", "iteration cap"},
       {"gain", "IBVS gain lambda"},
       {"robust_control",
-       "IBVS with Tukey weights on the points' errors, outliers lose their pull (true/false; false: the paper)"},
+       "IBVS with Tukey weights on the points' errors, outliers lose their pull (true/false; false: the paper; "
+       "default true for vitvs and artvs on the built-in backbones)"},
       {"matches", "correspondences K per iteration"},
       {"ratio", "Lowe's ratio test threshold (SIFT)"},
       {"align_matches", "pairs per candidate angle in rotation alignment"},
@@ -142,6 +143,8 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
   applyAlignmentPreset(named("alignment", defaultAlignmentPreset(backbone)), c.method.vit);
   // The built-in backbone's tiled matches are refined to subpixel unless a key says otherwise (README, results).
   c.method.vit.refine_matches = isBuiltinBackbone(backbone);
+  // ... and its ViT methods steer with the robust law (method_factory.h).
+  c.trial.ibvs.robust = defaultRobustControl(named("method", c.method.method), backbone);
   for (const auto& [key, v] : settings) {
     if (key == "alignment") continue;
     if (key == "method") c.method.method = v;

@@ -15,6 +15,10 @@ const std::vector<std::string>& builtinMethodNames() {
 bool isVitMethod(const std::string& name) { return name == "vitvs" || name == "artvs"; }
 bool isClassicalMethod(const std::string& name) { return name == "sift" || name == "orb" || name == "akaze"; }
 
+bool defaultRobustControl(const std::string& method, const std::string& backbone) {
+  return isVitMethod(method) && isBuiltinBackbone(backbone);
+}
+
 std::string tiledBackboneFor(const MethodConfig& config) {
   if (!config.tiled_backbone.empty()) return config.tiled_backbone;
   return config.backbone == "builtin" ? "builtin-centred" : config.backbone;

@@ -35,6 +35,10 @@ bool isClassicalMethod(const std::string& name);
 // tiles default to "builtin-centred": its plain histograms make noise patches of perturbed views match each other
 // (cosine ~1), the centred ones do not, and as the coarse backbone the centred variant diverges (README, results).
 std::string tiledBackboneFor(const MethodConfig& config);
+// The IBVS law the settings layer (presets, CLI, ROS) applies when `robust_control` is not named: the robust law
+// (Tukey weights) for the ViT methods on the built-in backbones, where it wins on the development poster (README,
+// results); the paper's plain law for ViT checkpoints and the classical methods.
+bool defaultRobustControl(const std::string& method, const std::string& backbone);
 
 // Builds a method from a configuration; `extra` names its own methods.
 using MethodMaker = std::function<std::unique_ptr<ServoMethod>(const MethodConfig&)>;
