@@ -74,8 +74,10 @@ done
     cat results/roi/tracking.i100.f30.md
     echo
   fi
-  report "Issue 25 development: the ART-VS coarse phase at 512 x 512 (--size 512), the robust IBVS law (--robust-control true) and both, against the built-in defaults, default poster (Solvay), fixed clock, same poses (every 50th, growing to every 25th)" \
+  report "Issue 25 development: the ART-VS coarse phase at 512 x 512 (--size 512), the robust IBVS law (--robust-control true) and both, against the plain law (the built-in defaults before the robust law), default poster (Solvay), fixed clock, same poses (every 25th; the last clean row every 50th)" \
     results/vit/artvs.builtin{,-coarse512,-robust,-coarse512-robust}.solvay.{clean,perturbed}.s25.jsonl
+  report "Issue 25 development: the robust IBVS law (the built-in default since), perturbed, default poster (Solvay), every 5th pose, fixed clock" \
+    results/vit/artvs.builtin-robust.solvay.perturbed.s5.jsonl
   report "Issue 25 development: rotation alignment alone (one iteration) on the default poster (Solvay), every 5th pose; Aligned = residual roll within half the candidate spacing" \
     results/alignment/solvay.s5.jsonl
   report "Issue 25: the chosen alignment settings alone (one iteration) on Hollywood, every 5th pose" \
