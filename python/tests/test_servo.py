@@ -8,8 +8,8 @@ import pytest
 from conftest import run_cli
 
 
-def servo_text(artvs, method_name, desired, current, depth, camera, seed, phase):
-    """What `artvs servo --align` prints, computed through the bindings."""
+def servo_text(artvs, method_name, desired, current, depth, camera, seed, phase, robust=None):
+    """What `artvs servo --align` prints, computed through the bindings (robust: the law, None for the default)."""
     settings = {"method": method_name, "matches": 24}
     if method_name in ("artvs", "vitvs"):
         settings["backbone"] = "builtin"
@@ -25,7 +25,8 @@ def servo_text(artvs, method_name, desired, current, depth, camera, seed, phase)
         lines.append(f"rotation alignment: rotate the image by {a:g} deg, i.e. roll the camera by {-a:g} deg about its "
                      "optical axis")
     step = method.match(current, depth)
-    robust = artvs.default_robust_control(method_name, settings.get("backbone", "builtin"))
+    if robust is None:
+        robust = artvs.default_robust_control(method_name, settings.get("backbone", "builtin"))
     out = artvs.IbvsController(camera, gain=0.1, robust=robust).update(step.matches, depth)
     backbones = method.describe()["backbones"]
     if len(backbones) == 2:
@@ -61,20 +62,23 @@ def servo_files(artvs_module, renderer, tmp_path_factory):
 
 
 @pytest.mark.parametrize(
-    "method_name,phase,seed",
-    [("artvs", "coarse", 7), ("artvs", "tiled", 3), ("vitvs", "coarse", 0), ("orb", "coarse", 0)],
+    "method_name,phase,seed,robust",
+    [("artvs", "coarse", 7, None), ("artvs", "tiled", 3, None), ("artvs", "tiled", 3, False),
+     ("vitvs", "coarse", 0, None), ("orb", "coarse", 0, None), ("orb", "coarse", 0, True)],
 )
-def test_step_equals_cli_servo(artvs_module, renderer, servo_files, method_name, phase, seed):
+def test_step_equals_cli_servo(artvs_module, renderer, servo_files, method_name, phase, seed, robust):
     k = renderer.camera
     args = ["servo", "--desired", servo_files / "desired.png", "--current", servo_files / "current.png",
             "--depth", servo_files / "depth.npy", "--intrinsics", f"{k.fx!r},{k.fy!r},{k.cx!r},{k.cy!r}",
             "--method", method_name, "--seed", seed, "--phase", phase, "--align"]
+    if robust is not None:  # the law named on the command line instead of the default
+        args += ["--robust-control", "true" if robust else "false"]
     expected = run_cli(*args)
     desired = artvs_module.imread(str(servo_files / "desired.png"))
     current = artvs_module.imread(str(servo_files / "current.png"))
     depth = np.load(servo_files / "depth.npy")
     camera = artvs_module.Camera(k.fx, k.fy, k.cx, k.cy, current.shape[1], current.shape[0])
-    got, step = servo_text(artvs_module, method_name, desired, current, depth, camera, seed, phase)
+    got, step = servo_text(artvs_module, method_name, desired, current, depth, camera, seed, phase, robust)
     assert got == expected
     assert len(step.matches) >= 4 and step.phase == phase
 
