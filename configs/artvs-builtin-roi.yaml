@@ -1,9 +1,11 @@
 # Issue 26: ART-VS on the built-in backbone in ROI mode, among distractors (a cluttered scene per trial). Reproduce
-# the servo table (results/README.md, issue 26: the paper's plain IBVS law, the default before the robust one) with
-#   artvs sim --config configs/artvs-builtin-roi.yaml --robust-control false --stride 5 \
-#     --out results/roi/artvs.builtin.roi-flow.cluttered.s5.jsonl
-# and the full-image row beside it with --roi false --label artvs-builtin-full. Without --robust-control false the
-# built-in default, the robust law, steers (its development rows: results/campaigns/issue26-roi-robust-dev.jobs).
+# the servo table (results/README.md, issue 26: the paper's plain IBVS law, the default before the robust one, and
+# no coarse fallback, the fine alignment at 512) with
+#   artvs sim --config configs/artvs-builtin-roi.yaml --robust-control false --coarse-fallback-size 0 \
+#     --alignment fine --stride 5 --out results/roi/artvs.builtin.roi-flow.cluttered.s5.jsonl
+# and the full-image row beside it with --roi false --label artvs-builtin-full. Without those keys the built-in
+# defaults steer: the robust law (its development rows: results/campaigns/issue26-roi-robust-dev.jobs), the coarse
+# fallback to 512 and the alignment at 1024.
 label: artvs-builtin-roi-flow
 method: artvs
 backbone: builtin

@@ -310,6 +310,8 @@ const std::set<std::string>& methodKeys() {
                                              "filter_tolerance",
                                              "alignment",
                                              "refine_matches",
+                                             "coarse_fallback_size",
+                                             "coarse_fallback_after",
                                              "roi"};
   return keys;
 }
@@ -342,6 +344,7 @@ struct PyStep {
   int candidates = 0;
   double detect_s = 0, match_s = 0;
   double call_s = 0;  // wall time of ServoMethod::match measured in C++, without the Python call around it
+  bool coarse_fallback = false;
 };
 
 // With the GIL released, Python threads can reach one library object at the same time; the library allows one
@@ -431,6 +434,7 @@ class PyMethod {
       out.candidates = step.candidates;
       out.detect_s = step.detect_s;
       out.match_s = step.match_s;
+      out.coarse_fallback = step.coarse_fallback;
     }
     return out;
   }
@@ -783,6 +787,8 @@ PYBIND11_MODULE(artvs, m) {
       .def_readonly("detect_s", &PyStep::detect_s, "time in the backbone or feature detector")
       .def_readonly("match_s", &PyStep::match_s, "time in matching and sampling")
       .def_readonly("call_s", &PyStep::call_s, "wall time of the C++ match call (no Python around it)")
+      .def_readonly("coarse_fallback", &PyStep::coarse_fallback,
+                    "ART-VS: this coarse step ran at the fallback input (setting coarse_fallback_size)")
       .def("__repr__", [](const PyStep& s) {
         return "<artvs.MethodStep " + std::string(phaseName(s.phase)) + ", " + std::to_string(s.matches.size()) +
                " matches of " + std::to_string(s.candidates) + ">";
@@ -901,6 +907,9 @@ PYBIND11_MODULE(artvs, m) {
   m.def("default_robust_control", &defaultRobustControl, py::arg("method"), py::arg("backbone"),
         "whether the settings layer (artvs sim / servo, presets, ROS) steers this method and backbone with the robust "
         "law when robust_control is not named: true for vitvs and artvs on the built-in backbones");
+  m.def("default_coarse_fallback_size", &defaultCoarseFallbackSize, py::arg("method"), py::arg("backbone"),
+        "the coarse fallback side the settings layer gives this method and backbone when coarse_fallback_size is not "
+        "named: 512 for artvs on the built-in backbones, 0 (off) otherwise");
 
   // ----- geometry
   m.def(

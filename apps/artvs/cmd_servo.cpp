@@ -93,9 +93,9 @@ void addServoCommand(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "sampling seed");
   cmd->add_flag("--align", o->align, "also report the in-plane rotation alignment angle");
   cmd->add_option("--alignment", o->alignment,
-                  "rotation alignment settings: paper | fine (default: fine for the built-in backbones, paper for "
-                  "checkpoints)")
-      ->check(CLI::IsMember({"paper", "fine"}));
+                  "rotation alignment settings: paper | fine | fine-1024 (default: fine-1024 for the built-in "
+                  "backbones, paper for checkpoints)")
+      ->check(CLI::IsMember({"paper", "fine", "fine-1024"}));
   cmd->add_option("--roi", o->roi, "ROI mode (artvs, vitvs): the target's box x,y,w,h in the desired image");
   cmd->add_option("--roi-mask", o->roi_mask,
                   "ROI mode: the target's mask in the desired image (8-bit PNG, the image's size; its box is --roi's "
@@ -118,6 +118,7 @@ void addServoCommand(CLI::App& app) {
     // The settings layer's defaults for the backbone (sim_settings.cpp), so a step here equals one of artvs sim.
     applyAlignmentPreset(o->alignment.empty() ? defaultAlignmentPreset(mc.backbone) : o->alignment, mc.vit);
     mc.vit.refine_matches = isBuiltinBackbone(mc.backbone);
+    mc.vit.coarse_fallback_size = defaultCoarseFallbackSize(mc.method, mc.backbone);
     mc.tiled_backbone = o->tiled_backbone;
     mc.vit.matches = mc.classical.matches = o->matches;
     if (o->phase == "tiled") {

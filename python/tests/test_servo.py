@@ -156,3 +156,25 @@ def test_default_robust_control_follows_the_settings_layer(artvs_module):
     assert artvs_module.default_robust_control("vitvs", "builtin-centred")
     assert not artvs_module.default_robust_control("orb", "builtin")
     assert not artvs_module.default_robust_control("artvs", "/weights/dinov2-small")
+
+
+def test_default_coarse_fallback_follows_the_settings_layer(artvs_module):
+    """ART-VS on the built-in backbones falls back to a 512 coarse pass by default; a key turns it off, and a
+    step reports whether it ran at the fallback input."""
+    assert artvs_module.default_coarse_fallback_size("artvs", "builtin") == 512
+    assert artvs_module.default_coarse_fallback_size("vitvs", "builtin") == 0
+    assert artvs_module.default_coarse_fallback_size("artvs", "/weights/dinov2-small") == 0
+    renderer = artvs_module.Renderer()
+    desired, depth = renderer.render(artvs_module.desired_pose())
+    # A desired image matched against a blank one: the native pass finds no command, the fallback runs at once.
+    blank = desired.copy()
+    blank[:] = 128
+    native = artvs_module.make_method({"method": "artvs", "backbone": "builtin"})
+    native.set_desired(desired, depth, seed=1)
+    assert not native.match(desired, depth).coarse_fallback  # the native pass works on the goal view
+    on = artvs_module.make_method({"method": "artvs", "backbone": "builtin"})
+    on.set_desired(desired, depth, seed=1)
+    assert on.match(blank, depth).coarse_fallback
+    off = artvs_module.make_method({"method": "artvs", "backbone": "builtin", "coarse_fallback_size": "0"})
+    off.set_desired(desired, depth, seed=1)
+    assert not off.match(blank, depth).coarse_fallback

@@ -113,6 +113,35 @@ TEST(Cli, SimWritesOneJsonLinePerTrialAndReportSummarisesThem) {
   EXPECT_NE(rep.output.find("| oracle | no | 2 |"), std::string::npos) << rep.output;
 }
 
+// The coarse fallback (issue 25) on a benchmark trial whose native 256 pass finds 2 best buddies from the first
+// iteration (default poster, perturbed, trial 290): off, every iteration is skipped; on, the first one already
+// runs at 512 and none is skipped. The record names the setting only when it is on.
+TEST(Cli, CoarseFallbackGivesACommandWhereTheNativePassFindsNoMatches) {
+  const auto dir = std::filesystem::temp_directory_path() / "artvs_cli_test";
+  std::filesystem::create_directories(dir);
+  auto run = [&](const std::string& extra) {
+    const std::string out = (dir / "fallback.jsonl").string();
+    std::filesystem::remove(out);
+    const CliRun r = runArtvs(
+        "sim --method artvs --backbone builtin --alignment fine --robust-control true --perturb "
+        "--index 290 --max-iterations 3 --threads 1 --quiet --out " +
+        out + extra);
+    EXPECT_EQ(r.code, 0) << r.output;
+    std::ifstream in(out);
+    std::string line;
+    std::getline(in, line);
+    return nlohmann::json::parse(line);
+  };
+  const nlohmann::json off = run(" --coarse-fallback-size 0");
+  EXPECT_EQ(off["skipped_iterations"], 3);
+  EXPECT_FALSE(off.contains("fallback_iteration"));
+  const nlohmann::json on = run(" --coarse-fallback-size 512 --coarse-fallback-after 200");
+  EXPECT_EQ(on["skipped_iterations"], 0);
+  EXPECT_EQ(on["fallback_iteration"], 0);
+  EXPECT_EQ(on["coarse_fallback_size"], 512);
+  EXPECT_EQ(on["coarse_fallback_after"], 200);
+}
+
 TEST(Cli, ResumeRunsOnlyTheTrialsTheOutputFileLacks) {
   const auto out = (std::filesystem::temp_directory_path() / "artvs_cli_test" / "resume.jsonl").string();
   std::filesystem::remove(out);
@@ -289,9 +318,9 @@ TEST(Cli, CRadioCheckpointFolderServesAsBackbone) {
   EXPECT_NE(bad.code, 0);
 }
 
-// The committed records replay: four trials of results/ (ORB unperturbed and perturbed on the default poster,
-// ART-VS with the built-in backbone on the Hollywood poster, through both phases, with the paper's alignment and
-// with the issue 25 defaults) run again alone give the same
+// The committed records replay: trials of results/ (ORB unperturbed and perturbed on the default poster, ART-VS with
+// the built-in backbone on the Hollywood poster, through both phases, with the paper's alignment and with the issue
+// 25 defaults, and on the default poster with the robust law and the coarse fallback) run again alone give the same
 // record. Timings and peak memory are the machine's; floating-point fields agree to 1e-9 relative (the records were
 // made on an AVX-512 machine, whose fused operations differ in the last bits), everything else exactly.
 namespace {
@@ -343,10 +372,19 @@ TEST(ReplaySlow, CommittedTrialsGiveTheirRecords) {
        "--poster ../shared/benchmark/hollywood/poster.png --clock fixed --alignment fine --refine-matches true "
        "--robust-control false",
        200, true},
-      // The built-in defaults now (the robust law, issue 25): a record written with the key named, replayed without.
+      // The robust law (issue 25): a record written with the key named, replayed without it (the default), with the
+      // keys of the defaults that came after it named.
       {"results/vit/artvs.builtin-robust.solvay.perturbed.s25.jsonl",
-       "--method artvs --backbone builtin --label artvs-builtin-robust --clock fixed --perturb --poster " + solvay, 0,
-       false}};
+       "--method artvs --backbone builtin --label artvs-builtin-robust --clock fixed --perturb --alignment fine "
+       "--coarse-fallback-size 0 --poster " +
+           solvay,
+       0, false},
+      // The coarse fallback (issue 25), a trial whose native pass failed at iteration 21: replayed without its key.
+      {"results/vit/artvs.builtin-fallback512.solvay.perturbed.sel.jsonl",
+       "--method artvs --backbone builtin --label artvs-builtin-fallback512 --clock fixed --perturb --alignment fine "
+       "--poster " +
+           solvay,
+       40, false}};
   for (const Case& c : cases) {
     if (c.needs_shared) {
       ARTVS_REQUIRE_SHARED(poster, "benchmark/hollywood/poster.png");

@@ -106,14 +106,15 @@ TEST(SimSettings, NewMethodKeysReachTheParameterStructs) {
 }
 
 TEST(SimSettings, AlignmentBundleDefaultsByBackboneAndSingleKeysAdjustIt) {
-  // The built-in backbones default to the fine alignment, checkpoints to the paper's quarter turns.
+  // The built-in backbones default to the fine alignment at 1024, checkpoints to the paper's quarter turns.
   for (const char* builtin : {"builtin", "builtin-centred"}) {
     const VitMethodParams v = simRunConfigFrom({{"method", "artvs"}, {"backbone", builtin}}).method.vit;
     EXPECT_EQ(v.align_spacing, 30) << builtin;
     EXPECT_EQ(v.align_score, AlignmentScore::Consistent) << builtin;
     EXPECT_TRUE(v.align_refine) << builtin;
-    EXPECT_EQ(v.align_size, 512) << builtin;
+    EXPECT_EQ(v.align_size, 1024) << builtin;
   }
+  EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}, {"alignment", "fine"}}).method.vit.align_size, 512);
   EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}}).method.vit.align_spacing, 30);  // builtin is the default
   const VitMethodParams dino = simRunConfigFrom({{"method", "artvs"}, {"backbone", "/weights/dinov2"}}).method.vit;
   EXPECT_EQ(dino.align_spacing, 90);
@@ -150,6 +151,23 @@ TEST(SimSettings, AlignmentBundleDefaultsByBackboneAndSingleKeysAdjustIt) {
                   .trial.ibvs.robust);
   EXPECT_FALSE(simRunConfigFrom({{"method", "orb"}}).trial.ibvs.robust);
   EXPECT_FALSE(simRunConfigFrom({{"method", "oracle"}}).trial.ibvs.robust);
+  // The coarse fallback: 512 for ART-VS on the built-in backbones, off for ViT-VS, checkpoints, or when named 0.
+  EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}}).method.vit.coarse_fallback_size, 512);
+  EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}, {"backbone", "builtin-centred"}}).method.vit.coarse_fallback_size,
+            512);
+  EXPECT_EQ(simRunConfigFrom({{"method", "vitvs"}}).method.vit.coarse_fallback_size, 0);
+  EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}, {"backbone", "/weights/dinov2"}}).method.vit.coarse_fallback_size,
+            0);
+  EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}, {"coarse_fallback_size", "0"}}).method.vit.coarse_fallback_size, 0);
+  EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}}).method.vit.coarse_fallback_after, 200);
+  // Its keys, checked like the others.
+  const VitMethodParams fb =
+      simRunConfigFrom({{"method", "artvs"}, {"coarse_fallback_size", "768"}, {"coarse_fallback_after", "150"}})
+          .method.vit;
+  EXPECT_EQ(fb.coarse_fallback_size, 768);
+  EXPECT_EQ(fb.coarse_fallback_after, 150);
+  EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"coarse_fallback_after", "0"}}), Error);
+  EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"coarse_fallback_size", "-512"}}), Error);
   EXPECT_THROW(simRunConfigFrom({{"alignment", "finest"}}), Error);
   EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"align_spacing", "7"}}), Error);
   EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"align_size", "-16"}}), Error);

@@ -201,6 +201,81 @@ TEST(ArtVsMethod, InitialErrorIsTheFirstSuccessfulIteration) {
   EXPECT_FALSE(m.initialError().has_value());
 }
 
+// The coarse fallback (issue 25): a native pass that gives no command moves the coarse phase to the fallback input
+// in the same iteration; off, the same pass is a skipped iteration.
+TEST(ArtVsMethod, CoarseFallbackTakesOverWhenTheNativePassGivesNoCommand) {
+  VitMethodParams p = exactParams();
+  p.min_matches = 300;  // a 4-block shift leaves 224 buddies on the 16 x 16 native grid, 896 on the 32 x 32 one
+  {
+    ArtVsMethod off(std::make_shared<BlockCodeBackbone>(), p);
+    off.setDesired(frame(shiftedImage(0, 0)), 3);
+    const MethodStep s = off.match(frame(shiftedImage(4, 0)));
+    EXPECT_TRUE(s.matches.empty());
+    EXPECT_FALSE(s.coarse_fallback);
+  }
+  p.coarse_fallback_size = 512;
+  auto backbone = std::make_shared<BlockCodeBackbone>();
+  ArtVsMethod m(backbone, p);
+  m.setDesired(frame(shiftedImage(0, 0)), 3);
+  MethodStep s = m.match(frame(shiftedImage(4, 0)));
+  EXPECT_TRUE(s.coarse_fallback);
+  EXPECT_EQ(s.phase, Phase::Coarse);
+  EXPECT_EQ(s.candidates, 28 * 32);
+  ASSERT_EQ(s.matches.size(), 24u);
+  for (const Correspondence& c : s.matches) EXPECT_DOUBLE_EQ(c.desired.x() - c.current.x(), 64.0);
+  ASSERT_TRUE(m.initialError().has_value());
+  EXPECT_DOUBLE_EQ(*m.initialError(), 64.0);
+  // setDesired (256), the native pass (256), the desired at 512, the current at 512; then one call at 512 each.
+  ASSERT_EQ(backbone->calls.size(), 4u);
+  EXPECT_EQ(backbone->calls[1].input, cv::Size(256, 256));
+  EXPECT_EQ(backbone->calls[2].input, cv::Size(512, 512));
+  EXPECT_EQ(backbone->calls[3].input, cv::Size(512, 512));
+  s = m.match(frame(shiftedImage(0, 0)));  // e = 0 < 0.2 e_0: switch, as at the native input
+  EXPECT_TRUE(s.coarse_fallback);
+  EXPECT_EQ(backbone->calls.size(), 5u);
+  EXPECT_EQ(m.phase(), Phase::Tiled);
+  // A new run starts at the native input again (and falls back again: the same native pass fails).
+  m.setDesired(frame(shiftedImage(0, 0)), 4);
+  const size_t before = backbone->calls.size();
+  EXPECT_TRUE(m.match(frame(shiftedImage(4, 0))).coarse_fallback);
+  ASSERT_EQ(backbone->calls.size(), before + 3);
+  EXPECT_EQ(backbone->calls[before].input, cv::Size(256, 256));
+}
+
+// ... and so does a coarse phase that has not switched after coarse_fallback_after iterations, with e_0 measured
+// afresh at the fallback input (the native e_0 may come from wrong matches).
+TEST(ArtVsMethod, CoarseFallbackTakesOverAfterItsIterationBudget) {
+  VitMethodParams p = exactParams();
+  p.coarse_fallback_size = 512;
+  p.coarse_fallback_after = 2;
+  auto backbone = std::make_shared<BlockCodeBackbone>();
+  ArtVsMethod m(backbone, p);
+  m.setDesired(frame(shiftedImage(0, 0)), 3);
+  EXPECT_FALSE(m.match(frame(shiftedImage(4, 0))).coarse_fallback);  // e_0 = 64 at the native input
+  EXPECT_FALSE(m.match(frame(shiftedImage(2, 0))).coarse_fallback);  // 32 / 64: stays coarse
+  EXPECT_DOUBLE_EQ(*m.initialError(), 64.0);
+  const MethodStep s = m.match(frame(shiftedImage(2, 0)));  // the third coarse iteration runs at 512
+  EXPECT_TRUE(s.coarse_fallback);
+  EXPECT_EQ(backbone->calls.back().input, cv::Size(512, 512));
+  ASSERT_TRUE(m.initialError().has_value());
+  EXPECT_DOUBLE_EQ(*m.initialError(), 32.0);
+  m.match(frame(shiftedImage(0, 0)));
+  EXPECT_EQ(m.phase(), Phase::Tiled);
+}
+
+TEST(ArtVsMethod, CoarseFallbackSettingsAreChecked) {
+  VitMethodParams p = exactParams();
+  p.coarse_fallback_size = 500;  // not a multiple of 16
+  EXPECT_THROW(ArtVsMethod(std::make_shared<BlockCodeBackbone>(), p), Error);
+  p.coarse_fallback_size = -16;
+  EXPECT_THROW(validate(p), Error);
+  p.coarse_fallback_size = 512;
+  p.coarse_fallback_after = 0;
+  EXPECT_THROW(validate(p), Error);
+  p.coarse_fallback_after = 200;
+  EXPECT_THROW(VitVsMethod(std::make_shared<BlockCodeBackbone>(), p), Error);  // ART-VS's coarse phase only
+}
+
 TEST(ArtVsMethod, HonoursTauAndGridOverride) {
   VitMethodParams p = exactParams();
   p.tau = 0.6;  // 32 / 64 = 0.5 < 0.6 switches

@@ -104,6 +104,11 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
     j["align_candidates"] = std::move(candidates);
   }
   j["switch_iteration"] = r.switch_iteration;
+  if (c.method.method == "artvs" && c.method.vit.coarse_fallback_size > 0) {  // absent: off (every older record)
+    j["coarse_fallback_size"] = c.method.vit.coarse_fallback_size;
+    j["coarse_fallback_after"] = c.method.vit.coarse_fallback_after;
+    j["fallback_iteration"] = r.fallback_iteration;
+  }
   j["skipped_iterations"] = r.skipped_iterations;
   j["compute_s"] = r.compute_s;
   j["detect_s"] = r.detect_s;

@@ -48,13 +48,18 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"min_matches", "ViT methods: fewer correspondences skip the iteration (zero command)"},
       {"preserve_aspect", "ViT methods: keep the image aspect at the native input, tiles ceil(W/S) x ceil(H/S)"},
       {"phase", "ART-VS: the phase a run starts in: coarse | tiled"},
+      {"coarse_fallback_size",
+       "ART-VS: side S of the coarse pass once the native one gives no command or has not switched after "
+       "coarse_fallback_after iterations (0: off, the paper; default 512 for artvs on the built-in backbones)"},
+      {"coarse_fallback_after", "ART-VS: coarse iterations at the native input before the fallback starts"},
       {"tau", "ART-VS phase switch threshold"},
       {"grid", "ART-VS tile grid n (0: from the image size)"},
       {"size", "single-pass input WxH or S of ViT-VS and of the ART-VS coarse phase (default: backbone native)"},
       {"binning", "3x3 descriptor binning (true/false)"},
       {"alignment",
        "rotation alignment settings: paper (quarter turns) | fine (30-degree candidates, consistent score, refined, "
-       "512 x 512); default fine for the built-in backbones, paper for checkpoints"},
+       "512 x 512) | fine-1024 (the same at 1024 x 1024); default fine-1024 for the built-in backbones, paper for "
+       "checkpoints"},
       {"align_score", "rotation alignment score: selected | all | consistent"},
       {"align_spacing", "rotation alignment candidate spacing in degrees (90: the paper's four angles)"},
       {"align_refine", "refine the alignment angle from the matches' similarity transform (true/false)"},
@@ -145,6 +150,8 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
   c.method.vit.refine_matches = isBuiltinBackbone(backbone);
   // ... and its ViT methods steer with the robust law (method_factory.h).
   c.trial.ibvs.robust = defaultRobustControl(named("method", c.method.method), backbone);
+  // ... and ART-VS's coarse phase falls back to 512 where the native pass fails.
+  c.method.vit.coarse_fallback_size = defaultCoarseFallbackSize(named("method", c.method.method), backbone);
   for (const auto& [key, v] : settings) {
     if (key == "alignment") continue;
     if (key == "method") c.method.method = v;
@@ -191,6 +198,8 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "grid") c.method.vit.grid = static_cast<int>(toInt(key, v));
     else if (key == "align_matches") c.method.vit.align_matches = static_cast<int>(toInt(key, v));
     else if (key == "min_matches") c.method.vit.min_matches = static_cast<int>(toInt(key, v));
+    else if (key == "coarse_fallback_size") c.method.vit.coarse_fallback_size = static_cast<int>(toInt(key, v));
+    else if (key == "coarse_fallback_after") c.method.vit.coarse_fallback_after = static_cast<int>(toInt(key, v));
     else if (key == "preserve_aspect") c.method.vit.preserve_aspect = toBool(key, v);
     else if (key == "phase") {
       if (v == "coarse") c.method.vit.phase = Phase::Coarse;

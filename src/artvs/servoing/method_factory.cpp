@@ -19,6 +19,10 @@ bool defaultRobustControl(const std::string& method, const std::string& backbone
   return isVitMethod(method) && isBuiltinBackbone(backbone);
 }
 
+int defaultCoarseFallbackSize(const std::string& method, const std::string& backbone) {
+  return method == "artvs" && isBuiltinBackbone(backbone) ? 512 : 0;
+}
+
 std::string tiledBackboneFor(const MethodConfig& config) {
   if (!config.tiled_backbone.empty()) return config.tiled_backbone;
   return config.backbone == "builtin" ? "builtin-centred" : config.backbone;

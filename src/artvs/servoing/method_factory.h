@@ -39,6 +39,9 @@ std::string tiledBackboneFor(const MethodConfig& config);
 // (Tukey weights) for the ViT methods on the built-in backbones, where it wins on the development poster (README,
 // results); the paper's plain law for ViT checkpoints and the classical methods.
 bool defaultRobustControl(const std::string& method, const std::string& backbone);
+// ART-VS's coarse fallback (VitMethodParams::coarse_fallback_size) when the key is not named: 512 for ART-VS on the
+// built-in backbones, where it wins on the development poster (README, results); 0 (off, the paper) elsewhere.
+int defaultCoarseFallbackSize(const std::string& method, const std::string& backbone);
 
 // Builds a method from a configuration; `extra` names its own methods.
 using MethodMaker = std::function<std::unique_ptr<ServoMethod>(const MethodConfig&)>;

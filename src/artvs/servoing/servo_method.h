@@ -36,9 +36,10 @@ enum class Phase { Coarse = 0, Tiled = 1 };
 struct MethodStep {
   Correspondences matches;
   Phase phase = Phase::Coarse;
-  int candidates = 0;   // matches found before sampling (best buddies, cross-checked matches)
-  double detect_s = 0;  // time in the backbone or feature detector
-  double match_s = 0;   // time in matching and sampling
+  int candidates = 0;            // matches found before sampling (best buddies, cross-checked matches)
+  double detect_s = 0;           // time in the backbone or feature detector
+  double match_s = 0;            // time in matching and sampling
+  bool coarse_fallback = false;  // ART-VS: this coarse step ran at the fallback input (coarse_fallback_size)
 };
 
 const char* phaseName(Phase phase);  // "coarse", "tiled"

@@ -26,6 +26,8 @@ void validate(const VitMethodParams& p) {
   if (!(p.roi_current_padding >= 0 && p.roi_current_padding <= 1))
     throw Error("ViT method: roi_current_padding must lie in [0, 1]");
   if (p.roi_max_side < 1) throw Error("ViT method: roi_max_side must be at least 1");
+  if (p.coarse_fallback_size < 0) throw Error("ViT method: coarse_fallback_size must be 0 (off) or positive");
+  if (p.coarse_fallback_after < 1) throw Error("ViT method: coarse_fallback_after must be at least 1");
   validate(alignmentParams(p, {}));
 }
 
@@ -35,20 +37,20 @@ void applyAlignmentPreset(const std::string& name, VitMethodParams& p) {
     p.align_score = AlignmentScore::SelectedPairs;
     p.align_refine = false;
     p.align_size = 0;
-  } else if (name == "fine") {
+  } else if (name == "fine" || name == "fine-1024") {
     p.align_spacing = 30;
     p.align_score = AlignmentScore::Consistent;
     p.align_refine = true;
-    p.align_size = 512;
+    p.align_size = name == "fine" ? 512 : 1024;
   } else {
-    throw Error("setting 'alignment': expected paper or fine, got '" + name + "'");
+    throw Error("setting 'alignment': expected paper, fine or fine-1024, got '" + name + "'");
   }
 }
 
 bool isBuiltinBackbone(const std::string& backbone) { return backbone == "builtin" || backbone == "builtin-centred"; }
 
 std::string defaultAlignmentPreset(const std::string& backbone) {
-  return isBuiltinBackbone(backbone) ? "fine" : "paper";
+  return isBuiltinBackbone(backbone) ? "fine-1024" : "paper";
 }
 
 RotationAlignmentParams alignmentParams(const VitMethodParams& p, cv::Size input) {
@@ -64,6 +66,8 @@ void checkParams(const VitMethodParams& p, const Backbone& b) {
     throw Error("ViT method: size must be positive multiples of the patch size " + std::to_string(ps));
   if (p.align_size % ps != 0)
     throw Error("ViT method: align_size must be a multiple of the patch size " + std::to_string(ps));
+  if (p.coarse_fallback_size % ps != 0)
+    throw Error("ViT method: coarse_fallback_size must be a multiple of the patch size " + std::to_string(ps));
 }
 
 std::shared_ptr<Backbone> requireBackbone(std::shared_ptr<Backbone> b) {
@@ -200,6 +204,7 @@ VitVsMethod::VitVsMethod(std::shared_ptr<Backbone> backbone, const VitMethodPara
     : backbone_(requireBackbone(std::move(backbone))), params_(params) {
   checkParams(params_, *backbone_);
   if (params_.phase != Phase::Coarse) throw Error("vitvs: phase tiled applies to artvs only");
+  if (params_.coarse_fallback_size > 0) throw Error("vitvs: coarse_fallback_size applies to artvs only");
 }
 
 void VitVsMethod::setDesired(const Frame& desired, uint64_t seed) {
@@ -275,6 +280,11 @@ void ArtVsMethod::setDesired(const Frame& desired, uint64_t seed) {
   desired_tile_features_.clear();
   phase_ = params_.phase;
   e0_.reset();
+  fallback_input_ = {params_.coarse_fallback_size, params_.coarse_fallback_size};
+  desired_fallback_ = {};
+  fallback_keep_.clear();
+  fallen_back_ = false;
+  coarse_steps_ = 0;
 }
 
 std::optional<RotationAlignment> ArtVsMethod::alignRotation(const Frame& current) {
@@ -291,12 +301,37 @@ MethodStep ArtVsMethod::match(const Frame& current) {
   return phase_ == Phase::Coarse ? matchCoarse(current) : matchTiled(current);
 }
 
-MethodStep ArtVsMethod::matchCoarse(const Frame& current) {
+MethodStep ArtVsMethod::coarsePass(const Frame& current) {
   const CurrentView view = currentView(current, params_, name());
-  MethodStep step = singlePassStep(*backbone_, desired_coarse_, target_.image.size(), view.image, input_, params_, rng_,
-                                   similarity_, coarse_keep_);
-  if (step.matches.empty()) return step;  // a skipped iteration neither sets e_0 nor switches
+  MethodStep step = fallen_back_ ? singlePassStep(*backbone_, desired_fallback_, target_.image.size(), view.image,
+                                                  fallback_input_, params_, rng_, similarity_, fallback_keep_)
+                                 : singlePassStep(*backbone_, desired_coarse_, target_.image.size(), view.image, input_,
+                                                  params_, rng_, similarity_, coarse_keep_);
   shiftToImage(step.matches, target_, view);
+  step.coarse_fallback = fallen_back_;
+  return step;
+}
+
+void ArtVsMethod::fallBack() {
+  desired_fallback_ = backbone_->extract(std::vector<cv::Mat>{target_.image}, fallback_input_).front();
+  fallback_keep_ = coarseKeep(target_, desired_fallback_);
+  fallen_back_ = true;
+  e0_.reset();  // the native pass's e_0 may come from wrong matches (that is why it fell back)
+}
+
+MethodStep ArtVsMethod::matchCoarse(const Frame& current) {
+  const bool may_fall_back = params_.coarse_fallback_size > 0 && !fallen_back_;
+  if (may_fall_back && ++coarse_steps_ > params_.coarse_fallback_after) fallBack();
+  MethodStep step = coarsePass(current);
+  if (step.matches.empty() && may_fall_back && !fallen_back_) {
+    // The native pass gives no command: this iteration already runs at the fallback input.
+    fallBack();
+    const MethodStep native = step;
+    step = coarsePass(current);
+    step.detect_s += native.detect_s;
+    step.match_s += native.match_s;
+  }
+  if (step.matches.empty()) return step;  // a skipped iteration neither sets e_0 nor switches
   // Paper eq. 6 and section "Coarse Phase": e_0 at the first successful iteration, one switch when e_t/e_0 < tau.
   const double e = meanPixelError(step.matches);
   if (!e0_) {

@@ -48,18 +48,25 @@ struct VitMethodParams {
   // roi_padding, both crops frame the target alike, so that at the goal they hold the same patch grid.
   double roi_current_padding = 0;
   int roi_max_side = 5;
-  int min_matches = 4;          // fewer: empty correspondences (the caller publishes zero velocity)
+  int min_matches = 4;  // fewer: empty correspondences (the caller publishes zero velocity)
+  // ART-VS coarse phase, OURS (issue 25): once the native pass gives no command (fewer best buddies than
+  // min_matches) or the phase has not switched after coarse_fallback_after iterations, the rest of the coarse phase
+  // runs at coarse_fallback_size x coarse_fallback_size, with e_0 measured afresh. A run whose native pass works
+  // never pays for it. 0: off (the paper).
+  int coarse_fallback_size = 0;
+  int coarse_fallback_after = 200;
   Phase phase = Phase::Coarse;  // ART-VS: the phase a run starts in (tiled: offline steps, a restart near the goal)
 };
 
 // The checks every ViT method applies (the ones that need no backbone); an Error naming the key.
 void validate(const VitMethodParams& params);
 // Named rotation alignment settings (preset key `alignment`): "paper" (the four quarter turns, mean cosine of the
-// K sampled pairs, no refinement, at the single-pass input) or "fine" (OURS: 30-degree candidates, the consistent
-// score, refined, at 512 x 512; README "Rotation alignment"). Any other name is an Error.
+// K sampled pairs, no refinement, at the single-pass input), "fine" (OURS: 30-degree candidates, the consistent
+// score, refined, at 512 x 512; README "Rotation alignment") or "fine-1024" (the same at 1024 x 1024: far and
+// perturbed views keep enough patches on the target). Any other name is an Error.
 void applyAlignmentPreset(const std::string& name, VitMethodParams& params);
-// The preset the settings layer (presets, CLI, Python, ROS) applies when none is named: "fine" for the built-in
-// backbones, where it wins on the benchmark, "paper" for ViT checkpoints (the paper's method).
+// The preset the settings layer (presets, CLI, Python, ROS) applies when none is named: "fine-1024" for the built-in
+// backbones, where it wins on the development poster, "paper" for ViT checkpoints (the paper's method).
 std::string defaultAlignmentPreset(const std::string& backbone);
 // "builtin" or "builtin-centred": the training-free backbones, which get the settings layer's own defaults.
 bool isBuiltinBackbone(const std::string& backbone);
@@ -122,6 +129,8 @@ class ArtVsMethod : public ServoMethod {
 
  private:
   MethodStep matchCoarse(const Frame& current);
+  MethodStep coarsePass(const Frame& current);
+  void fallBack();  // the coarse phase moves to coarse_fallback_size for the rest of the run
   MethodStep matchTiled(const Frame& current);
 
   std::shared_ptr<Backbone> backbone_, tiled_backbone_;
@@ -137,6 +146,13 @@ class ArtVsMethod : public ServoMethod {
   std::vector<FeatureGrid> desired_tile_features_;  // cached at the first tiled iteration
   Phase phase_ = Phase::Coarse;
   std::optional<double> e0_;
+  // The coarse fallback (coarse_fallback_size): its input and desired grid (encoded when it starts), whether it has
+  // started, and the coarse iterations so far.
+  cv::Size fallback_input_;
+  FeatureGrid desired_fallback_;
+  std::vector<bool> fallback_keep_;
+  bool fallen_back_ = false;
+  int coarse_steps_ = 0;
   SimilarityWorkspace similarity_;  // the coarse phase's similarity matrices, kept across iterations
   bool shared_workspace_ = false;   // the two backbones keep one workspace (they never run at the same time)
 };

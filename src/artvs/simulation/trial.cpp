@@ -124,6 +124,7 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     res.control_s += control_s;
     res.iterations = it + 1;
     if (step.phase == Phase::Tiled && res.switch_iteration < 0) res.switch_iteration = it;
+    if (step.coarse_fallback && res.fallback_iteration < 0) res.fallback_iteration = it;
 
     if (!out.valid) ++res.skipped_iterations;
     if (monitor.tooManyFailures(out.valid)) {

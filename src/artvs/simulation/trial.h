@@ -61,6 +61,7 @@ struct TrialResult {
   std::optional<RotationAlignment> alignment;  // the method's candidates, scores and spacing, when it aligned
   double residual_roll_deg = 0;  // after the roll by -a (residualRollDeg); meaningful when `alignment` is set
   int switch_iteration = -1;     // first tiled iteration, -1 if never
+  int fallback_iteration = -1;   // ART-VS: first coarse iteration at coarse_fallback_size, -1 if never
   int skipped_iterations = 0;    // iterations with a zero command (too few matches)
   double compute_s = 0;          // method + control time over all iterations (rendering excluded)
   double detect_s = 0, match_s = 0, control_s = 0;
