@@ -42,6 +42,11 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 [ -s results/vit/artvs.builtin.clean.fixed.s5.jsonl ] &&
   grep -E '"index":[0-9]*0,' results/vit/artvs.builtin.clean.fixed.s5.jsonl |
   sed 's/"label":"artvs-builtin-fixed"/"label":"artvs-builtin-tau0.2"/' > "$tmp/tau0.2.jsonl" || true
+# The robust row's trials that the coarse fallback reran (the other 65 never trigger it), beside the rerun.
+sel=$(grep -o '"index":[0-9]*' results/vit/artvs.builtin-fallback512.solvay.perturbed.sel.jsonl 2>/dev/null |
+  sed 's/.*://' | paste -sd'|' || true)
+[ -n "$sel" ] && grep -E "\"index\":($sel)," results/vit/artvs.builtin-robust.solvay.perturbed.s5.jsonl |
+  sed 's/"label":"artvs-builtin-robust"/"label":"artvs-builtin-robust (same trials)"/' > "$tmp/robust.sel.jsonl" || true
 # The plain rows on the same every-25th poses, beside the development rows.
 for row in roi-flow full; do
   f=results/roi/artvs.builtin.$row.cluttered.s5.jsonl
@@ -56,6 +61,10 @@ done
   echo
   report "Classical baselines, Hollywood poster, paper-FPS clocks" results/classical/*.hollywood.s*.jsonl
   report "Classical baselines, default poster (Solvay), paper-FPS clocks" results/classical/*.solvay.s*.jsonl
+  report "Issue 25: the built-in defaults of session 25 (alignment fine-1024, subpixel tiled matches, robust law; ART-VS: the coarse fallback to 512), ART-VS and the single pass, Hollywood poster, every 5th pose, fixed clock; the session-24 defaults' partial row below them" \
+    results/vit/artvs.builtin-fallback.{clean,perturbed}.fixed.s5.jsonl \
+    results/vit/vitvs.builtin-align1024.{clean,perturbed}.fixed.s5.jsonl \
+    results/vit/artvs.builtin-defaults.clean.fixed.s5.jsonl
   report "Issue 25: ART-VS with the built-in backbone now (fine rotation alignment, subpixel tiled matches) against the paper's alignment, Hollywood poster, every 5th pose, fixed clock" \
     results/vit/artvs.builtin-tiledcentred.{clean,perturbed}.fixed.s5.jsonl \
     results/vit/artvs.builtin-fine.{clean,perturbed}.fixed.s5.jsonl \
@@ -78,6 +87,8 @@ done
     results/vit/artvs.builtin{,-coarse512,-robust,-coarse512-robust}.solvay.{clean,perturbed}.s25.jsonl
   report "Issue 25 development: the robust IBVS law (the built-in default since), perturbed, default poster (Solvay), every 5th pose, fixed clock" \
     results/vit/artvs.builtin-robust.solvay.perturbed.s5.jsonl
+  report "Issue 25 development (session 25): the coarse fallback to 512 (--coarse-fallback-size 512) with the robust law, perturbed, default poster (Solvay), on the 35 trials of the row above that can trigger it (results/campaigns/issue25-fallback-dev.jobs)" \
+    "$tmp/robust.sel.jsonl" results/vit/artvs.builtin-fallback512.solvay.perturbed.sel.jsonl
   report "Issue 25 development: rotation alignment alone (one iteration) on the default poster (Solvay), every 5th pose; Aligned = residual roll within half the candidate spacing" \
     results/alignment/solvay.s5.jsonl
   report "Issue 25: the chosen alignment settings alone (one iteration) on Hollywood, every 5th pose" \
