@@ -1,10 +1,10 @@
 // What the rotation alignment options, the coarse match filter, the tiled match refinement, the coarse phase at
-// 512 x 512, the armed coarse fallback, the alignment at 1024 and the robust control law cost with the built-in
-// backbone (issue 25). Alignment runs once per run, so it is set against one servo iteration; the filter, the
-// refinement and the armed fallback run every coarse or tiled iteration, so each is set against the same iteration
-// without it (the target: at most +10 %); the coarse input size is a setting, set against both phases at their
-// defaults. One rendered benchmark pose of the default poster, single-threaded, every case timed in this run
-// (ratios, not absolute times, are the figures).
+// 512 x 512, the armed coarse fallback, the alignment at 1024 (and rescored) and the robust control law cost with
+// the built-in backbone (issue 25). Alignment runs once per run, so it is set against one servo iteration; the
+// filter, the refinement and the armed fallback run every coarse or tiled iteration, so each is set against the
+// same iteration without it (the target: at most +10 %); the coarse input size is a setting, set against both
+// phases at their defaults. One rendered benchmark pose of the default poster, single-threaded, every case timed in
+// this run (ratios, not absolute times, are the figures).
 //
 // Usage: bench_alignment [--repeats N]
 #include <algorithm>
@@ -99,6 +99,7 @@ int main(int argc, char** argv) {
   auto coarse512 = method("paper", MatchFilter::None, Phase::Coarse, false, 512);
   auto armed = method("paper", MatchFilter::None, Phase::Coarse, false, 0, 512);
   auto fine1024 = method("fine", MatchFilter::None, Phase::Coarse, false, 0, 0, 1024);
+  auto rescored = method("fine-1024-rescored", MatchFilter::None, Phase::Coarse);
   auto tiled = method("paper", MatchFilter::None, Phase::Tiled);
   auto refined = method("paper", MatchFilter::None, Phase::Tiled, true);
   // The servo iterations see the view after the alignment's roll, as in a run (before it, the native pass of this
@@ -115,7 +116,8 @@ int main(int argc, char** argv) {
 
   const double align_paper = medianSeconds(repeats, [&] { paper->alignRotation(current); });
   const double align_fine = medianSeconds(repeats, [&] { fine->alignRotation(current); });
-  const double align_fine_1024 = medianSeconds(std::max(1, repeats / 2), [&] { fine1024->alignRotation(current); });
+  const auto [align_fine_1024, align_rescored] = medianSecondsInterleaved(
+      std::max(1, repeats / 2), [&] { fine1024->alignRotation(current); }, [&] { rescored->alignRotation(current); });
   // Each per-iteration option timed against its baseline call by call (the ratios are the figures).
   const auto [coarse_plain, coarse_filtered] = medianSecondsInterleaved(
       3 * repeats, [&] { paper->match(servo); }, [&] { filtered->match(servo); });
@@ -139,6 +141,8 @@ int main(int argc, char** argv) {
               1e3 * align_fine, align_fine / align_paper);
   std::printf("alignment fine at 1024 x 1024 (align_size 1024):  %8.1f ms  (once per run) = %.1f x paper\n",
               1e3 * align_fine_1024, align_fine_1024 / align_paper);
+  std::printf("alignment fine-1024-rescored (3 rescored at 1024): %8.1f ms  (once per run) = %.3f x fine at 1024\n",
+              1e3 * align_rescored, align_rescored / align_fine_1024);
   std::printf("coarse iteration, method only:                    %8.2f ms\n", 1e3 * coarse_plain);
   std::printf("coarse iteration with match_filter homography:    %8.2f ms  = %.3f x without\n", 1e3 * coarse_filtered,
               coarse_filtered / coarse_plain);

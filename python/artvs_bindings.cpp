@@ -306,6 +306,7 @@ const std::set<std::string>& methodKeys() {
                                              "align_spacing",
                                              "align_refine",
                                              "align_size",
+                                             "align_rescore",
                                              "match_filter",
                                              "filter_tolerance",
                                              "alignment",

@@ -92,10 +92,11 @@ void addServoCommand(CLI::App& app) {
   cmd->add_option("--matches", o->matches, "correspondences K");
   cmd->add_option("--seed", o->seed, "sampling seed");
   cmd->add_flag("--align", o->align, "also report the in-plane rotation alignment angle");
-  cmd->add_option("--alignment", o->alignment,
-                  "rotation alignment settings: paper | fine | fine-1024 (default: fine-1024 for the built-in "
-                  "backbones, paper for checkpoints)")
-      ->check(CLI::IsMember({"paper", "fine", "fine-1024"}));
+  cmd->add_option(
+         "--alignment", o->alignment,
+         "rotation alignment settings: paper | fine | fine-1024 | fine-1024-rescored (default: fine-1024-rescored "
+         "for the built-in backbones, paper for checkpoints)")
+      ->check(CLI::IsMember({"paper", "fine", "fine-1024", "fine-1024-rescored"}));
   cmd->add_option("--roi", o->roi, "ROI mode (artvs, vitvs): the target's box x,y,w,h in the desired image");
   cmd->add_option("--roi-mask", o->roi_mask,
                   "ROI mode: the target's mask in the desired image (8-bit PNG, the image's size; its box is --roi's "

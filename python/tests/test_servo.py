@@ -178,3 +178,17 @@ def test_default_coarse_fallback_follows_the_settings_layer(artvs_module):
     off = artvs_module.make_method({"method": "artvs", "backbone": "builtin", "coarse_fallback_size": "0"})
     off.set_desired(desired, depth, seed=1)
     assert not off.match(blank, depth).coarse_fallback
+
+
+def test_alignment_rescoring_is_a_settings_key(artvs_module):
+    """The alignment's rescoring is set like any other key; without the refinement it is refused by name."""
+    renderer = artvs_module.Renderer()
+    desired, depth = renderer.render(artvs_module.desired_pose())
+    method = artvs_module.make_method({"method": "artvs", "backbone": "builtin", "alignment": "fine",
+                                       "align_rescore": "3"})
+    method.set_desired(desired, depth, seed=1)
+    angle = method.align_rotation(desired, depth)
+    assert min(angle, 360.0 - angle) <= 3.0
+    with pytest.raises(artvs_module.Error, match="align_rescore"):
+        artvs_module.make_method({"method": "artvs", "backbone": "builtin", "alignment": "paper",
+                                  "align_rescore": "3"})

@@ -2,6 +2,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -140,6 +141,39 @@ TEST(Cli, CoarseFallbackGivesACommandWhereTheNativePassFindsNoMatches) {
   EXPECT_EQ(on["fallback_iteration"], 0);
   EXPECT_EQ(on["coarse_fallback_size"], 512);
   EXPECT_EQ(on["coarse_fallback_after"], 200);
+}
+
+// Rescoring the alignment (fine-1024-rescored): on perturbed trial 55 of the default poster the best candidate is
+// the right one (0 deg against a roll of -3), but its similarity fit turns it by 16 deg, past half the spacing;
+// scored again at that angle it loses to the candidate's own angle.
+TEST(Cli, AlignmentRescoringKeepsARightCandidateItsRefinementWouldSpoil) {
+  const auto dir = std::filesystem::temp_directory_path() / "artvs_cli_test";
+  std::filesystem::create_directories(dir);
+  const std::string out = (dir / "rescore.jsonl").string();
+  std::filesystem::remove(out);
+  const CliRun r = runArtvs(
+      "sim --method artvs --backbone builtin --alignment fine-1024-rescored --perturb --index 55 --max-iterations 1 "
+      "--threads 1 --quiet --out " +
+      out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(out);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  const nlohmann::json j = nlohmann::json::parse(line);
+  EXPECT_EQ(j["align_rescore"], 3);
+  const double truth = j["rotation_deg"].get<double>() - j["residual_roll_deg"].get<double>();
+  EXPECT_LE(std::abs(j["residual_roll_deg"].get<double>()), 15.0);
+  // What fine-1024 would have chosen: the best candidate's refined angle, more than half the spacing off.
+  const nlohmann::json* best = nullptr;
+  int rescored = 0;
+  for (const nlohmann::json& c : j["align_candidates"]) {
+    if (!best || c["score"].get<double>() > (*best)["score"].get<double>()) best = &c;
+    if (c["refined_score"].get<double>() >= 0) ++rescored;
+  }
+  ASSERT_NE(best, nullptr);
+  EXPECT_EQ(rescored, 3);
+  EXPECT_GT(std::abs(std::remainder((*best)["refined"].get<double>() - truth, 360.0)), 15.0);
+  EXPECT_LT((*best)["refined_score"].get<double>(), (*best)["score"].get<double>());
 }
 
 TEST(Cli, ResumeRunsOnlyTheTrialsTheOutputFileLacks) {

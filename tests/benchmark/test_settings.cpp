@@ -106,14 +106,17 @@ TEST(SimSettings, NewMethodKeysReachTheParameterStructs) {
 }
 
 TEST(SimSettings, AlignmentBundleDefaultsByBackboneAndSingleKeysAdjustIt) {
-  // The built-in backbones default to the fine alignment at 1024, checkpoints to the paper's quarter turns.
+  // The built-in backbones default to the fine alignment at 1024, rescored, checkpoints to the paper's quarter turns.
   for (const char* builtin : {"builtin", "builtin-centred"}) {
     const VitMethodParams v = simRunConfigFrom({{"method", "artvs"}, {"backbone", builtin}}).method.vit;
     EXPECT_EQ(v.align_spacing, 30) << builtin;
     EXPECT_EQ(v.align_score, AlignmentScore::Consistent) << builtin;
     EXPECT_TRUE(v.align_refine) << builtin;
     EXPECT_EQ(v.align_size, 1024) << builtin;
+    EXPECT_EQ(v.align_rescore, 3) << builtin;
   }
+  EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}, {"alignment", "fine-1024"}}).method.vit.align_rescore, 0);
+  EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}, {"align_rescore", "0"}}).method.vit.align_rescore, 0);
   EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}, {"alignment", "fine"}}).method.vit.align_size, 512);
   EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}}).method.vit.align_spacing, 30);  // builtin is the default
   const VitMethodParams dino = simRunConfigFrom({{"method", "artvs"}, {"backbone", "/weights/dinov2"}}).method.vit;
@@ -121,6 +124,7 @@ TEST(SimSettings, AlignmentBundleDefaultsByBackboneAndSingleKeysAdjustIt) {
   EXPECT_EQ(dino.align_score, AlignmentScore::SelectedPairs);
   EXPECT_FALSE(dino.align_refine);
   EXPECT_EQ(dino.align_size, 0);
+  EXPECT_EQ(dino.align_rescore, 0);
   const VitMethodParams paper = simRunConfigFrom({{"method", "artvs"}, {"alignment", "paper"}}).method.vit;
   EXPECT_EQ(paper.align_spacing, 90);
   EXPECT_EQ(paper.align_score, AlignmentScore::SelectedPairs);

@@ -149,6 +149,94 @@ TEST(RotationAlignment, FineAlignmentRecoversA37DegreeRoll) {
   }
 }
 
+namespace {
+
+// Counts the backbone's batches, passing them on to the built-in backbone.
+class BatchCountingBackbone : public Backbone {
+ public:
+  std::string name() const override { return inner_->name(); }
+  int patchSize() const override { return inner_->patchSize(); }
+  int nativeSize() const override { return inner_->nativeSize(); }
+  int tokenDim() const override { return inner_->tokenDim(); }
+  std::vector<FeatureGrid> extract(const std::vector<cv::Mat>& images, cv::Size input) override {
+    batch_sizes.push_back(static_cast<int>(images.size()));
+    return inner_->extract(images, input);
+  }
+  std::vector<int> batch_sizes;
+
+ private:
+  std::shared_ptr<Backbone> inner_ = makeBuiltinBackbone();
+};
+
+}  // namespace
+
+// Rescoring (OURS): the three best candidates are scored again at their refined angles in one more batch, and the
+// answer is the best of those and of every candidate's own score; the trial's random stream is left as it was.
+TEST(RotationAlignment, RescoringScoresTheBestCandidatesAgainAtTheirRefinedAngles) {
+  if (!std::filesystem::exists(defaultPosterPath())) GTEST_SKIP() << "default poster not installed";
+  const Renderer renderer(loadPosterScene(), simulationCamera());
+  const Pose goal = desiredCameraPose();
+  BatchCountingBackbone backbone;
+  const cv::Size input(512, 512);
+  const cv::Mat desired_image = renderer.render(goal).image;
+  const FeatureGrid desired = backbone.extract({desired_image}, input).front();
+  RotationAlignmentParams p{input, 48, Binning::LogHierarchy1, AlignmentScore::Consistent, 30, true, 0};
+  RotationAlignmentParams rescored = p;
+  rescored.rescore = 3;
+  for (const double roll : {37.0, 217.0}) {
+    const cv::Mat current = renderer.render(rollAboutOpticalAxis(goal, roll * EIGEN_PI / 180.0)).image;
+    Rng a(7), b(7);
+    backbone.batch_sizes.clear();
+    const RotationAlignment plain = alignRotation(backbone, desired, desired_image.size(), current, p, a);
+    const RotationAlignment again = alignRotation(backbone, desired, desired_image.size(), current, rescored, b);
+    EXPECT_EQ(a.next(), b.next()) << "rescoring drew from the trial's stream";
+    // One batch of 12 candidates each, then at most 3 rescored views.
+    ASSERT_GE(backbone.batch_sizes.size(), 2u);
+    EXPECT_EQ(backbone.batch_sizes[0], 12);
+    EXPECT_EQ(backbone.batch_sizes[1], 12);
+    if (backbone.batch_sizes.size() == 3) {
+      EXPECT_LE(backbone.batch_sizes[2], 3);
+    }
+    EXPECT_LE(backbone.batch_sizes.size(), 3u);
+    int scored_again = 0;
+    double best = -1;
+    for (size_t i = 0; i < again.candidates.size(); ++i) {
+      const RotationCandidate& c = again.candidates[i];
+      EXPECT_EQ(c.score, plain.candidates[i].score) << "candidate scores are those without rescoring";
+      EXPECT_EQ(plain.candidates[i].refined_score, -1.0);
+      if (c.refined_score >= 0) ++scored_again;
+      if (c.refined == c.angle && c.refined_score >= 0) {
+        EXPECT_EQ(c.refined_score, c.score);
+      }
+      best = std::max({best, c.score, c.refined_score});
+    }
+    EXPECT_EQ(scored_again, 3);
+    // The answer is the angle (own or refined) of the highest score, and it still recovers the roll.
+    bool found = false;
+    for (const RotationCandidate& c : again.candidates)
+      found =
+          found || (c.refined_score == best && again.angle == c.refined) || (c.score == best && again.angle == c.angle);
+    EXPECT_TRUE(found) << "chose " << again.angle;
+    EXPECT_LE(std::abs(std::remainder(again.angle - roll, 360.0)), 3.0) << "roll " << roll;
+  }
+}
+
+TEST(RotationAlignment, RescoringNeedsTheRefinement) {
+  RotationAlignmentParams p;
+  p.rescore = 3;
+  EXPECT_THROW(validate(p), Error);
+  p.refine = true;
+  EXPECT_NO_THROW(validate(p));
+  p.rescore = -1;
+  EXPECT_THROW(validate(p), Error);
+  VitMethodParams v;
+  applyAlignmentPreset("fine-1024-rescored", v);
+  EXPECT_EQ(v.align_rescore, 3);
+  EXPECT_EQ(v.align_size, 1024);
+  applyAlignmentPreset("fine-1024", v);
+  EXPECT_EQ(v.align_rescore, 0) << "a preset sets every alignment key";
+}
+
 TEST(RotationAlignment, RejectsASpacingThatDoesNotDivide360) {
   for (const double bad : {0.0, -30.0, 7.0, 400.0, std::nan("")}) {
     RotationAlignmentParams p;

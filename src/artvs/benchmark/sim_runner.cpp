@@ -99,8 +99,11 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
     j["align_spacing_deg"] = r.alignment->spacing;
     j["align_refinement_deg"] = r.alignment->refinement;
     nlohmann::json candidates = nlohmann::json::array();
-    for (const RotationCandidate& k : r.alignment->candidates)
+    const bool rescored = c.method.vit.align_rescore > 0;
+    for (const RotationCandidate& k : r.alignment->candidates) {
       candidates.push_back({{"angle", k.angle}, {"score", k.score}, {"buddies", k.buddies}, {"refined", k.refined}});
+      if (rescored) candidates.back()["refined_score"] = k.refined_score;  // absent: off (every older record)
+    }
     j["align_candidates"] = std::move(candidates);
   }
   j["switch_iteration"] = r.switch_iteration;
@@ -124,6 +127,7 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
     j["align_refine"] = c.method.vit.align_refine;
     j["align_spacing"] = c.method.vit.align_spacing;
     j["align_size"] = c.method.vit.align_size;
+    if (c.method.vit.align_rescore > 0) j["align_rescore"] = c.method.vit.align_rescore;  // absent: off
     j["match_filter"] = matchFilterName(c.method.vit.match_filter);
     j["refine_matches"] = c.method.vit.refine_matches;
     j["grid"] = c.method.vit.grid;

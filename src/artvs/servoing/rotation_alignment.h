@@ -39,6 +39,11 @@ struct RotationAlignmentParams {
   // Add the rotation of the similarity fitted (RANSAC, all best buddies) to the best candidate's matches, when it is
   // smaller than the spacing: a continuous estimate instead of the nearest candidate.
   bool refine = false;
+  // Refinement on: the `rescore` best candidates are scored again at their refined angles (one more backbone batch),
+  // and the best of those scores and of every candidate's score at its own angle wins. A refinement from a poor
+  // similarity fit can carry a right candidate past half the spacing; scored again, it loses to that candidate.
+  // 0: off (the refined best candidate wins).
+  int rescore = 0;
 };
 
 // Scores the rotations of `current` against `desired` (features of the desired image at params.input, taken from a

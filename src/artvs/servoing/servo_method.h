@@ -49,7 +49,8 @@ struct RotationCandidate {
   double angle = 0;   // degrees the current image was rotated by (from image x towards image y)
   double score = -1;  // -1 when the angle gave no best buddy
   int buddies = 0;
-  double refined = 0;  // refinement on: the angle plus its similarity fit's rotation (the angle when none fits)
+  double refined = 0;         // refinement on: the angle plus its similarity fit's rotation (the angle when none fits)
+  double refined_score = -1;  // rescoring on: the score at `refined` (-1: not scored again)
 };
 
 // What rotation alignment chose (METHOD.md section 4): rotate the current image by `angle` degrees about its centre

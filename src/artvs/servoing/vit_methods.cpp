@@ -37,24 +37,26 @@ void applyAlignmentPreset(const std::string& name, VitMethodParams& p) {
     p.align_score = AlignmentScore::SelectedPairs;
     p.align_refine = false;
     p.align_size = 0;
-  } else if (name == "fine" || name == "fine-1024") {
+    p.align_rescore = 0;
+  } else if (name == "fine" || name == "fine-1024" || name == "fine-1024-rescored") {
     p.align_spacing = 30;
     p.align_score = AlignmentScore::Consistent;
     p.align_refine = true;
     p.align_size = name == "fine" ? 512 : 1024;
+    p.align_rescore = name == "fine-1024-rescored" ? 3 : 0;
   } else {
-    throw Error("setting 'alignment': expected paper, fine or fine-1024, got '" + name + "'");
+    throw Error("setting 'alignment': expected paper, fine, fine-1024 or fine-1024-rescored, got '" + name + "'");
   }
 }
 
 bool isBuiltinBackbone(const std::string& backbone) { return backbone == "builtin" || backbone == "builtin-centred"; }
 
 std::string defaultAlignmentPreset(const std::string& backbone) {
-  return isBuiltinBackbone(backbone) ? "fine-1024" : "paper";
+  return isBuiltinBackbone(backbone) ? "fine-1024-rescored" : "paper";
 }
 
 RotationAlignmentParams alignmentParams(const VitMethodParams& p, cv::Size input) {
-  return {input, p.align_matches, p.binning, p.align_score, p.align_spacing, p.align_refine};
+  return {input, p.align_matches, p.binning, p.align_score, p.align_spacing, p.align_refine, p.align_rescore};
 }
 
 namespace {

@@ -25,6 +25,7 @@ struct VitMethodParams {
   int align_matches = 48;     // pairs per angle in rotation alignment
   double align_spacing = 90;  // rotation alignment's candidate spacing in degrees (90: the paper's four angles)
   bool align_refine = false;  // refine the chosen angle continuously (rotation_alignment.h)
+  int align_rescore = 0;      // candidates scored again at their refined angles (rotation_alignment.h); 0: off
   // The coarse single pass's best buddies, filtered before the K are drawn (geometric_filter.h); none: the paper.
   MatchFilter match_filter = MatchFilter::None;
   double filter_tolerance = 1.0;  // in patches of the single pass (their size in original-image pixels)
@@ -62,11 +63,12 @@ struct VitMethodParams {
 void validate(const VitMethodParams& params);
 // Named rotation alignment settings (preset key `alignment`): "paper" (the four quarter turns, mean cosine of the
 // K sampled pairs, no refinement, at the single-pass input), "fine" (OURS: 30-degree candidates, the consistent
-// score, refined, at 512 x 512; README "Rotation alignment") or "fine-1024" (the same at 1024 x 1024: far and
-// perturbed views keep enough patches on the target). Any other name is an Error.
+// score, refined, at 512 x 512; README "Rotation alignment"), "fine-1024" (the same at 1024 x 1024: far and
+// perturbed views keep enough patches on the target) or "fine-1024-rescored" (the same, its three best candidates
+// scored again at their refined angles). Any other name is an Error.
 void applyAlignmentPreset(const std::string& name, VitMethodParams& params);
-// The preset the settings layer (presets, CLI, Python, ROS) applies when none is named: "fine-1024" for the built-in
-// backbones, where it wins on the development poster, "paper" for ViT checkpoints (the paper's method).
+// The preset the settings layer (presets, CLI, Python, ROS) applies when none is named: "fine-1024-rescored" for the
+// built-in backbones, where it wins on the development poster, "paper" for ViT checkpoints (the paper's method).
 std::string defaultAlignmentPreset(const std::string& backbone);
 // "builtin" or "builtin-centred": the training-free backbones, which get the settings layer's own defaults.
 bool isBuiltinBackbone(const std::string& backbone);
