@@ -116,10 +116,8 @@ void addServoCommand(CLI::App& app) {
     MethodConfig mc;
     mc.method = o->method;
     mc.backbone = o->backbone;
-    // The settings layer's defaults for the backbone (sim_settings.cpp), so a step here equals one of artvs sim.
-    applyAlignmentPreset(o->alignment.empty() ? defaultAlignmentPreset(mc.backbone) : o->alignment, mc.vit);
-    mc.vit.refine_matches = isBuiltinBackbone(mc.backbone);
-    mc.vit.coarse_fallback_size = defaultCoarseFallbackSize(mc.method, mc.backbone);
+    // The settings layer's defaults for the method and backbone, so a step here equals one of artvs sim.
+    applyMethodDefaults(mc, o->alignment);
     mc.tiled_backbone = o->tiled_backbone;
     mc.vit.matches = mc.classical.matches = o->matches;
     if (o->phase == "tiled") {

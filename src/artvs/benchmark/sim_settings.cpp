@@ -141,19 +141,16 @@ SimSettings loadSimSettingsYaml(const std::string& path) {
 
 SimRunConfig simRunConfigFrom(const SimSettings& settings) {
   SimRunConfig c;
-  // The alignment bundle first (its default depends on the backbone), so that single align_* keys adjust it.
+  // The method's defaults and the alignment bundle first (they depend on the method and backbone), so that single
+  // keys (align_*, refine_matches, ...) adjust them.
   const auto named = [&](const char* key, const std::string& fallback) {
     const auto it = settings.find(key);
     return it == settings.end() ? fallback : it->second;
   };
-  const std::string backbone = named("backbone", c.method.backbone);
-  applyAlignmentPreset(named("alignment", defaultAlignmentPreset(backbone)), c.method.vit);
-  // The built-in backbone's tiled matches are refined to subpixel unless a key says otherwise (README, results).
-  c.method.vit.refine_matches = isBuiltinBackbone(backbone);
-  // ... and its ViT methods steer with the robust law (method_factory.h).
-  c.trial.ibvs.robust = defaultRobustControl(named("method", c.method.method), backbone);
-  // ... and ART-VS's coarse phase falls back to 512 where the native pass fails.
-  c.method.vit.coarse_fallback_size = defaultCoarseFallbackSize(named("method", c.method.method), backbone);
+  c.method.method = named("method", c.method.method);
+  c.method.backbone = named("backbone", c.method.backbone);
+  applyMethodDefaults(c.method, named("alignment", defaultAlignmentPreset(c.method.backbone)));
+  c.trial.ibvs.robust = defaultRobustControl(c.method.method, c.method.backbone);  // method_factory.h
   for (const auto& [key, v] : settings) {
     if (key == "alignment") continue;
     if (key == "method") c.method.method = v;

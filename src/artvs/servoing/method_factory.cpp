@@ -23,6 +23,13 @@ int defaultCoarseFallbackSize(const std::string& method, const std::string& back
   return method == "artvs" && isBuiltinBackbone(backbone) ? 512 : 0;
 }
 
+void applyMethodDefaults(MethodConfig& config, const std::string& alignment) {
+  applyAlignmentPreset(alignment.empty() ? defaultAlignmentPreset(config.backbone) : alignment, config.vit);
+  // The built-in backbone's tiled matches are refined to subpixel (README, results).
+  config.vit.refine_matches = isBuiltinBackbone(config.backbone);
+  config.vit.coarse_fallback_size = defaultCoarseFallbackSize(config.method, config.backbone);
+}
+
 std::string tiledBackboneFor(const MethodConfig& config) {
   if (!config.tiled_backbone.empty()) return config.tiled_backbone;
   return config.backbone == "builtin" ? "builtin-centred" : config.backbone;

@@ -42,6 +42,10 @@ bool defaultRobustControl(const std::string& method, const std::string& backbone
 // ART-VS's coarse fallback (VitMethodParams::coarse_fallback_size) when the key is not named: 512 for ART-VS on the
 // built-in backbones, where it wins on the development poster (README, results); 0 (off, the paper) elsewhere.
 int defaultCoarseFallbackSize(const std::string& method, const std::string& backbone);
+// The settings layer's method defaults for config.method on config.backbone, in one place for `artvs sim`, presets,
+// Python, ROS and `artvs servo`: the alignment preset `alignment` (empty: defaultAlignmentPreset), refined tiled
+// matches on the built-in backbones and defaultCoarseFallbackSize. Named keys are applied after it.
+void applyMethodDefaults(MethodConfig& config, const std::string& alignment = "");
 
 // Builds a method from a configuration; `extra` names its own methods.
 using MethodMaker = std::function<std::unique_ptr<ServoMethod>(const MethodConfig&)>;

@@ -328,10 +328,10 @@ MethodStep ArtVsMethod::matchCoarse(const Frame& current) {
   if (step.matches.empty() && may_fall_back && !fallen_back_) {
     // The native pass gives no command: this iteration already runs at the fallback input.
     fallBack();
-    const MethodStep native = step;
+    const double native_detect_s = step.detect_s, native_match_s = step.match_s;
     step = coarsePass(current);
-    step.detect_s += native.detect_s;
-    step.match_s += native.match_s;
+    step.detect_s += native_detect_s;
+    step.match_s += native_match_s;
   }
   if (step.matches.empty()) return step;  // a skipped iteration neither sets e_0 nor switches
   // Paper eq. 6 and section "Coarse Phase": e_0 at the first successful iteration, one switch when e_t/e_0 < tau.
