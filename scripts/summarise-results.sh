@@ -61,6 +61,8 @@ done
   echo
   report "Classical baselines, Hollywood poster, paper-FPS clocks" results/classical/*.hollywood.s*.jsonl
   report "Classical baselines, default poster (Solvay), paper-FPS clocks" results/classical/*.solvay.s*.jsonl
+  report "Issue 25: the built-in defaults of session 26 (alignment fine-1024-rescored, subpixel tiled matches, robust law; ART-VS: the coarse fallback to 512), ART-VS and the single pass, Hollywood poster, every 5th pose, fixed clock" \
+    results/vit/{artvs,vitvs}.builtin-rescored.{clean,perturbed}.fixed.s5.jsonl
   report "Issue 25: the built-in defaults of session 25 (alignment fine-1024, subpixel tiled matches, robust law; ART-VS: the coarse fallback to 512), ART-VS and the single pass, Hollywood poster, every 5th pose, fixed clock; the session-24 defaults' partial row below them" \
     results/vit/artvs.builtin-fallback.{clean,perturbed}.fixed.s5.jsonl \
     results/vit/vitvs.builtin-align1024.{clean,perturbed}.fixed.s5.jsonl \
@@ -91,6 +93,15 @@ done
     "$tmp/robust.sel.jsonl" results/vit/artvs.builtin-fallback512.solvay.perturbed.sel.jsonl
   report "Issue 25 development: rotation alignment alone (one iteration) on the default poster (Solvay), every 5th pose; Aligned = residual roll within half the candidate spacing" \
     results/alignment/solvay.s5.jsonl
+  report "Issue 25 development (session 26): the rescored alignment alone (one iteration) on Klimt (visp-images-data), every 5th pose" \
+    results/alignment/klimt.s5.jsonl
+  if compgen -G "results/alignment/*.s5.jsonl" >/dev/null; then
+    printf '## Issue 25 development (session 26): what rescoring changed, from the rescored records (scripts/alignment-rescoring.py)\n\n'
+    /usr/bin/python3 "$scripts/alignment-rescoring.py" results/alignment/*.s5.jsonl
+    echo
+  fi
+  report "Issue 25 development (session 26): the plain law against the robust one with the coarse fallback and the rescored alignment, default poster (Solvay), every 25th pose, fixed clock (results/campaigns/issue25-law-dev.jobs; the plain row stopped at 13 trials)" \
+    results/vit/artvs.builtin-s26-{plain,robust}.solvay.{clean,perturbed}.s25.jsonl
   report "Issue 25: the chosen alignment settings alone (one iteration) on Hollywood, every 5th pose" \
     results/alignment/hollywood.s5.jsonl
   report "ART-VS (built-in, paper alignment: the default before issue 25; plain coarse phase, centred tiles) vs single-pass ViT-VS (256), built-in backbone, Hollywood poster, fixed clock" \
