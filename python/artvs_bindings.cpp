@@ -907,7 +907,7 @@ PYBIND11_MODULE(artvs, m) {
       });
   m.def("default_robust_control", &defaultRobustControl, py::arg("method"), py::arg("backbone"),
         "whether the settings layer (artvs sim / servo, presets, ROS) steers this method and backbone with the robust "
-        "law when robust_control is not named: true for vitvs and artvs on the built-in backbones");
+        "law when robust_control is not named: true for artvs on the built-in backbones");
   m.def("default_coarse_fallback_size", &defaultCoarseFallbackSize, py::arg("method"), py::arg("backbone"),
         "the coarse fallback side the settings layer gives this method and backbone when coarse_fallback_size is not "
         "named: 512 for artvs on the built-in backbones, 0 (off) otherwise");

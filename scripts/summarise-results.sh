@@ -102,6 +102,8 @@ done
   fi
   report "Issue 25 development (session 26): the plain law against the robust one with the coarse fallback and the rescored alignment, default poster (Solvay), every 25th pose, fixed clock (results/campaigns/issue25-law-dev.jobs; the plain row stopped at 13 trials)" \
     results/vit/artvs.builtin-s26-{plain,robust}.solvay.{clean,perturbed}.s25.jsonl
+  report "Issue 25 development (session 26): the single pass (vitvs) with the plain law against the robust one, the rescored alignment, default poster (Solvay), every 25th pose, fixed clock (results/campaigns/issue25-vitvs-law-dev.jobs)" \
+    results/vit/vitvs.builtin-s26-{plain,robust}.solvay.{clean,perturbed}.s25.jsonl
   report "Issue 25: the chosen alignment settings alone (one iteration) on Hollywood, every 5th pose" \
     results/alignment/hollywood.s5.jsonl
   report "ART-VS (built-in, paper alignment: the default before issue 25; plain coarse phase, centred tiles) vs single-pass ViT-VS (256), built-in backbone, Hollywood poster, fixed clock" \

@@ -87,7 +87,7 @@ void addServoCommand(CLI::App& app) {
   addBackboneFlags(cmd, o->backbone_flags);
   cmd->add_option("--gain", o->gain, "IBVS gain (0.1 on the robot)");
   cmd->add_option("--robust-control", o->robust_control,
-                  "IBVS with Tukey weights on the points' errors (true/false; default: true for vitvs and artvs on "
+                  "IBVS with Tukey weights on the points' errors (true/false; default: true for artvs on "
                   "the built-in backbones, false, the paper's law, otherwise)");
   cmd->add_option("--matches", o->matches, "correspondences K");
   cmd->add_option("--seed", o->seed, "sampling seed");

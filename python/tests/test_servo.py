@@ -151,9 +151,10 @@ def test_roi_step_equals_cli_servo(artvs_module, tmp_path):
 
 
 def test_default_robust_control_follows_the_settings_layer(artvs_module):
-    """The robust law is the built-in backbone's default for the ViT methods only (what `artvs servo` applies)."""
+    """The robust law is the built-in backbone's default for ART-VS only (what `artvs servo` applies)."""
     assert artvs_module.default_robust_control("artvs", "builtin")
-    assert artvs_module.default_robust_control("vitvs", "builtin-centred")
+    assert artvs_module.default_robust_control("artvs", "builtin-centred")
+    assert not artvs_module.default_robust_control("vitvs", "builtin")
     assert not artvs_module.default_robust_control("orb", "builtin")
     assert not artvs_module.default_robust_control("artvs", "/weights/dinov2-small")
 

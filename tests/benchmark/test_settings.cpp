@@ -145,10 +145,12 @@ TEST(SimSettings, AlignmentBundleDefaultsByBackboneAndSingleKeysAdjustIt) {
   EXPECT_TRUE(simRunConfigFrom({{"method", "artvs"}}).method.vit.refine_matches);
   EXPECT_FALSE(simRunConfigFrom({{"method", "artvs"}, {"refine_matches", "false"}}).method.vit.refine_matches);
   EXPECT_FALSE(simRunConfigFrom({{"method", "artvs"}, {"backbone", "/weights/dinov2"}}).method.vit.refine_matches);
-  // The robust IBVS law: the default of the ViT methods on the built-in backbones only; the paper's plain law for
-  // checkpoints (the paper's method) and for the classical rows, and a key overrides it either way.
+  // The robust IBVS law: the default of ART-VS on the built-in backbones only; the paper's plain law for ViT-VS,
+  // checkpoints (the paper's method) and the classical rows, and a key overrides it either way.
   EXPECT_TRUE(simRunConfigFrom({{"method", "artvs"}}).trial.ibvs.robust);
-  EXPECT_TRUE(simRunConfigFrom({{"method", "vitvs"}, {"backbone", "builtin-centred"}}).trial.ibvs.robust);
+  EXPECT_TRUE(simRunConfigFrom({{"method", "artvs"}, {"backbone", "builtin-centred"}}).trial.ibvs.robust);
+  EXPECT_FALSE(simRunConfigFrom({{"method", "vitvs"}, {"backbone", "builtin-centred"}}).trial.ibvs.robust);
+  EXPECT_TRUE(simRunConfigFrom({{"method", "vitvs"}, {"robust_control", "true"}}).trial.ibvs.robust);
   EXPECT_FALSE(simRunConfigFrom({{"method", "artvs"}, {"robust_control", "false"}}).trial.ibvs.robust);
   EXPECT_FALSE(simRunConfigFrom({{"method", "artvs"}, {"backbone", "/weights/dinov2"}}).trial.ibvs.robust);
   EXPECT_TRUE(simRunConfigFrom({{"method", "artvs"}, {"backbone", "/weights/dinov2"}, {"robust_control", "true"}})

@@ -41,7 +41,7 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"gain", "IBVS gain lambda"},
       {"robust_control",
        "IBVS with Tukey weights on the points' errors, outliers lose their pull (true/false; false: the paper; "
-       "default true for vitvs and artvs on the built-in backbones)"},
+       "default true for artvs on the built-in backbones)"},
       {"matches", "correspondences K per iteration"},
       {"ratio", "Lowe's ratio test threshold (SIFT)"},
       {"align_matches", "pairs per candidate angle in rotation alignment"},

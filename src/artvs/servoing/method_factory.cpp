@@ -16,7 +16,7 @@ bool isVitMethod(const std::string& name) { return name == "vitvs" || name == "a
 bool isClassicalMethod(const std::string& name) { return name == "sift" || name == "orb" || name == "akaze"; }
 
 bool defaultRobustControl(const std::string& method, const std::string& backbone) {
-  return isVitMethod(method) && isBuiltinBackbone(backbone);
+  return method == "artvs" && isBuiltinBackbone(backbone);
 }
 
 int defaultCoarseFallbackSize(const std::string& method, const std::string& backbone) {

@@ -36,8 +36,9 @@ bool isClassicalMethod(const std::string& name);
 // (cosine ~1), the centred ones do not, and as the coarse backbone the centred variant diverges (README, results).
 std::string tiledBackboneFor(const MethodConfig& config);
 // The IBVS law the settings layer (presets, CLI, ROS) applies when `robust_control` is not named: the robust law
-// (Tukey weights) for the ViT methods on the built-in backbones, where it wins on the development poster (README,
-// results); the paper's plain law for ViT checkpoints and the classical methods.
+// (Tukey weights) for ART-VS on the built-in backbones, where it wins on the development poster (README, results);
+// the paper's plain law for ViT-VS (its patch-centre matches give zero errors short of the goal, and the robust law,
+// following their majority, stops there), ViT checkpoints and the classical methods.
 bool defaultRobustControl(const std::string& method, const std::string& backbone);
 // ART-VS's coarse fallback (VitMethodParams::coarse_fallback_size) when the key is not named: 512 for ART-VS on the
 // built-in backbones, where it wins on the development poster (README, results); 0 (off, the paper) elsewhere.
