@@ -96,7 +96,7 @@ void addServoCommand(CLI::App& app) {
          "--alignment", o->alignment,
          "rotation alignment settings: paper | fine | fine-1024 | fine-1024-rescored (default: fine-1024-rescored "
          "for the built-in backbones, paper for checkpoints)")
-      ->check(CLI::IsMember({"paper", "fine", "fine-1024", "fine-1024-rescored"}));
+      ->check(CLI::IsMember(artvs::alignmentPresetNames()));
   cmd->add_option("--roi", o->roi, "ROI mode (artvs, vitvs): the target's box x,y,w,h in the desired image");
   cmd->add_option("--roi-mask", o->roi_mask,
                   "ROI mode: the target's mask in the desired image (8-bit PNG, the image's size; its box is --roi's "

@@ -237,6 +237,18 @@ TEST(RotationAlignment, RescoringNeedsTheRefinement) {
   EXPECT_EQ(v.align_rescore, 0) << "a preset sets every alignment key";
 }
 
+TEST(RotationAlignment, EveryListedPresetAppliesAndAnUnknownOneNamesThem) {
+  VitMethodParams v;
+  for (const std::string& name : alignmentPresetNames()) EXPECT_NO_THROW(applyAlignmentPreset(name, v)) << name;
+  try {
+    applyAlignmentPreset("finest", v);
+    FAIL() << "an unknown preset must be refused";
+  } catch (const Error& e) {
+    for (const std::string& name : alignmentPresetNames())
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos);
+  }
+}
+
 TEST(RotationAlignment, RejectsASpacingThatDoesNotDivide360) {
   for (const double bad : {0.0, -30.0, 7.0, 400.0, std::nan("")}) {
     RotationAlignmentParams p;

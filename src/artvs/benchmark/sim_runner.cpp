@@ -94,12 +94,12 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
   j["er_deg"] = r.er_deg;
   j["rotation_deg"] = r.rotation_deg;
   if (r.ideal_rotation_deg >= 0) j["ideal_rotation_deg"] = r.ideal_rotation_deg;
+  const bool rescored = c.method.vit.align_rescore > 0;
   if (r.alignment) {
     j["residual_roll_deg"] = r.residual_roll_deg;
     j["align_spacing_deg"] = r.alignment->spacing;
     j["align_refinement_deg"] = r.alignment->refinement;
     nlohmann::json candidates = nlohmann::json::array();
-    const bool rescored = c.method.vit.align_rescore > 0;
     for (const RotationCandidate& k : r.alignment->candidates) {
       candidates.push_back({{"angle", k.angle}, {"score", k.score}, {"buddies", k.buddies}, {"refined", k.refined}});
       if (rescored) candidates.back()["refined_score"] = k.refined_score;  // absent: off (every older record)
@@ -127,7 +127,7 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
     j["align_refine"] = c.method.vit.align_refine;
     j["align_spacing"] = c.method.vit.align_spacing;
     j["align_size"] = c.method.vit.align_size;
-    if (c.method.vit.align_rescore > 0) j["align_rescore"] = c.method.vit.align_rescore;  // absent: off
+    if (rescored) j["align_rescore"] = c.method.vit.align_rescore;  // absent: off
     j["match_filter"] = matchFilterName(c.method.vit.match_filter);
     j["refine_matches"] = c.method.vit.refine_matches;
     j["grid"] = c.method.vit.grid;

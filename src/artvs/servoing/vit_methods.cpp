@@ -45,8 +45,15 @@ void applyAlignmentPreset(const std::string& name, VitMethodParams& p) {
     p.align_size = name == "fine" ? 512 : 1024;
     p.align_rescore = name == "fine-1024-rescored" ? 3 : 0;
   } else {
-    throw Error("setting 'alignment': expected paper, fine, fine-1024 or fine-1024-rescored, got '" + name + "'");
+    std::string names;
+    for (const std::string& n : alignmentPresetNames()) names += (names.empty() ? "" : ", ") + n;
+    throw Error("setting 'alignment': expected one of " + names + ", got '" + name + "'");
   }
+}
+
+const std::vector<std::string>& alignmentPresetNames() {
+  static const std::vector<std::string> names = {"paper", "fine", "fine-1024", "fine-1024-rescored"};
+  return names;
 }
 
 bool isBuiltinBackbone(const std::string& backbone) { return backbone == "builtin" || backbone == "builtin-centred"; }

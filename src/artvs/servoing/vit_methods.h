@@ -67,6 +67,8 @@ void validate(const VitMethodParams& params);
 // perturbed views keep enough patches on the target) or "fine-1024-rescored" (the same, its three best candidates
 // scored again at their refined angles). Any other name is an Error.
 void applyAlignmentPreset(const std::string& name, VitMethodParams& params);
+// The names applyAlignmentPreset takes, in the order above (for CLI checks and messages).
+const std::vector<std::string>& alignmentPresetNames();
 // The preset the settings layer (presets, CLI, Python, ROS) applies when none is named: "fine-1024-rescored" for the
 // built-in backbones, where it wins on the development poster, "paper" for ViT checkpoints (the paper's method).
 std::string defaultAlignmentPreset(const std::string& backbone);
