@@ -186,7 +186,8 @@ void roiFrom(Frame& f, const py::object& roi, const py::object& roi_mask) {
 }
 
 Frame frameFrom(const py::object& image, const py::object& depth, const py::object& ground_truth,
-                const py::object& roi = py::none(), const py::object& roi_mask = py::none()) {
+                const py::object& roi = py::none(), const py::object& roi_mask = py::none(),
+                const py::object& camera = py::none()) {
   Frame f;
   f.image = imageView(image);
   roiFrom(f, roi, roi_mask);
@@ -198,6 +199,7 @@ Frame frameFrom(const py::object& image, const py::object& depth, const py::obje
                             " (H x W): they must be the same size");
   }
   f.ground_truth_wMc = optionalPose(ground_truth, "ground_truth");
+  if (!camera.is_none()) f.camera = camera.cast<CameraIntrinsics>();
   return f;
 }
 
@@ -307,6 +309,7 @@ const std::set<std::string>& methodKeys() {
                                              "align_refine",
                                              "align_size",
                                              "align_rescore",
+                                             "align_rectify",
                                              "match_filter",
                                              "filter_tolerance",
                                              "alignment",
@@ -401,16 +404,16 @@ class PyMethod {
   }
 
   void setDesired(const py::object& image, const py::object& depth, std::uint64_t seed, const py::object& ground_truth,
-                  const py::object& roi, const py::object& roi_mask) {
-    const Frame f = frameFrom(image, depth, ground_truth, roi, roi_mask);
+                  const py::object& roi, const py::object& roi_mask, const py::object& camera) {
+    const Frame f = frameFrom(image, depth, ground_truth, roi, roi_mask, camera);
     const py::gil_scoped_release release;
     const MethodLock lock(mutex_, backbones_);
     method_->setDesired(f, seed);
   }
 
   py::object alignRotation(const py::object& image, const py::object& depth, const py::object& ground_truth,
-                           const py::object& roi) {
-    const Frame f = frameFrom(image, depth, ground_truth, roi);
+                           const py::object& roi, const py::object& camera) {
+    const Frame f = frameFrom(image, depth, ground_truth, roi, py::none(), camera);
     std::optional<RotationAlignment> a;
     {
       const py::gil_scoped_release release;
@@ -418,6 +421,36 @@ class PyMethod {
       a = method_->alignRotation(f);
     }
     return a ? py::object(py::float_(a->angle)) : py::object(py::none());
+  }
+
+  // The whole alignment record (as `artvs sim` writes it): the angle, spacing, refinement and every candidate.
+  py::object alignment(const py::object& image, const py::object& depth, const py::object& ground_truth,
+                       const py::object& roi, const py::object& camera) {
+    const Frame f = frameFrom(image, depth, ground_truth, roi, py::none(), camera);
+    std::optional<RotationAlignment> a;
+    {
+      const py::gil_scoped_release release;
+      const MethodLock lock(mutex_, backbones_);
+      a = method_->alignRotation(f);
+    }
+    if (!a) return py::none();
+    py::list candidates;
+    for (const RotationCandidate& k : a->candidates) {
+      py::dict c;
+      c["angle"] = k.angle;
+      c["score"] = k.score;
+      c["buddies"] = k.buddies;
+      c["refined"] = k.refined;
+      c["refined_score"] = k.refined_score;
+      candidates.append(c);
+    }
+    py::dict out;
+    out["angle"] = a->angle;
+    out["spacing"] = a->spacing;
+    out["refinement"] = a->refinement;
+    out["rectified_tilt"] = a->rectified_tilt;
+    out["candidates"] = candidates;
+    return out;
   }
 
   PyStep match(const py::object& image, const py::object& depth, const py::object& ground_truth,
@@ -802,14 +835,20 @@ PYBIND11_MODULE(artvs, m) {
       .def("describe", &PyMethod::describe, "{'name', 'backbones', 'phase' (of the next match)}")
       .def("set_desired", &PyMethod::setDesired, py::arg("image"), py::arg("depth") = py::none(), py::arg("seed") = 0,
            py::arg("ground_truth") = py::none(), py::arg("roi") = py::none(), py::arg("roi_mask") = py::none(),
+           py::arg("camera") = py::none(),
            "The goal frame; resets the run. Every random draw of the run comes from `seed`. ground_truth (4 x 4 "
            "wMc): the oracle only. ROI mode (settings roi=true): roi = the target's box (x, y, w, h), roi_mask = its "
-           "optional uint8 H x W mask.")
+           "optional uint8 H x W mask. camera (artvs.Camera): the intrinsics, for align_rectify.")
       .def("align_rotation", &PyMethod::alignRotation, py::arg("image"), py::arg("depth") = py::none(),
-           py::arg("ground_truth") = py::none(), py::arg("roi") = py::none(),
+           py::arg("ground_truth") = py::none(), py::arg("roi") = py::none(), py::arg("camera") = py::none(),
            "The angle a in degrees (the paper's presets: one of 0, 90, 180, 270) to rotate the current image by to "
            "look like the desired one (roll the camera by -a about its optical axis); None when the method does not "
            "align.")
+      .def("alignment", &PyMethod::alignment, py::arg("image"), py::arg("depth") = py::none(),
+           py::arg("ground_truth") = py::none(), py::arg("roi") = py::none(), py::arg("camera") = py::none(),
+           "align_rotation's whole result: a dict with angle, spacing, refinement, rectified_tilt (degrees; -1: not "
+           "rectified) and candidates (each: "
+           "angle, score, buddies, refined, refined_score; -1 where not scored); None when the method does not align.")
       .def("match", &PyMethod::match, py::arg("image"), py::arg("depth") = py::none(),
            py::arg("ground_truth") = py::none(), py::arg("roi") = py::none(),
            "Correspondences for one servo iteration (a MethodStep). ROI mode: roi = the target's tracked box.");

@@ -94,7 +94,8 @@ void addServoCommand(CLI::App& app) {
   cmd->add_flag("--align", o->align, "also report the in-plane rotation alignment angle");
   cmd->add_option(
          "--alignment", o->alignment,
-         "rotation alignment settings: paper | fine | fine-1024 | fine-1024-rescored (default: fine-1024-rescored "
+         "rotation alignment settings: paper | fine | fine-1024 | fine-1024-rescored | fine-1024-rectified (default: "
+         "fine-1024-rescored "
          "for the built-in backbones, paper for checkpoints)")
       ->check(CLI::IsMember(artvs::alignmentPresetNames()));
   cmd->add_option("--roi", o->roi, "ROI mode (artvs, vitvs): the target's box x,y,w,h in the desired image");
@@ -127,6 +128,7 @@ void addServoCommand(CLI::App& app) {
     mc.backbone_options = backboneOptions(o->backbone_flags);
     Frame desired_frame(desired, cv::Mat());
     Frame frame(current, depth);
+    frame.camera = camera;  // the desired image has no depth here, so align_rectify keeps the views as they are
     if (!o->detect_with.empty()) {
       if (o->method != "artvs" && o->method != "vitvs") throw Error("--detect-with needs --method artvs or vitvs");
       if (!o->roi.empty() || !o->roi_mask.empty() || !o->current_roi.empty())

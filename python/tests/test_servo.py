@@ -193,3 +193,31 @@ def test_alignment_rescoring_is_a_settings_key(artvs_module):
     with pytest.raises(artvs_module.Error, match="align_rescore"):
         artvs_module.make_method({"method": "artvs", "backbone": "builtin", "alignment": "paper",
                                   "align_rescore": "3"})
+
+
+def test_alignment_gives_its_candidates_and_rectifies_with_the_camera(artvs_module):
+    """`alignment` returns what `artvs sim` records (candidates and scores); with depth and the camera given, the
+    depth-rectified alignment (align_rectify) undoes a view's tilt and says by how much, and without the camera it
+    scores the view as it is (rectified_tilt -1)."""
+    renderer = artvs_module.Renderer()
+    camera = artvs_module.simulation_camera()
+    goal = artvs_module.desired_pose()
+    desired, desired_depth = renderer.render(goal)
+    # The goal camera tilted by 40 degrees about its x axis, orbiting the point it looks at.
+    t = np.radians(40.0)
+    tilt = np.array([[1, 0, 0, 0], [0, np.cos(t), -np.sin(t), 0], [0, np.sin(t), np.cos(t), 0], [0, 0, 0, 1.0]])
+    pose = goal @ tilt
+    target = goal[:3, 3] + goal[:3, 2] * goal[2, 3]
+    pose[:3, 3] = target - pose[:3, 2] * goal[2, 3]
+    current, depth = renderer.render(pose)
+    method = artvs_module.make_method({"method": "artvs", "backbone": "builtin", "alignment": "fine-1024-rectified",
+                                       "align_size": "512"})
+    method.set_desired(desired, desired_depth, seed=1, camera=camera)
+    a = method.alignment(current, depth, camera=camera)
+    assert a["rectified_tilt"] == pytest.approx(40.0, abs=1.0)
+    assert len(a["candidates"]) == 12 and a["spacing"] == 30.0
+    assert all(c["refined_score"] == -1 or c["refined_score"] >= 0 for c in a["candidates"])
+    assert min(a["angle"], 360.0 - a["angle"]) <= 3.0
+    assert method.alignment(current, depth)["rectified_tilt"] == -1
+    with pytest.raises(artvs_module.Error, match="align_rectify"):
+        artvs_module.make_method({"method": "artvs", "backbone": "builtin", "align_rectify": "true", "roi": "true"})

@@ -99,6 +99,7 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
     j["residual_roll_deg"] = r.residual_roll_deg;
     j["align_spacing_deg"] = r.alignment->spacing;
     j["align_refinement_deg"] = r.alignment->refinement;
+    if (c.method.vit.align_rectify) j["align_tilt_deg"] = r.alignment->rectified_tilt;  // absent: off
     nlohmann::json candidates = nlohmann::json::array();
     for (const RotationCandidate& k : r.alignment->candidates) {
       candidates.push_back({{"angle", k.angle}, {"score", k.score}, {"buddies", k.buddies}, {"refined", k.refined}});
@@ -128,6 +129,7 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
     j["align_spacing"] = c.method.vit.align_spacing;
     j["align_size"] = c.method.vit.align_size;
     if (rescored) j["align_rescore"] = c.method.vit.align_rescore;  // absent: off
+    if (c.method.vit.align_rectify) j["align_rectify"] = true;      // absent: off
     j["match_filter"] = matchFilterName(c.method.vit.match_filter);
     j["refine_matches"] = c.method.vit.refine_matches;
     j["grid"] = c.method.vit.grid;
@@ -213,7 +215,9 @@ SimTrials::SimTrials(const SimRunConfig& config, const CameraIntrinsics& camera)
       clean_(std::make_shared<const Renderer>(scene_, camera_)),
       desired_([this] {
         RenderedFrame d = clean_->render(desired_wMc_);
-        return Frame{d.image, d.depth, desired_wMc_};
+        Frame f{d.image, d.depth, desired_wMc_};
+        f.camera = camera_;
+        return f;
       }()),
       factory_(config_.method, simulationMethods(scene_, camera_)) {}
 

@@ -59,13 +59,17 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"alignment",
        "rotation alignment settings: paper (quarter turns) | fine (30-degree candidates, consistent score, refined, "
        "512 x 512) | fine-1024 (the same at 1024 x 1024) | fine-1024-rescored (the same, the 3 best candidates "
-       "scored again at their refined angles); default fine-1024-rescored for the built-in backbones, paper for "
+       "scored again at their refined angles) | fine-1024-rectified (the same, both views rectified to face their "
+       "depth's plane first); default fine-1024-rescored for the built-in backbones, paper for "
        "checkpoints"},
       {"align_score", "rotation alignment score: selected | all | consistent"},
       {"align_spacing", "rotation alignment candidate spacing in degrees (90: the paper's four angles)"},
       {"align_refine", "refine the alignment angle from the matches' similarity transform (true/false)"},
       {"align_size", "rotation alignment's input side S (S x S; 0: the single-pass input)"},
       {"align_rescore", "rotation alignment: score the N best candidates again at their refined angles (0: off)"},
+      {"align_rectify",
+       "rotation alignment: warp both views to face their depth's dominant plane first (true/false; needs depth "
+       "and intrinsics, not with roi)"},
       {"match_filter", "ViT methods: filter the single pass's best buddies: none | homography (RANSAC)"},
       {"filter_tolerance", "match_filter's RANSAC tolerance in single-pass patches"},
       {"refine_matches",
@@ -220,6 +224,7 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "align_refine") c.method.vit.align_refine = toBool(key, v);
     else if (key == "align_size") c.method.vit.align_size = static_cast<int>(toInt(key, v));
     else if (key == "align_rescore") c.method.vit.align_rescore = static_cast<int>(toInt(key, v));
+    else if (key == "align_rectify") c.method.vit.align_rectify = toBool(key, v);
     else if (key == "filter_tolerance") c.method.vit.filter_tolerance = toDouble(key, v);
     else if (key == "refine_matches") c.method.vit.refine_matches = toBool(key, v);
     else if (key == "match_filter") {

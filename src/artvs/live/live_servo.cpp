@@ -92,7 +92,7 @@ LiveOutput LiveServo::step(const Frame& frame, const CameraIntrinsics& camera, d
   report_.fault.clear();
   report_.method_s = 0;
   try {
-    if (pending_start_) return beginRun(frame);
+    if (pending_start_) return beginRun(frame, camera);
     switch (report_.state) {
       case LiveState::Aligning: return roll();
       case LiveState::Servoing: return servo(frame, camera, t);
@@ -120,9 +120,15 @@ std::optional<Frame> LiveServo::withRoi(const Frame& frame, std::string& why) {
   return f;
 }
 
-LiveOutput LiveServo::beginRun(const Frame& frame) {
+LiveOutput LiveServo::beginRun(const Frame& frame_in, const CameraIntrinsics& camera) {
   pending_start_ = false;
-  method_->setDesired(desired_, config_.seed);
+  // Eye-in-hand: the desired image came from this camera, so both frames carry its intrinsics unless they have their
+  // own (the depth-rectified alignment needs them).
+  Frame frame = frame_in;
+  if (!frame.camera) frame.camera = camera;
+  Frame desired = desired_;
+  if (!desired.camera) desired.camera = camera;
+  method_->setDesired(desired, config_.seed);
   report_.state = LiveState::Servoing;
   if (roi_) roi_->reset();
   if (!config_.rotation_alignment) return zero("");

@@ -91,7 +91,7 @@ class LiveServo {
   bool running() const;
 
  private:
-  LiveOutput beginRun(const Frame& frame);
+  LiveOutput beginRun(const Frame& frame, const CameraIntrinsics& camera);
   LiveOutput roll();
   LiveOutput servo(const Frame& frame, const CameraIntrinsics& camera, double t);
   LiveOutput grasp(double t);

@@ -24,6 +24,8 @@ struct Frame {
   cv::Mat image;
   cv::Mat depth;
   std::optional<Pose> ground_truth_wMc;  // set by the simulator only; used by the oracle method
+  // The intrinsics the image was taken with, where known: the depth-rectified alignment (align_rectify) needs them.
+  std::optional<CameraIntrinsics> camera;
   // ROI mode (METHOD.md section 7; methods whose params say roi). The desired frame: the target's box from the target
   // source, and optionally its mask (8-bit, the image's size; none: the box is the target). A current frame: the box
   // the tracker follows (roi_tracking.h). Full-image pixels.
@@ -61,6 +63,9 @@ struct RotationAlignment {
   double spacing = 90;    // between neighbouring candidates; a choice within half of it of the truth is right
   double refinement = 0;  // degrees added to the best candidate by the refinement
   std::vector<RotationCandidate> candidates;  // in angle order
+  // align_rectify: the current view's tilt (degrees) that was undone before scoring; -1: the view was not rectified
+  // (option off, or no usable depth, intrinsics or plane in either view).
+  double rectified_tilt = -1;
 };
 
 // What a method is, for logs, records and user interfaces (no casts to the concrete type needed).

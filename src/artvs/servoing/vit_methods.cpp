@@ -9,6 +9,7 @@
 #include "artvs/matching/geometric_filter.h"
 #include "artvs/matching/subpixel_refinement.h"
 #include "artvs/roi/roi_box.h"
+#include "artvs/servoing/view_rectification.h"
 
 namespace artvs {
 
@@ -28,6 +29,7 @@ void validate(const VitMethodParams& p) {
   if (p.roi_max_side < 1) throw Error("ViT method: roi_max_side must be at least 1");
   if (p.coarse_fallback_size < 0) throw Error("ViT method: coarse_fallback_size must be 0 (off) or positive");
   if (p.coarse_fallback_after < 1) throw Error("ViT method: coarse_fallback_after must be at least 1");
+  if (p.align_rectify && p.roi) throw Error("ViT method: align_rectify does not apply to roi mode (it warps crops)");
   validate(alignmentParams(p, {}));
 }
 
@@ -38,12 +40,14 @@ void applyAlignmentPreset(const std::string& name, VitMethodParams& p) {
     p.align_refine = false;
     p.align_size = 0;
     p.align_rescore = 0;
-  } else if (name == "fine" || name == "fine-1024" || name == "fine-1024-rescored") {
+    p.align_rectify = false;
+  } else if (name == "fine" || name == "fine-1024" || name == "fine-1024-rescored" || name == "fine-1024-rectified") {
     p.align_spacing = 30;
     p.align_score = AlignmentScore::Consistent;
     p.align_refine = true;
     p.align_size = name == "fine" ? 512 : 1024;
-    p.align_rescore = name == "fine-1024-rescored" ? 3 : 0;
+    p.align_rescore = name == "fine-1024-rescored" || name == "fine-1024-rectified" ? 3 : 0;
+    p.align_rectify = name == "fine-1024-rectified";
   } else {
     std::string names;
     for (const std::string& n : alignmentPresetNames()) names += (names.empty() ? "" : ", ") + n;
@@ -52,7 +56,8 @@ void applyAlignmentPreset(const std::string& name, VitMethodParams& p) {
 }
 
 const std::vector<std::string>& alignmentPresetNames() {
-  static const std::vector<std::string> names = {"paper", "fine", "fine-1024", "fine-1024-rescored"};
+  static const std::vector<std::string> names = {"paper", "fine", "fine-1024", "fine-1024-rescored",
+                                                 "fine-1024-rectified"};
   return names;
 }
 
@@ -196,13 +201,46 @@ std::vector<bool> coarseKeep(const RoiTarget& t, const FeatureGrid& grid) {
 
 // Rotation alignment at the single-pass input (the reference) or at align_size, for which the desired image's
 // features are taken here (alignment runs once per run).
-RotationAlignment alignWith(Backbone& backbone, const FeatureGrid& desired, const cv::Mat& desired_image,
-                            const cv::Mat& current, cv::Size input, const VitMethodParams& p, Rng& rng) {
-  checkImage(current, "current");
+// A view as alignment sees it: the image (ROI mode: the crop), and its depth and intrinsics where known.
+struct AlignmentView {
+  const cv::Mat& image;
+  const cv::Mat& depth;
+  const std::optional<CameraIntrinsics>& camera;
+};
+
+std::optional<ViewPlane> planeOf(const AlignmentView& v) {
+  if (!v.camera || v.depth.empty()) return std::nullopt;
+  return fitViewPlane(v.depth, *v.camera);
+}
+
+RotationAlignment alignWith(Backbone& backbone, const FeatureGrid& desired, const AlignmentView& desired_view,
+                            const AlignmentView& current_view, cv::Size input, const VitMethodParams& p, Rng& rng) {
+  checkImage(current_view.image, "current");
   const cv::Size align_input = p.align_size > 0 ? cv::Size(p.align_size, p.align_size) : input;
-  const FeatureGrid desired_at_input =
-      align_input == input ? desired : backbone.extract(std::vector<cv::Mat>{desired_image}, align_input).front();
-  return alignRotation(backbone, desired_at_input, desired_image.size(), current, alignmentParams(p, align_input), rng);
+  cv::Mat desired_image = desired_view.image, current = current_view.image;
+  double tilt = -1;
+  bool desired_warped = false;
+  if (p.align_rectify) {
+    const std::optional<ViewPlane> d = planeOf(desired_view), c = planeOf(current_view);
+    if (d && c) {
+      // A desired view that already faces its plane is kept as it is (no resampling).
+      if (d->tiltDeg() > 0.5) {
+        desired_image = warpView(desired_image, rectifyingHomography(*d, *desired_view.camera, 1.0));
+        desired_warped = true;
+      }
+      // The current view rectified at the desired view's distance and focal length: the same scale on the plane.
+      const double zoom = (c->distance / d->distance) * (desired_view.camera->fx / current_view.camera->fx);
+      current = warpView(current, rectifyingHomography(*c, *current_view.camera, zoom));
+      tilt = c->tiltDeg();
+    }
+  }
+  const FeatureGrid desired_at_input = align_input == input && !desired_warped
+                                           ? desired
+                                           : backbone.extract(std::vector<cv::Mat>{desired_image}, align_input).front();
+  RotationAlignment a =
+      alignRotation(backbone, desired_at_input, desired_image.size(), current, alignmentParams(p, align_input), rng);
+  a.rectified_tilt = tilt;
+  return a;
 }
 
 }  // namespace
@@ -223,6 +261,8 @@ void VitVsMethod::setDesired(const Frame& desired, uint64_t seed) {
   desired_size_ = target_.image.size();
   input_ = singlePassInput(params_, *backbone_, desired_size_);
   desired_image_ = target_.image;
+  desired_depth_ = desired.depth;
+  desired_camera_ = desired.camera;
   desired_ = backbone_->extract(std::vector<cv::Mat>{desired_image_}, input_).front();
   keep_ = coarseKeep(target_, desired_);
 }
@@ -230,8 +270,8 @@ void VitVsMethod::setDesired(const Frame& desired, uint64_t seed) {
 std::optional<RotationAlignment> VitVsMethod::alignRotation(const Frame& current) {
   if (desired_.empty()) throw Error("vitvs: alignRotation before setDesired");
   checkImage(current.image, "current");
-  return alignWith(*backbone_, desired_, desired_image_, currentView(current, params_, name()).image, input_, params_,
-                   rng_);
+  return alignWith(*backbone_, desired_, {desired_image_, desired_depth_, desired_camera_},
+                   {currentView(current, params_, name()).image, current.depth, current.camera}, input_, params_, rng_);
 }
 
 MethodStep VitVsMethod::match(const Frame& current) {
@@ -265,6 +305,8 @@ void ArtVsMethod::setDesired(const Frame& desired, uint64_t seed) {
   target_ = desiredTarget(desired, params_, name());
   // One copy of the desired image: without the ROI mode the target is the whole image.
   desired_image_ = params_.roi ? desired.image.clone() : target_.image;
+  desired_depth_ = desired.depth;
+  desired_camera_ = desired.camera;
   input_ = singlePassInput(params_, *backbone_, target_.image.size());
   desired_coarse_ = backbone_->extract(std::vector<cv::Mat>{target_.image}, input_).front();
   coarse_keep_ = coarseKeep(target_, desired_coarse_);
@@ -300,8 +342,8 @@ std::optional<RotationAlignment> ArtVsMethod::alignRotation(const Frame& current
   if (desired_coarse_.empty()) throw Error("artvs: alignRotation before setDesired");
   checkImage(current.image, "current");
   if (phase_ == Phase::Coarse) e0_.reset();
-  return alignWith(*backbone_, desired_coarse_, target_.image, currentView(current, params_, name()).image, input_,
-                   params_, rng_);
+  return alignWith(*backbone_, desired_coarse_, {target_.image, desired_depth_, desired_camera_},
+                   {currentView(current, params_, name()).image, current.depth, current.camera}, input_, params_, rng_);
 }
 
 MethodStep ArtVsMethod::match(const Frame& current) {

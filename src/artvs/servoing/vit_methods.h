@@ -26,6 +26,9 @@ struct VitMethodParams {
   double align_spacing = 90;  // rotation alignment's candidate spacing in degrees (90: the paper's four angles)
   bool align_refine = false;  // refine the chosen angle continuously (rotation_alignment.h)
   int align_rescore = 0;      // candidates scored again at their refined angles (rotation_alignment.h); 0: off
+  // Warp both views to face their depth's dominant plane before scoring (view_rectification.h; needs depth and
+  // intrinsics in both frames, else the views are scored as they are). Not with roi.
+  bool align_rectify = false;
   // The coarse single pass's best buddies, filtered before the K are drawn (geometric_filter.h); none: the paper.
   MatchFilter match_filter = MatchFilter::None;
   double filter_tolerance = 1.0;  // in patches of the single pass (their size in original-image pixels)
@@ -64,8 +67,9 @@ void validate(const VitMethodParams& params);
 // Named rotation alignment settings (preset key `alignment`): "paper" (the four quarter turns, mean cosine of the
 // K sampled pairs, no refinement, at the single-pass input), "fine" (OURS: 30-degree candidates, the consistent
 // score, refined, at 512 x 512; README "Rotation alignment"), "fine-1024" (the same at 1024 x 1024: far and
-// perturbed views keep enough patches on the target) or "fine-1024-rescored" (the same, its three best candidates
-// scored again at their refined angles). Any other name is an Error.
+// perturbed views keep enough patches on the target), "fine-1024-rescored" (the same, its three best candidates
+// scored again at their refined angles) or "fine-1024-rectified" (the same, both views first rectified to face
+// their depth's plane: align_rectify). Any other name is an Error.
 void applyAlignmentPreset(const std::string& name, VitMethodParams& params);
 // The names applyAlignmentPreset takes, in the order above (for CLI checks and messages).
 const std::vector<std::string>& alignmentPresetNames();
@@ -103,7 +107,9 @@ class VitVsMethod : public ServoMethod {
   VitMethodParams params_;
   Rng rng_{0};
   cv::Size desired_size_, input_;
-  cv::Mat desired_image_;   // for alignment at align_size
+  cv::Mat desired_image_;  // for alignment at align_size
+  cv::Mat desired_depth_;  // for the depth-rectified alignment, with the desired camera
+  std::optional<CameraIntrinsics> desired_camera_;
   RoiTarget target_;        // ROI mode: the desired crop; otherwise the whole image
   std::vector<bool> keep_;  // ROI mode with a mask: the desired patches on the target
   FeatureGrid desired_;
@@ -141,6 +147,8 @@ class ArtVsMethod : public ServoMethod {
   VitMethodParams params_;
   Rng rng_{0};
   cv::Mat desired_image_;
+  cv::Mat desired_depth_;  // for the depth-rectified alignment, with the desired camera
+  std::optional<CameraIntrinsics> desired_camera_;
   RoiTarget target_;               // ROI mode: the desired crop; otherwise the whole image
   std::vector<bool> coarse_keep_;  // ROI mode: the coarse grid's desired patches on the target
   TileMatchOptions tile_options_;  // ROI mode: K_t and the tiles' patch masks

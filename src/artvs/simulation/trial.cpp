@@ -18,7 +18,9 @@ namespace {
 Frame renderFrame(const FrameRenderer& renderer, const Pose& wMc) {
   RenderedFrame r;
   renderer.render(wMc, r);
-  return Frame{std::move(r.image), std::move(r.depth), wMc};
+  Frame f{std::move(r.image), std::move(r.depth), wMc};
+  f.camera = renderer.camera();
+  return f;
 }
 
 }  // namespace
