@@ -68,11 +68,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   const Renderer renderer(loadPosterScene(), simulationCamera());
-  const Frame desired{renderer.render(desiredCameraPose()).image, cv::Mat(), std::nullopt};
+  // Depth and intrinsics ride along for the depth-rectified alignment; the other settings do not read them.
+  const RenderedFrame desired_view = renderer.render(desiredCameraPose());
+  Frame desired{desired_view.image, desired_view.depth, std::nullopt};
+  desired.camera = simulationCamera();
   PoseSamplerParams sampler;
   const Pose start_wMc = sampleInitialPoses(sampler)[0].wMc;
   const RenderedFrame start_view = renderer.render(start_wMc);
-  const Frame current{start_view.image, cv::Mat(), std::nullopt};  // alignment's input
+  Frame current{start_view.image, start_view.depth, std::nullopt};  // alignment's input
+  current.camera = simulationCamera();
   BackboneOptions one_thread;
   one_thread.threads = 1;
   std::shared_ptr<Backbone> coarse = openBackbone("builtin", one_thread);
@@ -100,6 +104,11 @@ int main(int argc, char** argv) {
   auto armed = method("paper", MatchFilter::None, Phase::Coarse, false, 0, 512);
   auto fine1024 = method("fine", MatchFilter::None, Phase::Coarse, false, 0, 0, 1024);
   auto rescored = method("fine-1024-rescored", MatchFilter::None, Phase::Coarse);
+  auto rectified = method("fine-1024-rectified", MatchFilter::None, Phase::Coarse);
+  if (rectified->alignRotation(current)->rectified_tilt < 0) {
+    std::fprintf(stderr, "bench_alignment: the rectified alignment did not rectify pose 0\n");
+    return 1;
+  }
   auto tiled = method("paper", MatchFilter::None, Phase::Tiled);
   auto refined = method("paper", MatchFilter::None, Phase::Tiled, true);
   // The servo iterations see the view after the alignment's roll, as in a run (before it, the native pass of this
@@ -118,6 +127,8 @@ int main(int argc, char** argv) {
   const double align_fine = medianSeconds(repeats, [&] { fine->alignRotation(current); });
   const auto [align_fine_1024, align_rescored] = medianSecondsInterleaved(
       std::max(1, repeats / 2), [&] { fine1024->alignRotation(current); }, [&] { rescored->alignRotation(current); });
+  const auto [align_rescored_b, align_rectified] = medianSecondsInterleaved(
+      std::max(1, repeats / 2), [&] { rescored->alignRotation(current); }, [&] { rectified->alignRotation(current); });
   // Each per-iteration option timed against its baseline call by call (the ratios are the figures).
   const auto [coarse_plain, coarse_filtered] = medianSecondsInterleaved(
       3 * repeats, [&] { paper->match(servo); }, [&] { filtered->match(servo); });
@@ -143,6 +154,8 @@ int main(int argc, char** argv) {
               1e3 * align_fine_1024, align_fine_1024 / align_paper);
   std::printf("alignment fine-1024-rescored (3 rescored at 1024): %8.1f ms  (once per run) = %.3f x fine at 1024\n",
               1e3 * align_rescored, align_rescored / align_fine_1024);
+  std::printf("alignment fine-1024-rectified (rescored, rectified): %6.1f ms  (once per run) = %.3f x rescored\n",
+              1e3 * align_rectified, align_rectified / align_rescored_b);
   std::printf("coarse iteration, method only:                    %8.2f ms\n", 1e3 * coarse_plain);
   std::printf("coarse iteration with match_filter homography:    %8.2f ms  = %.3f x without\n", 1e3 * coarse_filtered,
               coarse_filtered / coarse_plain);

@@ -95,7 +95,7 @@ void addServoCommand(CLI::App& app) {
   cmd->add_option(
          "--alignment", o->alignment,
          "rotation alignment settings: paper | fine | fine-1024 | fine-1024-rescored | fine-1024-rectified (default: "
-         "fine-1024-rescored "
+         "fine-1024-rectified "
          "for the built-in backbones, paper for checkpoints)")
       ->check(CLI::IsMember(artvs::alignmentPresetNames()));
   cmd->add_option("--roi", o->roi, "ROI mode (artvs, vitvs): the target's box x,y,w,h in the desired image");

@@ -197,8 +197,8 @@ def test_alignment_rescoring_is_a_settings_key(artvs_module):
 
 def test_alignment_gives_its_candidates_and_rectifies_with_the_camera(artvs_module):
     """`alignment` returns what `artvs sim` records (candidates and scores); with depth and the camera given, the
-    depth-rectified alignment (align_rectify) undoes a view's tilt and says by how much, and without the camera it
-    scores the view as it is (rectified_tilt -1)."""
+    depth-rectified alignment (align_rectify, the built-in default) undoes a view's tilt and says by how much, and
+    without the camera it scores the view as it is (rectified_tilt -1)."""
     renderer = artvs_module.Renderer()
     camera = artvs_module.simulation_camera()
     goal = artvs_module.desired_pose()
@@ -220,4 +220,4 @@ def test_alignment_gives_its_candidates_and_rectifies_with_the_camera(artvs_modu
     assert min(a["angle"], 360.0 - a["angle"]) <= 3.0
     assert method.alignment(current, depth)["rectified_tilt"] == -1
     with pytest.raises(artvs_module.Error, match="align_rectify"):
-        artvs_module.make_method({"method": "artvs", "backbone": "builtin", "align_rectify": "true", "roi": "true"})
+        artvs_module.make_method({"method": "artvs", "backbone": "builtin", "align_rectify": "maybe"})

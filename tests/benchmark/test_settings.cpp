@@ -106,7 +106,8 @@ TEST(SimSettings, NewMethodKeysReachTheParameterStructs) {
 }
 
 TEST(SimSettings, AlignmentBundleDefaultsByBackboneAndSingleKeysAdjustIt) {
-  // The built-in backbones default to the fine alignment at 1024, rescored, checkpoints to the paper's quarter turns.
+  // The built-in backbones default to the fine alignment at 1024, rescored and depth-rectified, checkpoints to the
+  // paper's quarter turns.
   for (const char* builtin : {"builtin", "builtin-centred"}) {
     const VitMethodParams v = simRunConfigFrom({{"method", "artvs"}, {"backbone", builtin}}).method.vit;
     EXPECT_EQ(v.align_spacing, 30) << builtin;
@@ -114,7 +115,9 @@ TEST(SimSettings, AlignmentBundleDefaultsByBackboneAndSingleKeysAdjustIt) {
     EXPECT_TRUE(v.align_refine) << builtin;
     EXPECT_EQ(v.align_size, 1024) << builtin;
     EXPECT_EQ(v.align_rescore, 3) << builtin;
+    EXPECT_TRUE(v.align_rectify) << builtin;
   }
+  EXPECT_FALSE(simRunConfigFrom({{"method", "artvs"}, {"alignment", "fine-1024-rescored"}}).method.vit.align_rectify);
   EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}, {"alignment", "fine-1024"}}).method.vit.align_rescore, 0);
   EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}, {"align_rescore", "0"}}).method.vit.align_rescore, 0);
   EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}, {"alignment", "fine"}}).method.vit.align_size, 512);
@@ -125,6 +128,7 @@ TEST(SimSettings, AlignmentBundleDefaultsByBackboneAndSingleKeysAdjustIt) {
   EXPECT_FALSE(dino.align_refine);
   EXPECT_EQ(dino.align_size, 0);
   EXPECT_EQ(dino.align_rescore, 0);
+  EXPECT_FALSE(dino.align_rectify);
   const VitMethodParams paper = simRunConfigFrom({{"method", "artvs"}, {"alignment", "paper"}}).method.vit;
   EXPECT_EQ(paper.align_spacing, 90);
   EXPECT_EQ(paper.align_score, AlignmentScore::SelectedPairs);

@@ -124,13 +124,26 @@ TEST(RotationAlignment, RectifiedAlignmentUndoesTheTiltOfAStronglyTiltedView) {
   EXPECT_EQ(method.alignRotation(current)->rectified_tilt, -1);
 }
 
-TEST(RotationAlignment, RectificationIsRefusedInRoiMode) {
+// ROI mode compares crops: the default preset keeps working there, and the crops are scored as they are.
+TEST(RotationAlignment, RectificationLeavesRoiModeCropsAsTheyAre) {
+  if (!std::filesystem::exists(defaultPosterPath())) GTEST_SKIP() << "default poster not installed";
+  const CameraIntrinsics camera = simulationCamera();
+  const Renderer renderer(loadPosterScene(), camera);
   VitMethodParams p;
   applyAlignmentPreset("fine-1024-rectified", p);
-  EXPECT_TRUE(p.align_rectify);
-  EXPECT_NO_THROW(validate(p));
+  p.align_size = 512;
   p.roi = true;
-  EXPECT_THROW(validate(p), Error);
+  EXPECT_NO_THROW(validate(p));
+  ArtVsMethod method(makeBuiltinBackbone(), p);
+  RenderedFrame d = renderer.render(desiredCameraPose());
+  Frame desired{d.image, d.depth, std::nullopt};
+  desired.camera = camera;
+  desired.roi = cv::Rect2d(360, 270, 720, 540);
+  method.setDesired(desired, 3);
+  Frame current = desired;
+  const auto a = method.alignRotation(current);
+  ASSERT_TRUE(a.has_value());
+  EXPECT_EQ(a->rectified_tilt, -1);
   applyAlignmentPreset("fine-1024-rescored", p);
   EXPECT_FALSE(p.align_rectify) << "a preset sets every alignment key";
 }

@@ -60,7 +60,7 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
        "rotation alignment settings: paper (quarter turns) | fine (30-degree candidates, consistent score, refined, "
        "512 x 512) | fine-1024 (the same at 1024 x 1024) | fine-1024-rescored (the same, the 3 best candidates "
        "scored again at their refined angles) | fine-1024-rectified (the same, both views rectified to face their "
-       "depth's plane first); default fine-1024-rescored for the built-in backbones, paper for "
+       "depth's plane first); default fine-1024-rectified for the built-in backbones, paper for "
        "checkpoints"},
       {"align_score", "rotation alignment score: selected | all | consistent"},
       {"align_spacing", "rotation alignment candidate spacing in degrees (90: the paper's four angles)"},
@@ -69,7 +69,7 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"align_rescore", "rotation alignment: score the N best candidates again at their refined angles (0: off)"},
       {"align_rectify",
        "rotation alignment: warp both views to face their depth's dominant plane first (true/false; needs depth "
-       "and intrinsics, not with roi)"},
+       "and intrinsics; ROI mode scores the crops as they are)"},
       {"match_filter", "ViT methods: filter the single pass's best buddies: none | homography (RANSAC)"},
       {"filter_tolerance", "match_filter's RANSAC tolerance in single-pass patches"},
       {"refine_matches",

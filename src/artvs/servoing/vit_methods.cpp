@@ -29,7 +29,6 @@ void validate(const VitMethodParams& p) {
   if (p.roi_max_side < 1) throw Error("ViT method: roi_max_side must be at least 1");
   if (p.coarse_fallback_size < 0) throw Error("ViT method: coarse_fallback_size must be 0 (off) or positive");
   if (p.coarse_fallback_after < 1) throw Error("ViT method: coarse_fallback_after must be at least 1");
-  if (p.align_rectify && p.roi) throw Error("ViT method: align_rectify does not apply to roi mode (it warps crops)");
   validate(alignmentParams(p, {}));
 }
 
@@ -64,7 +63,7 @@ const std::vector<std::string>& alignmentPresetNames() {
 bool isBuiltinBackbone(const std::string& backbone) { return backbone == "builtin" || backbone == "builtin-centred"; }
 
 std::string defaultAlignmentPreset(const std::string& backbone) {
-  return isBuiltinBackbone(backbone) ? "fine-1024-rescored" : "paper";
+  return isBuiltinBackbone(backbone) ? "fine-1024-rectified" : "paper";
 }
 
 RotationAlignmentParams alignmentParams(const VitMethodParams& p, cv::Size input) {
@@ -220,7 +219,7 @@ RotationAlignment alignWith(Backbone& backbone, const FeatureGrid& desired, cons
   cv::Mat desired_image = desired_view.image, current = current_view.image;
   double tilt = -1;
   bool desired_warped = false;
-  if (p.align_rectify) {
+  if (p.align_rectify && !p.roi) {  // ROI mode compares crops, whose intrinsics the plane fit does not know
     const std::optional<ViewPlane> d = planeOf(desired_view), c = planeOf(current_view);
     if (d && c) {
       // A desired view that already faces its plane is kept as it is (no resampling).

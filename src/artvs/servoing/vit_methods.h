@@ -27,7 +27,7 @@ struct VitMethodParams {
   bool align_refine = false;  // refine the chosen angle continuously (rotation_alignment.h)
   int align_rescore = 0;      // candidates scored again at their refined angles (rotation_alignment.h); 0: off
   // Warp both views to face their depth's dominant plane before scoring (view_rectification.h; needs depth and
-  // intrinsics in both frames, else the views are scored as they are). Not with roi.
+  // intrinsics in both frames, else the views are scored as they are, as in ROI mode).
   bool align_rectify = false;
   // The coarse single pass's best buddies, filtered before the K are drawn (geometric_filter.h); none: the paper.
   MatchFilter match_filter = MatchFilter::None;
@@ -73,7 +73,7 @@ void validate(const VitMethodParams& params);
 void applyAlignmentPreset(const std::string& name, VitMethodParams& params);
 // The names applyAlignmentPreset takes, in the order above (for CLI checks and messages).
 const std::vector<std::string>& alignmentPresetNames();
-// The preset the settings layer (presets, CLI, Python, ROS) applies when none is named: "fine-1024-rescored" for the
+// The preset the settings layer (presets, CLI, Python, ROS) applies when none is named: "fine-1024-rectified" for the
 // built-in backbones, where it wins on the development poster, "paper" for ViT checkpoints (the paper's method).
 std::string defaultAlignmentPreset(const std::string& backbone);
 // "builtin" or "builtin-centred": the training-free backbones, which get the settings layer's own defaults.
