@@ -120,15 +120,18 @@ nlohmann::json runOverRos(RosWorld& world, const std::vector<std::string>& servo
 
 // (a) Lock-step over ROS ends like `artvs sim` on the same pose and clock (fixed, dt = 1/15 s): the alignment roll
 // applied instantly as the simulator does, no ramp-in and the simulator's per-component clip as the only limit.
+// The node's desired image comes without depth, so its default alignment (fine-1024-rectified on the built-in
+// backbone) cannot rectify: both sides name the same alignment without the rectification.
 void expectSameAsArtvsSim(const std::string& method, const std::vector<int>& poses) {
   RosWorld world("lockstep_" + method);  // one master per test process (ros::init runs once per process)
   for (const int index : poses) {
-    SimRunConfig config = simRunConfigFrom({{"method", method}, {"index", std::to_string(index)}});
+    SimRunConfig config =
+        simRunConfigFrom({{"method", method}, {"index", std::to_string(index)}, {"alignment", "fine-1024-rescored"}});
     const TrialResult expected = SimTrials(config).run(index);
     const nlohmann::json got = runOverRos(
         world,
         {"_method:=" + method, "_index:=" + std::to_string(index), "_external_alignment:=true", "_limits/ramp_in_s:=0",
-         "_limits/max_linear:=1.0", "_limits/max_angular:=1.0"},
+         "_limits/max_linear:=1.0", "_limits/max_angular:=1.0", "_alignment:=fine-1024-rescored"},
         {"_index:=" + std::to_string(index), "_instant_alignment:=true"}, 600, "pose" + std::to_string(index));
     ASSERT_FALSE(got.is_null()) << "no result record in " << world.dir();
     SCOPED_TRACE(method + " pose " + std::to_string(index) + ": " + got.dump());
