@@ -411,28 +411,26 @@ class PyMethod {
     method_->setDesired(f, seed);
   }
 
+  // One alignment on a frame built from the Python arguments, without the GIL.
+  std::optional<RotationAlignment> align(const py::object& image, const py::object& depth,
+                                         const py::object& ground_truth, const py::object& roi,
+                                         const py::object& camera) {
+    const Frame f = frameFrom(image, depth, ground_truth, roi, py::none(), camera);
+    const py::gil_scoped_release release;
+    const MethodLock lock(mutex_, backbones_);
+    return method_->alignRotation(f);
+  }
+
   py::object alignRotation(const py::object& image, const py::object& depth, const py::object& ground_truth,
                            const py::object& roi, const py::object& camera) {
-    const Frame f = frameFrom(image, depth, ground_truth, roi, py::none(), camera);
-    std::optional<RotationAlignment> a;
-    {
-      const py::gil_scoped_release release;
-      const MethodLock lock(mutex_, backbones_);
-      a = method_->alignRotation(f);
-    }
+    const std::optional<RotationAlignment> a = align(image, depth, ground_truth, roi, camera);
     return a ? py::object(py::float_(a->angle)) : py::object(py::none());
   }
 
   // The whole alignment record (as `artvs sim` writes it): the angle, spacing, refinement and every candidate.
   py::object alignment(const py::object& image, const py::object& depth, const py::object& ground_truth,
                        const py::object& roi, const py::object& camera) {
-    const Frame f = frameFrom(image, depth, ground_truth, roi, py::none(), camera);
-    std::optional<RotationAlignment> a;
-    {
-      const py::gil_scoped_release release;
-      const MethodLock lock(mutex_, backbones_);
-      a = method_->alignRotation(f);
-    }
+    const std::optional<RotationAlignment> a = align(image, depth, ground_truth, roi, camera);
     if (!a) return py::none();
     py::list candidates;
     for (const RotationCandidate& k : a->candidates) {
