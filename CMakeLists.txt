@@ -80,6 +80,12 @@ add_subdirectory(src/artvs/benchmark)
 # The one library users link: everything above.
 add_library(artvs INTERFACE)
 target_link_libraries(artvs INTERFACE artvs_benchmark artvs_live)
+# The public structs hold Eigen fixed-size members (Pose in Frame, for one), whose alignment follows the instruction
+# set: a user's project must compile with the library's -march, or the two disagree on the structs' layout. Our own
+# targets already use ARTVS_OPT_FLAGS; the installed package passes the flag on (ARTVS_NATIVE=OFF: no flag either side).
+if(ARTVS_NATIVE)
+  target_compile_options(artvs INTERFACE $<INSTALL_INTERFACE:-march=native>)
+endif()
 add_library(artvs::artvs ALIAS artvs)
 
 # `cmake --install`: headers (umbrella <artvs/artvs.h>), the module libraries, the CLI and artvsConfig.cmake with

@@ -6,7 +6,8 @@ set -euo pipefail
 build=$1 src=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-cmake --install "$build" --prefix "$work/prefix" >"$work/install.log"
+cmake --install "$build" --prefix "$work/prefix" >"$work/install.log" 2>&1 ||
+  { cat "$work/install.log"; echo "FAIL: cmake --install"; exit 1; }
 test -f "$work/prefix/include/artvs/artvs.h" || { echo "FAIL: umbrella header not installed"; exit 1; }
 test -f "$work/prefix/include/artvs/version.h" || { echo "FAIL: version.h not installed"; exit 1; }
 config=$(find "$work/prefix" -name artvsConfig.cmake | head -1)
@@ -25,8 +26,10 @@ command -v ninja >/dev/null && generator=(-G Ninja)
 cmake -S "$src/tests/install/consumer" -B "$work/consumer" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_PREFIX_PATH="$work/prefix" >"$work/configure.log" || { cat "$work/configure.log"; exit 1; }
 cmake --build "$work/consumer" >"$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
-out=$(OMP_WAIT_POLICY=PASSIVE "$work/consumer/servo_step")
+rc=0
+out=$(OMP_WAIT_POLICY=PASSIVE "$work/consumer/servo_step" 2>&1) || rc=$?
 echo "$out"
+[ "$rc" -eq 0 ] || { echo "FAIL: the consumer program exited with status $rc"; exit 1; }
 grep -q "^artvs [0-9.]*, coarse phase: [0-9]* matches, rank 6, twist" <<<"$out" || { echo "FAIL: unexpected output"; exit 1; }
 # The Python module, where it was built, imports from the installed tree with Debian's interpreter.
 module=$(find "$work/prefix" -name 'artvs*.so' -path '*dist-packages*' | head -1)
