@@ -61,6 +61,8 @@ done
   echo
   report "Classical baselines, Hollywood poster, paper-FPS clocks" results/classical/*.hollywood.s*.jsonl
   report "Classical baselines, default poster (Solvay), paper-FPS clocks" results/classical/*.solvay.s*.jsonl
+  report "Issue 25: the built-in defaults of session 27 (alignment fine-1024-rectified, otherwise as session 26), ART-VS, Hollywood poster, every 5th pose, fixed clock (partial: results/campaigns/issue25-hollywood-s27.jobs resumes it)" \
+    results/vit/artvs.builtin-rectified.{clean,perturbed}.fixed.s5.jsonl
   report "Issue 25 (session 27): the depth-rectified alignment (fine-1024-rectified, the built-in default since) alone (one iteration), every 5th pose: Klimt and the default poster (development), then Hollywood; the rescored alignment on the same trials: the sections below (Hollywood: the Aligned column of the session-26 rows)" \
     results/alignment/{klimt,solvay,hollywood}.rectified.{perturbed,clean}.s5.jsonl
   report "Issue 25: the built-in defaults of session 26 (alignment fine-1024-rescored, subpixel tiled matches, robust law; ART-VS: the coarse fallback to 512), ART-VS and the single pass, Hollywood poster, every 5th pose, fixed clock" \
