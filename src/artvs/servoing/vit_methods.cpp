@@ -198,8 +198,6 @@ std::vector<bool> coarseKeep(const RoiTarget& t, const FeatureGrid& grid) {
                    grid.rows);
 }
 
-// Rotation alignment at the single-pass input (the reference) or at align_size, for which the desired image's
-// features are taken here (alignment runs once per run).
 // A view as alignment sees it: the image (ROI mode: the crop), and its depth and intrinsics where known.
 struct AlignmentView {
   const cv::Mat& image;
@@ -212,6 +210,8 @@ std::optional<ViewPlane> planeOf(const AlignmentView& v) {
   return fitViewPlane(v.depth, *v.camera);
 }
 
+// Rotation alignment at the single-pass input (the reference) or at align_size, for which the desired image's
+// features are taken here (alignment runs once per run; so does the optional rectification of both views).
 RotationAlignment alignWith(Backbone& backbone, const FeatureGrid& desired, const AlignmentView& desired_view,
                             const AlignmentView& current_view, cv::Size input, const VitMethodParams& p, Rng& rng) {
   checkImage(current_view.image, "current");
