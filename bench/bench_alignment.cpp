@@ -142,9 +142,13 @@ int main(int argc, char** argv) {
   const Correspondences tiled_matches = tiled->match(servo).matches;
   IbvsParams robust_params;
   robust_params.robust = true;
-  IbvsController plain_law(simulationCamera()), robust_law(simulationCamera(), robust_params);
+  IbvsParams model_params = robust_params;
+  model_params.robust_residual = RobustResidual::Model;
+  IbvsController plain_law(simulationCamera()), robust_law(simulationCamera(), robust_params),
+      model_law(simulationCamera(), model_params);
   const double law_plain = medianSeconds(50 * repeats, [&] { plain_law.update(tiled_matches, current_view.depth); });
   const double law_robust = medianSeconds(50 * repeats, [&] { robust_law.update(tiled_matches, current_view.depth); });
+  const double law_model = medianSeconds(50 * repeats, [&] { model_law.update(tiled_matches, current_view.depth); });
 
   std::printf("built-in backbone, one thread, pose 0 of the default poster, medians of %d runs\n", repeats);
   std::printf("alignment paper (4 x 90 deg at 256):              %8.1f ms  (once per run)\n", 1e3 * align_paper);
@@ -169,6 +173,11 @@ int main(int argc, char** argv) {
   std::printf("IBVS law on its %zu matches, plain:                %8.3f ms\n", tiled_matches.size(), 1e3 * law_plain);
   std::printf("IBVS law, robust_control (Tukey weights):         %8.3f ms  = %.2f x plain, +%.5f x a tiled iteration\n",
               1e3 * law_robust, law_robust / law_plain, (law_robust - law_plain) / tiled_step);
+  std::printf(
+      "IBVS law, robust_residual model (3 refits):       %8.3f ms  = %.2f x plain, +%.5f x a tiled iteration, "
+      "+%.5f x a coarse one\n",
+      1e3 * law_model, law_model / law_plain, (law_model - law_plain) / tiled_step,
+      (law_model - law_plain) / coarse_plain);
   std::printf("fine alignment in coarse iterations:              %8.1f\n", align_fine / coarse_plain);
   return 0;
 }

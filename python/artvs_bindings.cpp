@@ -902,7 +902,8 @@ PYBIND11_MODULE(artvs, m) {
   py::class_<PyController>(m, "IbvsController",
                            "The IBVS law (paper eq. 1-2): stateful through its velocity smoothing; one per run.")
       .def(py::init([](const CameraIntrinsics& camera, double gain, double ema_alpha, double clip, double min_depth,
-                       double max_depth, int min_points, double pinv_tolerance, bool robust) {
+                       double max_depth, int min_points, double pinv_tolerance, bool robust,
+                       const std::string& robust_residual) {
              IbvsParams p;
              p.gain = gain;
              p.ema_alpha = ema_alpha;
@@ -912,12 +913,14 @@ PYBIND11_MODULE(artvs, m) {
              p.min_points = min_points;
              p.pinv_tolerance = pinv_tolerance;
              p.robust = robust;
+             p.robust_residual = robustResidualFromName(robust_residual);
              return std::make_unique<PyController>(IbvsController(camera, p));
            }),
            py::arg("camera"), py::arg("gain") = ibvs_defaults.gain, py::arg("ema_alpha") = ibvs_defaults.ema_alpha,
            py::arg("clip") = ibvs_defaults.clip, py::arg("min_depth") = ibvs_defaults.min_depth,
            py::arg("max_depth") = ibvs_defaults.max_depth, py::arg("min_points") = ibvs_defaults.min_points,
-           py::arg("pinv_tolerance") = ibvs_defaults.pinv_tolerance, py::arg("robust") = ibvs_defaults.robust)
+           py::arg("pinv_tolerance") = ibvs_defaults.pinv_tolerance, py::arg("robust") = ibvs_defaults.robust,
+           py::arg("robust_residual") = robustResidualName(ibvs_defaults.robust_residual))
       .def("update", &PyController::update, py::arg("matches"), py::arg("depth"),
            "The camera twist from correspondences (Matches) and the current depth map (float32 H x W, metres).")
       .def(
@@ -940,6 +943,7 @@ PYBIND11_MODULE(artvs, m) {
         d["min_points"] = p.min_points;
         d["pinv_tolerance"] = p.pinv_tolerance;
         d["robust"] = p.robust;
+        d["robust_residual"] = robustResidualName(p.robust_residual);
         return d;
       });
   m.def("default_robust_control", &defaultRobustControl, py::arg("method"), py::arg("backbone"),

@@ -221,3 +221,35 @@ def test_alignment_gives_its_candidates_and_rectifies_with_the_camera(artvs_modu
     assert method.alignment(current, depth)["rectified_tilt"] == -1
     with pytest.raises(artvs_module.Error, match="align_rectify"):
         artvs_module.make_method({"method": "artvs", "backbone": "builtin", "align_rectify": "maybe"})
+
+
+def test_model_residual_weights_keep_a_large_roll_and_drop_the_wrong_matches(artvs_module):
+    """robust_residual='model' through the bindings: 24 matches of a 25-degree roll over a fronto-parallel plane and
+    3 wrong ones; the model residual drops exactly the wrong ones and gives the twist of the right ones alone, the
+    error-norm weights do not."""
+    camera = artvs_module.simulation_camera()
+    fx, fy, cx, cy = camera.fx, camera.fy, camera.cx, camera.cy
+    rng = np.random.default_rng(4)
+    current = np.column_stack([rng.uniform(20, 1420, 24), rng.uniform(20, 1060, 24)])
+    a = np.deg2rad(25.0)
+    rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    desired = (current - [cx, cy]) @ rot.T + [cx, cy]
+    wrong = desired.copy()
+    wrong[[0, 8, 16]] += [[-150, 90], [-150, 130], [-150, 170]]
+    depth = np.full((1080, 1440), 0.6, np.float32)
+
+    def twist(matches_desired, **law):
+        out = artvs_module.IbvsController(camera, robust=True, **law).update(
+            artvs_module.Matches(current, matches_desired), depth)
+        assert out.valid
+        return out
+
+    clean = artvs_module.IbvsController(camera).update(artvs_module.Matches(current, desired), depth)
+    model = twist(wrong, robust_residual="model")
+    error = twist(wrong)
+    assert model.outliers == 3
+    np.testing.assert_allclose(model.raw, clean.raw, atol=1e-9 * np.linalg.norm(clean.raw))
+    assert np.linalg.norm(error.raw - clean.raw) > 0.05 * np.linalg.norm(clean.raw)
+    assert artvs_module.IbvsController(camera, robust_residual="model").params["robust_residual"] == "model"
+    with pytest.raises(artvs_module.Error, match="error or model"):
+        artvs_module.IbvsController(camera, robust_residual="huber")

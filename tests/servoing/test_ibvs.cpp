@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "artvs/core/error.h"
 #include "artvs/core/geometry.h"
 #include "artvs/core/random.h"
 #include "artvs/servoing/ibvs.h"
@@ -294,4 +295,45 @@ TEST(Ibvs, RobustLawIgnoresAFewWrongCorrespondences) {
   const IbvsOutput same = IbvsController(testCamera(), robust).update(inliers, s.depth);
   EXPECT_EQ(same.outliers, 0);
   EXPECT_LT((same.raw - clean.raw).norm(), 1e-9 * clean.raw.norm());
+}
+
+// Far from the goal the right points' errors differ a lot (a roll moves the image's edges, not its centre), so
+// weights of the error norms take some right points for outliers and the command leans towards the centre's; the
+// model residual keeps every point that agrees with the one camera motion and drops only the wrong ones.
+TEST(Ibvs, ModelResidualWeightsKeepTheRightPointsOfALargeRollAndDropTheWrongOnes) {
+  const CameraIntrinsics cam = testCamera();
+  const cv::Mat depth(1080, 1440, CV_32F, cv::Scalar(0.6f));  // a fronto-parallel plane: the roll is exact in L
+  Rng rng(11);
+  Correspondences right;
+  const double roll = 25.0 * M_PI / 180.0;
+  for (int i = 0; i < 24; ++i) {
+    Correspondence m;
+    m.current = {rng.uniform(20, 1420), rng.uniform(20, 1060)};
+    const Eigen::Vector2d c(m.current.x() - cam.cx, m.current.y() - cam.cy);
+    m.desired = Eigen::Vector2d(cam.cx, cam.cy) + Eigen::Rotation2Dd(roll) * c;
+    right.push_back(m);
+  }
+  Correspondences with_wrong = right;
+  for (int i = 0; i < 3; ++i) with_wrong[static_cast<size_t>(i) * 8].desired += Eigen::Vector2d(-150.0, 90.0 + 40 * i);
+  IbvsParams plain, by_error, by_model;
+  by_error.robust = by_model.robust = true;
+  by_model.robust_residual = RobustResidual::Model;
+  const IbvsOutput clean = IbvsController(cam, plain).update(right, depth);
+  const IbvsOutput model = IbvsController(cam, by_model).update(with_wrong, depth);
+  const IbvsOutput error = IbvsController(cam, by_error).update(with_wrong, depth);
+  ASSERT_TRUE(clean.valid && model.valid && error.valid);
+  EXPECT_EQ(model.outliers, 3);
+  EXPECT_LT((model.raw - clean.raw).norm(), 1e-6 * clean.raw.norm());
+  EXPECT_GT((error.raw - clean.raw).norm(), 0.05 * clean.raw.norm());  // measured: 0.26 of the command
+  // Only right points: the model residual is zero for each, so the law is the plain one.
+  const IbvsOutput all_right = IbvsController(cam, by_model).update(right, depth);
+  EXPECT_EQ(all_right.outliers, 0);
+  EXPECT_LT((all_right.raw - clean.raw).norm(), 1e-9 * clean.raw.norm());
+  // Fewer points than robust_model_min_points: too few for a consensus, the error norms decide.
+  const Correspondences few(with_wrong.begin(), with_wrong.begin() + 12);
+  const IbvsOutput few_model = IbvsController(cam, by_model).update(few, depth);
+  const IbvsOutput few_error = IbvsController(cam, by_error).update(few, depth);
+  EXPECT_EQ(few_model.raw, few_error.raw);
+  EXPECT_STREQ(robustResidualName(robustResidualFromName("model")), "model");
+  EXPECT_THROW(robustResidualFromName("huber"), Error);
 }

@@ -77,6 +77,8 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
   j["overflow"] = c.perturbation.overflow == Overflow::Wrap ? "wrap" : "clip";
   j["clock"] = c.trial.clock.toString();
   if (c.trial.ibvs.robust) j["robust_control"] = true;  // absent: the paper's plain law (every older record)
+  if (c.trial.ibvs.robust && c.trial.ibvs.robust_residual != RobustResidual::Error)
+    j["robust_residual"] = robustResidualName(c.trial.ibvs.robust_residual);  // absent: error, as before
   j["poster"] = recordedPoster(c);
   if (c.scene != "poster") {
     j["scene"] = c.scene;

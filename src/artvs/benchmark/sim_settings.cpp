@@ -42,6 +42,9 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"robust_control",
        "IBVS with Tukey weights on the points' errors, outliers lose their pull (true/false; false: the paper; "
        "default true for artvs on the built-in backbones)"},
+      {"robust_residual",
+       "robust law's weights from: error (the points' error norms, ViSP) | model (residuals of the errors' fit by "
+       "the interaction model: a point is an outlier when it disagrees with one camera motion)"},
       {"matches", "correspondences K per iteration"},
       {"ratio", "Lowe's ratio test threshold (SIFT)"},
       {"align_matches", "pairs per candidate angle in rotation alignment"},
@@ -195,6 +198,7 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "max_iterations") c.trial.max_iterations = static_cast<int>(toInt(key, v));
     else if (key == "gain") c.trial.ibvs.gain = toDouble(key, v);
     else if (key == "robust_control") c.trial.ibvs.robust = toBool(key, v);
+    else if (key == "robust_residual") c.trial.ibvs.robust_residual = robustResidualFromName(v);
     else if (key == "matches") c.method.vit.matches = c.method.classical.matches = static_cast<int>(toInt(key, v));
     else if (key == "ratio") c.method.classical.ratio = toDouble(key, v);
     else if (key == "tau") c.method.vit.tau = toDouble(key, v);

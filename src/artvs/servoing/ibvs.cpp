@@ -5,6 +5,8 @@
 
 #include <Eigen/SVD>
 
+#include "artvs/core/error.h"
+
 namespace artvs {
 
 Eigen::MatrixXd interactionMatrix(const Eigen::VectorXd& x, const Eigen::VectorXd& y, const Eigen::VectorXd& Z) {
@@ -41,7 +43,33 @@ double median(std::vector<double> v) {  // the lower median for an even count, a
   return *mid;
 }
 
+// Pixel norm of each point's 2-vector in `v` (normalised coordinates, rows 2i and 2i+1).
+std::vector<double> pointNorms(const Eigen::VectorXd& v, const CameraIntrinsics& camera) {
+  std::vector<double> norms(static_cast<size_t>(v.size() / 2));
+  for (size_t i = 0; i < norms.size(); ++i) {
+    const auto r = static_cast<Eigen::Index>(2 * i);
+    norms[i] = std::hypot(v[r] * camera.fx, v[r + 1] * camera.fy);
+  }
+  return norms;
+}
+
+template <typename Rows>
+Rows pointWeighted(Rows m, const std::vector<double>& w) {  // both rows of point i times w_i
+  for (size_t i = 0; i < w.size(); ++i) m.middleRows(static_cast<Eigen::Index>(2 * i), 2) *= w[i];
+  return m;
+}
+
 }  // namespace
+
+const char* robustResidualName(RobustResidual residual) {
+  return residual == RobustResidual::Model ? "model" : "error";
+}
+
+RobustResidual robustResidualFromName(const std::string& name) {
+  if (name == "error") return RobustResidual::Error;
+  if (name == "model") return RobustResidual::Model;
+  throw Error("robust_residual must be error or model, not '" + name + "'");
+}
 
 std::vector<double> tukeyWeights(const std::vector<double>& residuals, double min_sigma) {
   if (residuals.empty()) return {};
@@ -87,17 +115,20 @@ IbvsOutput IbvsController::update(const PointFeatures& f) {
   }
   Eigen::MatrixXd L = interactionMatrix(f.x, f.y, f.Z);
   if (params_.robust) {
-    // One weight per point, from its error's norm in pixels (both of its rows carry it).
-    std::vector<double> norms(static_cast<size_t>(k));
-    for (Eigen::Index i = 0; i < k; ++i)
-      norms[static_cast<size_t>(i)] = std::hypot(e[2 * i] * camera_.fx, e[2 * i + 1] * camera_.fy);
-    const std::vector<double> w = tukeyWeights(norms, params_.robust_min_sigma_px);
-    for (Eigen::Index i = 0; i < k; ++i) {
-      const double wi = w[static_cast<size_t>(i)];
-      out.outliers += wi == 0 ? 1 : 0;
-      L.middleRows(2 * i, 2) *= wi;
-      e.segment(2 * i, 2) *= wi;
+    // One weight per point (both of its rows carry it).
+    std::vector<double> w;
+    if (params_.robust_residual == RobustResidual::Error || k < params_.robust_model_min_points) {
+      w = tukeyWeights(pointNorms(e, camera_), params_.robust_min_sigma_px);
+    } else {
+      w.assign(static_cast<size_t>(k), 1.0);
+      for (int fit = 0; fit < std::max(1, params_.robust_iterations); ++fit) {
+        const Eigen::VectorXd xi = pseudoInverse(pointWeighted(L, w), params_.pinv_tolerance) * pointWeighted(e, w);
+        w = tukeyWeights(pointNorms(e - L * xi, camera_), params_.robust_min_sigma_px);
+      }
     }
+    for (const double wi : w) out.outliers += wi == 0 ? 1 : 0;
+    L = pointWeighted(std::move(L), w);
+    e = pointWeighted(std::move(e), w);
   }
   Eigen::VectorXd singular_values;
   out.raw = -params_.gain * pseudoInverse(L, params_.pinv_tolerance, &out.rank, &singular_values) * e;

@@ -14,6 +14,14 @@
 
 namespace artvs {
 
+// What the robust law's weights are computed on (IbvsParams::robust_residual).
+enum class RobustResidual {
+  Error,  // the points' error norms, centred on their median: ViSP's robust servoing (Comport et al. 2006)
+  Model,  // the residuals of the errors' least-squares fit by the interaction model, reweighted a few times
+};
+const char* robustResidualName(RobustResidual residual);         // "error", "model"
+RobustResidual robustResidualFromName(const std::string& name);  // throws Error naming both
+
 struct IbvsParams {
   double gain = 0.2;        // lambda: 0.2 in simulation, 0.1 on the robot
   double ema_alpha = 0.8;   // weight of the NEW velocity: v_ema = a v + (1 - a) v_ema_prev
@@ -26,6 +34,15 @@ struct IbvsParams {
   // correspondences lose their pull instead of biasing the pose (off: the paper's plain law).
   bool robust = false;
   double robust_min_sigma_px = 0.5;  // the weights' scale never drops below this (pixels): noise is not an outlier
+  // Error: a right point whose error is far from the median's loses its weight, which is common far from the goal
+  // (a roll or a scale change moves the image's edges much more than its centre). Model: a point is an outlier
+  // when it disagrees with the one camera motion that explains the others (iteratively reweighted least squares
+  // of e = L xi, robust_iterations fits), whatever its error's size. A consensus of a 6-DOF motion needs many
+  // more points than 6: with fewer than robust_model_min_points the fit follows any few of them (measured: a
+  // dozen wrong coarse matches drove the camera away), and the error norms are used instead.
+  RobustResidual robust_residual = RobustResidual::Error;
+  int robust_iterations = 3;
+  int robust_model_min_points = 18;  // 3 per degree of freedom
 };
 
 // Tukey biweight of each residual, as ViSP's vpRobust::MEstimator(TUKEY): centred on the median, scale sigma =
