@@ -166,6 +166,7 @@ nlohmann::json stateJson(const LiveReport& r, const ros::Time& stamp) {
                       {"stop_reason", r.stop_reason},
                       {"fault", r.fault},
                       {"rotation_deg", r.rotation_deg},
+                      {"align_tilt_deg", r.align_tilt_deg},
                       {"method_ms", r.method_s * 1e3},
                       {"grasp_stage", r.grasp_stage},
                       {"grasp_descent_m", r.grasp_descent_m}};

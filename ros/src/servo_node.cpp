@@ -95,9 +95,9 @@ ServoCore::ServoCore(const ros_io::ParamLookup& p) {
   if (!desired.empty()) setDesiredFromFile(desired);
 }
 
-void ServoCore::setDesired(const cv::Mat& image) {
+void ServoCore::setDesired(const cv::Mat& image, const cv::Mat& depth) {
   if (image.empty()) throw Error("empty_desired_image");
-  Frame desired(image, cv::Mat());
+  Frame desired(image, depth);
   std::unique_ptr<RoiTracking> tracking;
   if (roi_mode_) {  // found before anything changes: a refused desired image leaves the last one in place
     const DesiredTarget target = findDesiredTarget(image, roi_source_);
@@ -126,7 +126,7 @@ void ServoCore::setDesired(const sensor_msgs::Image& image) {
 
 void ServoCore::captureDesired() {
   if (last_image_.empty()) throw Error("no frame received yet");
-  setDesired(last_image_.clone());
+  setDesired(last_image_.clone(), last_depth_.clone());
 }
 
 void ServoCore::start() {
@@ -190,7 +190,9 @@ FrameResult ServoCore::process(const sensor_msgs::ImageConstPtr& colour_msg,
   if (const std::string problem = frameProblem(image, depth_m, camera); !problem.empty())
     return fault(problem, stamp, frame_id);
   last_image_ = image;
+  last_depth_ = depth_m;
   last_colour_ = colour_msg;
+  last_depth_msg_ = depth_msg;
   if (!servo_->hasDesired()) return fault("no_desired_image", stamp, frame_id);
   const double convert_s = sw.seconds();
   if (autostart_ && !started_once_) start();

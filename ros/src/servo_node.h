@@ -41,10 +41,12 @@ class ServoCore {
   FrameResult process(const sensor_msgs::ImageConstPtr& colour, const sensor_msgs::ImageConstPtr& depth,
                       const sensor_msgs::CameraInfoConstPtr& info);
   FrameResult fault(const std::string& reason, const ros::Time& stamp, const std::string& frame_id);
-  // Desired view: from a file, a message or the last good frame. Error with the reason when unusable.
+  // Desired view: from a file, a message or the last good frame. Error with the reason when unusable. Only the
+  // captured frame keeps its depth, which the depth-rectified alignment needs (align_rectify): a file or a message
+  // gives the image alone, and the views are then scored unrectified.
   void setDesiredFromFile(const std::string& path);
   void setDesired(const sensor_msgs::Image& image);
-  void setDesired(const cv::Mat& image);
+  void setDesired(const cv::Mat& image, const cv::Mat& depth = cv::Mat());
   void captureDesired();
   void start();
   void stop(const std::string& reason);
@@ -62,8 +64,8 @@ class ServoCore {
   bool autostart_ = false;
   bool started_once_ = false;
   double max_stamp_age_ = 0;
-  cv::Mat desired_image_, last_image_;
-  sensor_msgs::ImageConstPtr last_colour_;  // owns last_image_'s pixels when they were not copied
+  cv::Mat desired_image_, last_image_, last_depth_;          // last_depth_: metres, last_image_'s size
+  sensor_msgs::ImageConstPtr last_colour_, last_depth_msg_;  // own the last frame's pixels when they were not copied
   ros::Time last_stamp_;
 };
 

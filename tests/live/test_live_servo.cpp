@@ -20,6 +20,8 @@ constexpr double kPeriod = 1.0 / 15;
 // What the fake method does; shared with the test so it can change behaviour mid-run.
 struct FakeBehaviour {
   std::optional<int> rotation;  // alignRotation's answer
+  double rectified_tilt = -1;   // and the tilt it says it undid
+  Frame desired;                // the desired frame the method was given
   bool throw_in_match = false;
   bool no_matches = false;
   Correspondences matches;
@@ -32,8 +34,9 @@ class FakeMethod : public ServoMethod {
  public:
   explicit FakeMethod(std::shared_ptr<FakeBehaviour> behaviour) : b_(std::move(behaviour)) {}
   std::string name() const override { return "fake"; }
-  void setDesired(const Frame& /*desired*/, uint64_t seed) override {
+  void setDesired(const Frame& desired, uint64_t seed) override {
     ++b_->set_desired_calls;
+    b_->desired = desired;
     b_->seed = seed;
   }
   std::optional<RotationAlignment> alignRotation(const Frame& current) override {
@@ -42,6 +45,7 @@ class FakeMethod : public ServoMethod {
     if (!b_->rotation) return std::nullopt;
     RotationAlignment a;
     a.angle = *b_->rotation;
+    a.rectified_tilt = b_->rectified_tilt;
     return a;
   }
   MethodStep match(const Frame& current) override {
@@ -166,6 +170,26 @@ TEST(LiveServo, FirstFrameHandsTheDesiredImageAndSeedToTheMethod) {
   EXPECT_EQ(out.command, Twist::Zero());
   EXPECT_EQ(out.report.state, LiveState::Servoing);
   EXPECT_EQ(out.report.rotation_deg, -1);  // the method did not align
+}
+
+// Eye-in-hand: the desired frame reaches the method with its depth and the live camera's intrinsics (what the
+// depth-rectified alignment needs), and the report says which tilt the alignment undid.
+TEST(LiveServo, DesiredFrameKeepsItsDepthAndGetsTheCameraAndTheReportNamesTheTilt) {
+  Rig rig(config(), 0);
+  rig.fake->rectified_tilt = 23.5;
+  const LiveOutput out = rig.next();
+  ASSERT_EQ(rig.fake->set_desired_calls, 1);
+  EXPECT_FALSE(rig.fake->desired.depth.empty());
+  ASSERT_TRUE(rig.fake->desired.camera.has_value());
+  EXPECT_EQ(rig.fake->desired.camera->fx, camera().fx);
+  EXPECT_EQ(out.report.rotation_deg, 0);
+  EXPECT_EQ(out.report.align_tilt_deg, 23.5);
+  // A desired image alone: the method gets no depth, and an alignment that could not rectify reports -1.
+  rig.servo->setDesired(Frame(frame().image, cv::Mat()));
+  rig.fake->rectified_tilt = -1;
+  rig.servo->start();
+  EXPECT_EQ(rig.next().report.align_tilt_deg, -1);
+  EXPECT_TRUE(rig.fake->desired.depth.empty());
 }
 
 TEST(LiveServo, CommandedAlignmentRollsTheCameraByMinusTheAngle) {

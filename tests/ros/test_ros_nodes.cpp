@@ -294,6 +294,52 @@ TEST(Ros, StopAnswersWithAZeroTwistWhileTheMethodComputes) {
   std::printf("ms; method median %.1f ms\n", method_median);
 }
 
+// ~capture_desired keeps the frame's depth: the built-in default alignment (fine-1024-rectified) then rectifies,
+// which a desired image from a topic or a file (no depth) cannot. The captured view aligned against itself: 0 deg.
+TEST(Ros, CapturedDesiredViewKeepsItsDepthForTheRectifiedAlignment) {
+  requireRos();
+  RosWorld world("capture");
+  Inbox<std_msgs::String> states(world.nh(), "/artvs_servo_node/state");
+  world.start("artvs_servo_node", {"_method:=artvs", "_max_iterations:=2"});
+  world.start("artvs_sim_camera_node", concat({"_index:=0", "_mode:=free", "_rate:=15", "_judge:=false"}, kSimRemaps));
+  ros::ServiceClient capture = world.nh().serviceClient<std_srvs::Trigger>("/artvs_servo_node/capture_desired");
+  ros::ServiceClient start = world.nh().serviceClient<std_srvs::Trigger>("/artvs_servo_node/start");
+  ASSERT_TRUE(start.waitForExistence(ros::Duration(30)));
+  const auto aligned = [&](double* tilt) {
+    return waitFor(60, [&] {
+      for (const auto& s : states.all())
+        if (parse(s)["rotation_deg"].get<double>() >= 0) return *tilt = parse(s)["align_tilt_deg"].get<double>(), true;
+      return false;
+    });
+  };
+  // The sim camera's desired image (a topic: no depth) is scored unrectified.
+  std_srvs::Trigger call;
+  ASSERT_TRUE(waitFor(60,
+                      [&] {
+                        for (const auto& s : states.all())
+                          if (parse(s)["has_desired"].get<bool>()) return true;
+                        return false;
+                      }))
+      << "no desired image; logs in " << world.dir();
+  ASSERT_TRUE(start.call(call) && call.response.success) << call.response.message;
+  double tilt = 0;
+  ASSERT_TRUE(aligned(&tilt)) << "no alignment; logs in " << world.dir();
+  EXPECT_EQ(tilt, -1);
+  // The captured frame comes with its depth: rectified (replacing the desired view stopped the run above).
+  ASSERT_TRUE(capture.call(call) && call.response.success) << call.response.message;
+  ASSERT_TRUE(start.call(call) && call.response.success) << call.response.message;
+  double rotation = -1;
+  ASSERT_TRUE(waitFor(60,
+                      [&] {  // states of the run before may still arrive: wait for the rectified one
+                        for (const auto& s : states.all())
+                          if (parse(s)["align_tilt_deg"].get<double>() >= 0)
+                            return rotation = parse(s)["rotation_deg"].get<double>(), true;
+                        return false;
+                      }))
+      << "no rectified alignment after ~capture_desired; logs in " << world.dir();
+  EXPECT_TRUE(rotation < 15 || rotation > 345) << "the captured view against the next frame: " << rotation;
+}
+
 // (c) Bad input from a misbehaving camera driver: a diagnostic on the state topic and a zero twist each time.
 TEST(Ros, BadInputGivesADiagnosticAndAZeroTwist) {
   requireRos();

@@ -144,6 +144,7 @@ LiveOutput LiveServo::beginRun(const Frame& frame_in, const CameraIntrinsics& ca
   report_.method_s = sw.seconds();
   if (!a) return zero("");
   report_.rotation_deg = a->angle;
+  report_.align_tilt_deg = a->rectified_tilt;
   // The camera rolls by -a; the shorter way round (270 -> +90).
   double target = -a->angle;
   while (target <= -180) target += 360;

@@ -46,7 +46,10 @@ struct LiveReport {
   std::string stop_reason;   // why the run ended: converged_pixels, velocity_settled, max_iterations, no_matches, ...
   std::string fault;         // why the last command was zero although servoing ("" when it was not a fault)
   double rotation_deg = -1;  // the alignment angle a chosen (-1: not aligned yet / method does not align)
-  double method_s = 0;       // the method's compute for this frame
+  // The depth-rectified alignment: the current view's tilt it undid (degrees); -1: the views were scored as they are
+  // (the option is off, or a frame lacked depth, as a desired image without depth does).
+  double align_tilt_deg = -1;
+  double method_s = 0;  // the method's compute for this frame
   double grasp_descent_m = 0;
   std::string grasp_stage;
   // ROI mode: the last frame's box (none when lost) and where it came from (tracker, detector, cached, lost).
