@@ -946,6 +946,14 @@ PYBIND11_MODULE(artvs, m) {
         d["robust_residual"] = robustResidualName(p.robust_residual);
         return d;
       });
+  m.def(
+      "default_robust_residual",
+      [](const std::string& method, const std::string& backbone) {
+        return std::string(robustResidualName(defaultRobustResidual(method, backbone)));
+      },
+      py::arg("method"), py::arg("backbone"),
+      "what the robust law's weights come from when robust_residual is not named: 'model' for artvs on the built-in "
+      "backbones, else 'error'");
   m.def("default_robust_control", &defaultRobustControl, py::arg("method"), py::arg("backbone"),
         "whether the settings layer (artvs sim / servo, presets, ROS) steers this method and backbone with the robust "
         "law when robust_control is not named: true for artvs on the built-in backbones");

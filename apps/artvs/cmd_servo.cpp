@@ -66,7 +66,7 @@ void addServoCommand(CLI::App& app) {
   struct Options {
     std::string desired, current, depth, intrinsics, method = "artvs", backbone = "builtin", tiled_backbone,
                                                      phase = "coarse", out, alignment, roi, roi_mask, current_roi,
-                                                     detect_with, prompt, robust_residual = "error";
+                                                     detect_with, prompt, robust_residual;
     std::optional<bool> robust_control;  // unset: the settings layer's default for the method and backbone
     BackboneFlags backbone_flags;
     double gain = 0.1;
@@ -89,9 +89,10 @@ void addServoCommand(CLI::App& app) {
   cmd->add_option("--robust-control", o->robust_control,
                   "IBVS with Tukey weights on the points' errors (true/false; default: true for artvs on "
                   "the built-in backbones, false, the paper's law, otherwise)");
-  cmd->add_option("--robust-residual", o->robust_residual,
-                  "the robust law's weights from: error (the points' error norms, ViSP) | model (residuals of the "
-                  "errors' fit by the interaction model)")
+  cmd->add_option(
+         "--robust-residual", o->robust_residual,
+         "the robust law's weights from: error (the points' error norms, ViSP) | model (residuals of the "
+         "errors' fit by the interaction model; default: model for artvs on the built-in backbones, error otherwise)")
       ->check(CLI::IsMember({"error", "model"}));
   cmd->add_option("--matches", o->matches, "correspondences K");
   cmd->add_option("--seed", o->seed, "sampling seed");
@@ -192,7 +193,8 @@ void addServoCommand(CLI::App& app) {
     IbvsParams ip;
     ip.gain = o->gain;
     ip.robust = o->robust_control.value_or(defaultRobustControl(o->method, o->backbone));
-    ip.robust_residual = robustResidualFromName(o->robust_residual);
+    ip.robust_residual = o->robust_residual.empty() ? defaultRobustResidual(o->method, o->backbone)
+                                                    : robustResidualFromName(o->robust_residual);
     IbvsController control(camera, ip);
     const IbvsOutput out = control.update(step.matches, depth);
     const MethodDescription about = method->describe();

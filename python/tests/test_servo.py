@@ -27,7 +27,8 @@ def servo_text(artvs, method_name, desired, current, depth, camera, seed, phase,
     step = method.match(current, depth)
     if robust is None:
         robust = artvs.default_robust_control(method_name, settings.get("backbone", "builtin"))
-    out = artvs.IbvsController(camera, gain=0.1, robust=robust).update(step.matches, depth)
+    residual = artvs.default_robust_residual(method_name, settings.get("backbone", "builtin"))
+    out = artvs.IbvsController(camera, gain=0.1, robust=robust, robust_residual=residual).update(step.matches, depth)
     backbones = method.describe()["backbones"]
     if len(backbones) == 2:
         lines.append(f"backbones: {backbones[0]} (coarse), {backbones[1]} (tiles)")
@@ -157,6 +158,9 @@ def test_default_robust_control_follows_the_settings_layer(artvs_module):
     assert not artvs_module.default_robust_control("vitvs", "builtin")
     assert not artvs_module.default_robust_control("orb", "builtin")
     assert not artvs_module.default_robust_control("artvs", "/weights/dinov2-small")
+    assert artvs_module.default_robust_residual("artvs", "builtin") == "model"
+    assert artvs_module.default_robust_residual("vitvs", "builtin") == "error"
+    assert artvs_module.default_robust_residual("artvs", "/weights/dinov2-small") == "error"
 
 
 def test_default_coarse_fallback_follows_the_settings_layer(artvs_module):

@@ -354,9 +354,10 @@ TEST(Cli, CRadioCheckpointFolderServesAsBackbone) {
 
 // The committed records replay: trials of results/ (ORB unperturbed and perturbed on the default poster, ART-VS with
 // the built-in backbone on the Hollywood poster, through both phases, with the paper's alignment and with the issue
-// 25 defaults, and on the default poster with the robust law and the coarse fallback) run again alone give the same
-// record. Timings and peak memory are the machine's; floating-point fields agree to 1e-9 relative (the records were
-// made on an AVX-512 machine, whose fused operations differ in the last bits), everything else exactly.
+// 25 defaults, and on the default poster with the robust law, the coarse fallback and the model residual) run again
+// alone give the same record. Timings and peak memory are the machine's; floating-point fields agree to 1e-9 relative
+// (the records were made on an AVX-512 machine, whose fused operations differ in the last bits), everything else
+// exactly.
 namespace {
 
 // A replayed record value against the committed one: equal, floats (in arrays and objects too) to 1e-6 relative.
@@ -410,15 +411,22 @@ TEST(ReplaySlow, CommittedTrialsGiveTheirRecords) {
       // keys of the defaults that came after it named.
       {"results/vit/artvs.builtin-robust.solvay.perturbed.s25.jsonl",
        "--method artvs --backbone builtin --label artvs-builtin-robust --clock fixed --perturb --alignment fine "
-       "--coarse-fallback-size 0 --poster " +
+       "--coarse-fallback-size 0 --robust-residual error --poster " +
            solvay,
        0, false},
       // The coarse fallback (issue 25), a trial whose native pass failed at iteration 21: replayed without its key.
       {"results/vit/artvs.builtin-fallback512.solvay.perturbed.sel.jsonl",
        "--method artvs --backbone builtin --label artvs-builtin-fallback512 --clock fixed --perturb --alignment fine "
-       "--poster " +
+       "--robust-residual error --poster " +
            solvay,
-       40, false}};
+       40, false},
+      // The model residual of the robust law (issue 25, session 28), replayed without its key (the default): the
+      // trial whose error-norm weights settle 44 cm from the goal converges.
+      {"results/vit/artvs.builtin-s25-robust-model.solvay.clean.sel.jsonl",
+       "--method artvs --backbone builtin --label artvs-builtin-s25-robust-model --clock fixed --alignment fine "
+       "--coarse-fallback-size 0 --max-iterations 700 --poster " +
+           solvay,
+       50, false}};
   for (const Case& c : cases) {
     if (c.needs_shared) {
       ARTVS_REQUIRE_SHARED(poster, "benchmark/hollywood/poster.png");

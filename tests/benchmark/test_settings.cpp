@@ -161,10 +161,14 @@ TEST(SimSettings, AlignmentBundleDefaultsByBackboneAndSingleKeysAdjustIt) {
                   .trial.ibvs.robust);
   EXPECT_FALSE(simRunConfigFrom({{"method", "orb"}}).trial.ibvs.robust);
   EXPECT_FALSE(simRunConfigFrom({{"method", "oracle"}}).trial.ibvs.robust);
-  // What its weights come from: the error norms unless `robust_residual` names the model's residual.
-  EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}}).trial.ibvs.robust_residual, RobustResidual::Error);
-  EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}, {"robust_residual", "model"}}).trial.ibvs.robust_residual,
-            RobustResidual::Model);
+  // What its weights come from: the model's residual for ART-VS on the built-in backbones, the error norms
+  // elsewhere, and a key overrides it.
+  EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}}).trial.ibvs.robust_residual, RobustResidual::Model);
+  EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}, {"robust_residual", "error"}}).trial.ibvs.robust_residual,
+            RobustResidual::Error);
+  EXPECT_EQ(simRunConfigFrom({{"method", "vitvs"}}).trial.ibvs.robust_residual, RobustResidual::Error);
+  EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}, {"backbone", "/weights/dinov2"}}).trial.ibvs.robust_residual,
+            RobustResidual::Error);
   EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"robust_residual", "median"}}), Error);
   // The coarse fallback: 512 for ART-VS on the built-in backbones, off for ViT-VS, checkpoints, or when named 0.
   EXPECT_EQ(simRunConfigFrom({{"method", "artvs"}}).method.vit.coarse_fallback_size, 512);

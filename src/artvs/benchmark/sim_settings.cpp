@@ -44,7 +44,9 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
        "default true for artvs on the built-in backbones)"},
       {"robust_residual",
        "robust law's weights from: error (the points' error norms, ViSP) | model (residuals of the errors' fit by "
-       "the interaction model: a point is an outlier when it disagrees with one camera motion)"},
+       "the interaction model: a point is an outlier when it disagrees with one camera motion; default model for artvs "
+       "on "
+       "the built-in backbones)"},
       {"matches", "correspondences K per iteration"},
       {"ratio", "Lowe's ratio test threshold (SIFT)"},
       {"align_matches", "pairs per candidate angle in rotation alignment"},
@@ -158,6 +160,7 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
   c.method.backbone = named("backbone", c.method.backbone);
   applyMethodDefaults(c.method, named("alignment", defaultAlignmentPreset(c.method.backbone)));
   c.trial.ibvs.robust = defaultRobustControl(c.method.method, c.method.backbone);  // method_factory.h
+  c.trial.ibvs.robust_residual = defaultRobustResidual(c.method.method, c.method.backbone);
   for (const auto& [key, v] : settings) {
     if (key == "alignment") continue;
     if (key == "method") c.method.method = v;

@@ -19,6 +19,10 @@ bool defaultRobustControl(const std::string& method, const std::string& backbone
   return method == "artvs" && isBuiltinBackbone(backbone);
 }
 
+RobustResidual defaultRobustResidual(const std::string& method, const std::string& backbone) {
+  return method == "artvs" && isBuiltinBackbone(backbone) ? RobustResidual::Model : RobustResidual::Error;
+}
+
 int defaultCoarseFallbackSize(const std::string& method, const std::string& backbone) {
   return method == "artvs" && isBuiltinBackbone(backbone) ? 512 : 0;
 }

@@ -11,6 +11,7 @@
 
 #include "artvs/backbone/backbone.h"
 #include "artvs/features/classical_matcher.h"
+#include "artvs/servoing/ibvs.h"
 #include "artvs/servoing/servo_method.h"
 #include "artvs/servoing/vit_methods.h"
 
@@ -40,6 +41,10 @@ std::string tiledBackboneFor(const MethodConfig& config);
 // the paper's plain law for ViT-VS (its patch-centre matches give zero errors short of the goal, and the robust law,
 // following their majority, stops there), ViT checkpoints and the classical methods.
 bool defaultRobustControl(const std::string& method, const std::string& backbone);
+// What the robust law's weights come from when `robust_residual` is not named: the interaction model's residual for
+// ART-VS on the built-in backbones (on the development poster it ends the false equilibria that the error norms
+// settle in 44-55 cm from the goal; README, results), the error norms (ViSP's) elsewhere.
+RobustResidual defaultRobustResidual(const std::string& method, const std::string& backbone);
 // ART-VS's coarse fallback (VitMethodParams::coarse_fallback_size) when the key is not named: 512 for ART-VS on the
 // built-in backbones, where it wins on the development poster (README, results); 0 (off, the paper) elsewhere.
 int defaultCoarseFallbackSize(const std::string& method, const std::string& backbone);
