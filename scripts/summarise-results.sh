@@ -61,14 +61,14 @@ done
   echo
   report "Classical baselines, Hollywood poster, paper-FPS clocks" results/classical/*.hollywood.s*.jsonl
   report "Classical baselines, default poster (Solvay), paper-FPS clocks" results/classical/*.solvay.s*.jsonl
-  report "Issue 25: the built-in defaults of session 28 (the robust law's weights from the interaction model's residual, otherwise as session 27), ART-VS, Hollywood poster, every 5th pose, fixed clock (results/campaigns/issue25-hollywood-s28.jobs)" \
-    results/vit/artvs.builtin-model.{clean,perturbed}.fixed.s5.jsonl
+  report "Issue 25: the built-in defaults of session 28 (the robust law's weights from the interaction model's residual, otherwise as session 27), ART-VS (results/campaigns/issue25-hollywood-s28.jobs), and the single pass with its defaults on the same trials (session 29, results/campaigns/issue25-hollywood-s29-vitvs.jobs), Hollywood poster, every 5th pose, fixed clock" \
+    results/vit/artvs.builtin-model.{clean,perturbed}.fixed.s5.jsonl results/vit/vitvs.builtin-rectified.{clean,perturbed}.fixed.s5.jsonl
   report "Issue 25 development (session 28): the robust law's weights from the interaction model's residual (--robust-residual model) against the error norms (the session-27 defaults), default poster (Solvay), every 25th pose, fixed clock; the session-27 defaults on Klimt (results/campaigns/issue25-model-dev.jobs)" \
     results/vit/artvs.builtin-{model,s27}.solvay.{clean,perturbed}.s25.jsonl results/vit/artvs.builtin-s27.klimt.clean.s25.jsonl
   report "Issue 25 development (session 28): the false equilibria of the session-25 development rows (default poster; alignment fine, no fallback), replayed with the error-norm and the model-residual weights" \
     results/vit/artvs.builtin-s25-robust-{error,model}.solvay.{clean,perturbed}.sel.jsonl
-  report "Issue 25: the built-in defaults of session 27 (alignment fine-1024-rectified, otherwise as session 26), ART-VS, Hollywood poster, every 5th pose, fixed clock (partial: results/campaigns/issue25-hollywood-s27.jobs resumes it)" \
-    results/vit/artvs.builtin-rectified.{clean,perturbed}.fixed.s5.jsonl
+  report "Issue 25: the built-in defaults of session 27 (alignment fine-1024-rectified, otherwise as session 26), ART-VS, Hollywood poster, every 5th pose, fixed clock (partial: 84 perturbed trials, results/campaigns/issue25-hollywood-s27.jobs)" \
+    results/vit/artvs.builtin-rectified.perturbed.fixed.s5.jsonl
   report "Issue 25 (session 27): the depth-rectified alignment (fine-1024-rectified, the built-in default since) alone (one iteration), every 5th pose: Klimt and the default poster (development), then Hollywood; the rescored alignment on the same trials: the sections below (Hollywood: the Aligned column of the session-26 rows)" \
     results/alignment/{klimt,solvay,hollywood}.rectified.{perturbed,clean}.s5.jsonl
   report "Issue 25: the built-in defaults of session 26 (alignment fine-1024-rescored, subpixel tiled matches, robust law; ART-VS: the coarse fallback to 512), ART-VS and the single pass, Hollywood poster, every 5th pose, fixed clock" \
