@@ -354,7 +354,8 @@ TEST(Cli, CRadioCheckpointFolderServesAsBackbone) {
 
 // The committed records replay: trials of results/ (ORB unperturbed and perturbed on the default poster, ART-VS with
 // the built-in backbone on the Hollywood poster, through both phases, with the paper's alignment and with the issue
-// 25 defaults, and on the default poster with the robust law, the coarse fallback and the model residual) run again
+// 25 defaults, on the default poster with the robust law, the coarse fallback and the model residual, and the
+// session-28 Hollywood rows of ART-VS and the single pass with today's defaults) run again
 // alone give the same record. Timings and peak memory are the machine's; floating-point fields agree to 1e-9 relative
 // (the records were made on an AVX-512 machine, whose fused operations differ in the last bits), everything else
 // exactly.
@@ -426,7 +427,17 @@ TEST(ReplaySlow, CommittedTrialsGiveTheirRecords) {
        "--method artvs --backbone builtin --label artvs-builtin-s25-robust-model --clock fixed --alignment fine "
        "--coarse-fallback-size 0 --max-iterations 700 --poster " +
            solvay,
-       50, false}};
+       50, false},
+      // The headline rows of issue 25 on Hollywood, written with the session-28 defaults named, replayed with none of
+      // them: ART-VS perturbed and the single pass beside it.
+      {"results/vit/artvs.builtin-model.perturbed.fixed.s5.jsonl",
+       "--method artvs --backbone builtin --label artvs-builtin-model-fixed --clock fixed --perturb --overflow wrap "
+       "--poster ../shared/benchmark/hollywood/poster.png",
+       355, true},
+      {"results/vit/vitvs.builtin-rectified.clean.fixed.s5.jsonl",
+       "--method vitvs --backbone builtin --label vitvs-builtin-rectified-fixed --clock fixed "
+       "--poster ../shared/benchmark/hollywood/poster.png",
+       330, true}};
   for (const Case& c : cases) {
     if (c.needs_shared) {
       ARTVS_REQUIRE_SHARED(poster, "benchmark/hollywood/poster.png");
