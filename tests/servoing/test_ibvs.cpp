@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include <gtest/gtest.h>
@@ -324,7 +325,9 @@ TEST(Ibvs, ModelResidualWeightsKeepTheRightPointsOfALargeRollAndDropTheWrongOnes
   ASSERT_TRUE(clean.valid && model.valid && error.valid);
   EXPECT_EQ(model.outliers, 3);
   EXPECT_LT((model.raw - clean.raw).norm(), 1e-6 * clean.raw.norm());
-  EXPECT_GT((error.raw - clean.raw).norm(), 0.05 * clean.raw.norm());  // measured: 0.26 of the command
+  EXPECT_GT((error.raw - clean.raw).norm(), 0.05 * clean.raw.norm());
+  std::printf("[ model residual ] off the right points' twist: model %.1e, error norms %.3f (relative)\n",
+              (model.raw - clean.raw).norm() / clean.raw.norm(), (error.raw - clean.raw).norm() / clean.raw.norm());
   // Only right points: the model residual is zero for each, so the law is the plain one.
   const IbvsOutput all_right = IbvsController(cam, by_model).update(right, depth);
   EXPECT_EQ(all_right.outliers, 0);

@@ -44,9 +44,8 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
        "default true for artvs on the built-in backbones)"},
       {"robust_residual",
        "robust law's weights from: error (the points' error norms, ViSP) | model (residuals of the errors' fit by "
-       "the interaction model: a point is an outlier when it disagrees with one camera motion; default model for artvs "
-       "on "
-       "the built-in backbones)"},
+       "the interaction model: a point is an outlier when it disagrees with one camera motion; default model for "
+       "artvs on the built-in backbones)"},
       {"matches", "correspondences K per iteration"},
       {"ratio", "Lowe's ratio test threshold (SIFT)"},
       {"align_matches", "pairs per candidate angle in rotation alignment"},
