@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(artvs VERSION 0.1.0 LANGUAGES CXX)
+project(artvs VERSION 0.1.0 LANGUAGES C CXX)  # C: the DDS types idlc generates (ros2/)
 include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -76,10 +76,11 @@ add_subdirectory(src/artvs/servoing)
 add_subdirectory(src/artvs/live)
 add_subdirectory(src/artvs/simulation)
 add_subdirectory(src/artvs/benchmark)
+add_subdirectory(src/artvs/node)
 
 # The one library users link: everything above.
 add_library(artvs INTERFACE)
-target_link_libraries(artvs INTERFACE artvs_benchmark artvs_live)
+target_link_libraries(artvs INTERFACE artvs_benchmark artvs_live artvs_node)
 # The public structs hold Eigen fixed-size members (Pose in Frame, for one), whose alignment follows the instruction
 # set: a user's project must compile with the library's -march, or the two disagree on the structs' layout. Our own
 # targets already use ARTVS_OPT_FLAGS; the installed package passes the flag on (ARTVS_NATIVE=OFF: no flag either side).
@@ -95,6 +96,7 @@ include(cmake/artvsInstall.cmake)
 add_subdirectory(apps/artvs)
 add_subdirectory(python)  # the Python module artvs (python/CMakeLists.txt; ARTVS_BUILD_PYTHON)
 add_subdirectory(ros)     # the ROS 1 nodes (ros/CMakeLists.txt; ARTVS_BUILD_ROS, on where roscpp is installed)
+add_subdirectory(ros2)    # the ROS 2 nodes on DDS (ros2/CMakeLists.txt; ARTVS_BUILD_ROS2, on where cyclonedds-dev is installed)
 
 if(ARTVS_BUILD_TESTS)
   enable_testing()

@@ -63,8 +63,9 @@ install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/artvs/ros)
 
 # The node's overhead and the loop's latency (a benchmark program, not a test; results/ros_overhead.txt).
 if(ARTVS_BUILD_BENCH)
-  add_executable(bench_ros_overhead bench/bench_ros_overhead.cpp ${PROJECT_SOURCE_DIR}/tests/ros/ros_harness.cpp)
-  target_include_directories(bench_ros_overhead PRIVATE ${PROJECT_SOURCE_DIR}/tests/ros)
+  add_executable(bench_ros_overhead bench/bench_ros_overhead.cpp ${PROJECT_SOURCE_DIR}/tests/ros/ros_harness.cpp
+                                    ${PROJECT_SOURCE_DIR}/tests/common/child_process.cpp)
+  target_include_directories(bench_ros_overhead PRIVATE ${PROJECT_SOURCE_DIR}/tests/ros ${PROJECT_SOURCE_DIR}/tests/common)
   target_compile_definitions(bench_ros_overhead PRIVATE ARTVS_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_compile_options(bench_ros_overhead PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
   target_link_libraries(bench_ros_overhead PRIVATE artvs_ros_io)

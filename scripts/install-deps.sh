@@ -16,19 +16,33 @@ PACKAGES=(
   libroscpp-dev libcv-bridge-dev libtf2-ros-dev libtf2-eigen-dev librosbag-dev libstd-srvs-dev
   libmessage-filters-dev libgeometry-msgs-dev libsensor-msgs-dev libdiagnostic-msgs-dev
   python3-rosmaster python3-roslaunch python3-rosbag python3-rostopic
+  # ROS 2 over plain DDS (ros2/): Cyclone DDS C API and idlc
+  cyclonedds-dev cyclonedds-tools
 )
 # Optional: Debian's PyTorch for the speed comparison script (scripts/compare-torch.py).
 if [ "${ARTVS_WITH_TORCH:-0}" = "1" ]; then PACKAGES+=(python3-torch python3-numpy); fi
+# Node.js for the ROS 2 CDR reference codec (tests/ros2/cdr_reference), from Debian only where none is on PATH:
+# a machine's own Node.js (e.g. a nodesource "nodejs" with its bundled npm) must not be replaced by Debian's 18.
+command -v node >/dev/null || PACKAGES+=(nodejs)
+command -v npm >/dev/null || PACKAGES+=(npm)
 
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  echo "install-deps: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
 
-SUDO=""
-[ "$(id -u)" -ne 0 ] && SUDO="sudo"
-echo "install-deps: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+# The CDR reference codec's npm packages, exactly as locked; again only when missing or stale.
+CDR_REF="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tests/ros2/cdr_reference"
+if [ ! -d "$CDR_REF/node_modules" ] || [ "$CDR_REF/package-lock.json" -nt "$CDR_REF/node_modules" ]; then
+  echo "install-deps: npm ci in tests/ros2/cdr_reference"
+  (cd "$CDR_REF" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+  touch "$CDR_REF/node_modules"  # npm ci may keep the folder's old mtime; mark it fresh for the test above
+fi

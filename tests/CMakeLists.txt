@@ -45,13 +45,15 @@ else()
   artvs_test_module(live)
 endif()
 artvs_test_module(benchmark)
+# The middleware-free node layer (src/artvs/node): every tests/node/test_*.cpp is part of test_node.
+artvs_test_module(node)
 
 # The ROS 1 nodes against a private rosmaster per test (ros/CMakeLists.txt builds them where roscpp is installed).
 if(TARGET artvs_ros_io)
-  add_executable(test_ros ros/test_ros_nodes.cpp ros/ros_harness.cpp)
+  add_executable(test_ros ros/test_ros_nodes.cpp ros/ros_harness.cpp common/child_process.cpp)
   target_compile_options(test_ros PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
   target_compile_definitions(test_ros PRIVATE ARTVS_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  target_include_directories(test_ros PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/ros)
+  target_include_directories(test_ros PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/ros ${CMAKE_CURRENT_SOURCE_DIR}/common)
   target_link_libraries(test_ros PRIVATE artvs_ros_io GTest::gtest GTest::gtest_main)
   set_target_properties(test_ros PROPERTIES CXX_STANDARD 17)  # ROS 1 message headers (ros/CMakeLists.txt)
   add_dependencies(test_ros artvs_servo_node artvs_sim_camera_node artvs_ur_twist_adapter)
@@ -96,3 +98,16 @@ endif()
 add_test(NAME Install.ConsumerProjectBuildsAgainstTheInstalledPackage
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(Install.ConsumerProjectBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 600)
+
+# ROS 2 over DDS: bytes against the ROS 2 fixtures and the npm encoder, the DDS nodes as processes on loopback.
+if(TARGET artvs_ros2_io)
+  add_executable(test_ros2 ros2/test_ros2.cpp common/child_process.cpp)
+  target_compile_options(test_ros2 PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
+  target_compile_definitions(test_ros2 PRIVATE ARTVS_BINARY_DIR="${PROJECT_BINARY_DIR}"
+                                               ARTVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               ARTVS_SHARED_DIR="${ARTVS_SHARED_DIR}")
+  target_include_directories(test_ros2 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/ros2 ${CMAKE_CURRENT_SOURCE_DIR}/common)
+  target_link_libraries(test_ros2 PRIVATE artvs_ros2_io GTest::gtest GTest::gtest_main)
+  add_dependencies(test_ros2 artvs_ros2_servo_node)
+  gtest_discover_tests(test_ros2 DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+endif()

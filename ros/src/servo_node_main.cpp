@@ -13,6 +13,8 @@
 #include <rosbag/view.h>
 
 #include "artvs/core/error.h"
+#include "artvs/node/servo_core.h"
+#include "ros_io.h"
 #include "servo_node.h"
 
 namespace {
@@ -33,7 +35,8 @@ bool hasArgument(int argc, char** argv, const char* name) {
 }
 
 int replay(int argc, char** argv) {
-  using artvs::ros_nodes::FrameResult;
+  using artvs::node::FrameResult;
+  namespace ros_io = artvs::ros_io;
   const std::string bag_path = argument(argc, argv, "--bag", ""), out_path = argument(argc, argv, "--out", "");
   const std::string colour_topic = argument(argc, argv, "--colour", "/color/image_raw");
   const std::string depth_topic = argument(argc, argv, "--depth", "/depth/image_raw");
@@ -41,7 +44,7 @@ int replay(int argc, char** argv) {
   const std::string desired_topic = argument(argc, argv, "--desired", "/desired/image");
   if (out_path.empty()) throw artvs::Error("--bag needs --out FILE (the replayed twists, JSON lines)");
   ros::Time::init();
-  artvs::ros_nodes::ServoCore core(artvs::ros_io::argumentParams(argc, argv));
+  artvs::node::ServoCore core(ros_io::argumentParams(argc, argv));
   rosbag::Bag bag;
   try {
     bag.open(bag_path, rosbag::bagmode::Read);
@@ -59,7 +62,7 @@ int replay(int argc, char** argv) {
   for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
     const std::string& topic = m.getTopic();
     if (topic == desired_topic) {
-      if (const auto d = m.instantiate<sensor_msgs::Image>()) core.setDesired(*d);
+      if (const auto d = m.instantiate<sensor_msgs::Image>()) core.setDesired(ros_io::imageView(d));
       continue;
     }
     uint64_t stamp = 0;
@@ -78,13 +81,13 @@ int replay(int argc, char** argv) {
     }
     Pending& p = pending[stamp];
     if (!p.colour || !p.depth || !p.info) continue;
-    const FrameResult r = core.process(p.colour, p.depth, p.info);
+    const FrameResult r =
+        core.process(ros_io::imageView(p.colour), ros_io::imageView(p.depth), ros_io::cameraInfo(*p.info));
     pending.erase(pending.begin(), std::next(pending.find(stamp)));
     ++frames;
     if (!r.twist) continue;
-    const auto& t = r.twist->twist;
-    nlohmann::json line = {{"stamp_ns", r.twist->header.stamp.toNSec()},
-                           {"twist", {t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z}}};
+    const artvs::Twist& t = r.twist->twist;
+    nlohmann::json line = {{"stamp_ns", r.twist->header.stamp_ns}, {"twist", {t[0], t[1], t[2], t[3], t[4], t[5]}}};
     out << line.dump() << '\n';
     ++twists;
   }

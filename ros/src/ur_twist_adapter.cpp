@@ -21,15 +21,15 @@ namespace {
 class UrTwistAdapter {
  public:
   UrTwistAdapter(ros::NodeHandle nh, ros::NodeHandle pnh) : listener_(buffer_) {
-    const artvs::ros_io::ParamLookup p = artvs::ros_io::privateParams(pnh);
-    base_frame_ = artvs::ros_io::param(p, "base_frame", std::string("base"));
-    tool_frame_ = artvs::ros_io::param(p, "tool_frame", std::string("tool0"));
+    const artvs::node::ParamLookup p = artvs::ros_io::privateParams(pnh);
+    base_frame_ = artvs::ros_io::param(p, "base_frame", "base");
+    tool_frame_ = artvs::ros_io::param(p, "tool_frame", "tool0");
     timeout_ = artvs::ros_io::param(p, "timeout", 0.5);
     max_linear_ = artvs::ros_io::param(p, "max_linear", 0.25);
     max_angular_ = artvs::ros_io::param(p, "max_angular", 1.0);
     if (!(timeout_ > 0) || !(max_linear_ > 0) || !(max_angular_ > 0))
       throw artvs::Error("~timeout, ~max_linear and ~max_angular must be > 0");
-    const std::string output = artvs::ros_io::param(p, "output_topic", std::string("/twist_controller/command"));
+    const std::string output = artvs::ros_io::param(p, "output_topic", "/twist_controller/command");
     pub_ = nh.advertise<geometry_msgs::Twist>(output, 1);
     sub_ = nh.subscribe("cmd_vel", 1, &UrTwistAdapter::onTwist, this);
     watchdog_ = nh.createWallTimer(ros::WallDuration(timeout_ / 5), &UrTwistAdapter::onWatchdog, this);

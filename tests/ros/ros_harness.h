@@ -1,12 +1,7 @@
 #pragma once
 // What the ROS tests and the ROS benchmark share: a private rosmaster on a free loopback port, started per test and
-// stopped by PID, the nodes as child processes (stopped by PID too, never by name), and this process as a ROS node.
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <chrono>
+// stopped by PID, the nodes as child processes (child_process.h: stopped by PID too, never by name), and this process
+// as a ROS node.
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -17,31 +12,9 @@
 
 #include <ros/ros.h>
 
-extern char** environ;
+#include "child_process.h"
 
 namespace artvs::testing {
-
-// A port the kernel just handed out on 127.0.0.1 (bound, then released).
-int freeLoopbackPort();
-
-class ChildProcess {
- public:
-  // argv[0] is the program path; output goes to log_path (appended).
-  ChildProcess(const std::vector<std::string>& argv, const std::string& log_path);
-  ~ChildProcess() { stop(); }
-  ChildProcess(const ChildProcess&) = delete;
-  ChildProcess& operator=(const ChildProcess&) = delete;
-  pid_t pid() const { return pid_; }
-  bool running();
-  // Waits for the exit; its status, or -1 when still running after timeout_s.
-  int wait(double timeout_s);
-  // SIGINT, then SIGKILL after timeout_s; the exit status (-1 if it had to be killed).
-  int stop(double timeout_s = 5);
-
- private:
-  pid_t pid_ = -1;
-  int status_ = -1;
-};
 
 // A rosmaster on a free loopback port, with ROS_MASTER_URI, ROS_HOSTNAME and ROS_HOME (a fresh folder) set in this
 // process's environment so that this process and its children use it.
@@ -74,16 +47,5 @@ class RosWorld {
   std::unique_ptr<ros::AsyncSpinner> spinner_;
   std::vector<std::unique_ptr<ChildProcess>> children_;
 };
-
-// Polls `done` every 10 ms for up to timeout_s; true once it holds.
-template <class F>
-bool waitFor(double timeout_s, F done) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (std::chrono::steady_clock::now() < until) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return done();
-}
 
 }  // namespace artvs::testing

@@ -1,0 +1,184 @@
+// artvs_ros2_servo_node: the servo node (src/artvs/node/servo_node.h) over ROS 2's DDS, with no ROS 2 install
+// (docs/ros2.md): `artvs_ros2_servo_node --ros-args --params-file servo.yaml -r color/image_raw:=/camera/...`.
+// Topics, parameters and faults are the ROS 1 node's; services answer rmw_cyclonedds_cpp clients, and the same
+// control is a topic (~/command, std_msgs/String) for clients on other middlewares.
+#include <atomic>
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <deque>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "artvs/core/error.h"
+#include "artvs/node/servo_node.h"
+#include "dds.h"
+#include "ros2_args.h"
+#include "ros2_convert.h"
+#include "ros2_services.h"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void onSignal(int) { g_stop = true; }
+
+using namespace artvs;
+using ros2::CameraInfo;
+using ros2::Image;
+
+class Ros2ServoNode : public node::ServoNodeOutputs {
+ public:
+  explicit Ros2ServoNode(const ros2::RosArgs& args) : p_(args.node_name, args.ns) {
+    for (const auto& [from, to] : args.remaps) p_.remap(from, to);
+    const std::string gripper_topic = node::param(args.params, "gripper/topic", "gripper/command");
+    cmd_ = std::make_unique<dds::Writer<ros2::TwistStamped>>(
+        p_, rt("~/cmd_vel"), geometry_msgs_msg_dds__TwistStamped__desc, dds::Profile::Default, 10);
+    state_ = std::make_unique<dds::Writer<ros2::String>>(p_, rt("~/state"), std_msgs_msg_dds__String__desc,
+                                                         dds::Profile::Latched, 10);
+    roll_ = std::make_unique<dds::Writer<ros2::Float64>>(p_, rt("~/alignment_roll"), std_msgs_msg_dds__Float64__desc,
+                                                         dds::Profile::Default, 10);
+    gripper_ = std::make_unique<dds::Writer<ros2::Float64>>(p_, rt(gripper_topic), std_msgs_msg_dds__Float64__desc,
+                                                            dds::Profile::Latched, 1);
+    debug_ = std::make_unique<dds::Writer<Image>>(p_, rt("~/debug_image"), sensor_msgs_msg_dds__Image__desc,
+                                                  dds::Profile::SensorData, 1);
+    result_ = std::make_unique<dds::Writer<ros2::String>>(p_, rt("~/command_result"), std_msgs_msg_dds__String__desc,
+                                                          dds::Profile::Default, 10);
+    node_ = std::make_unique<node::ServoNode>(args.params, *this);
+    const int depth = node::param(args.params, "image_queue", 5);
+    colour_ = std::make_unique<dds::Reader<Image>>(
+        p_, rt("color/image_raw"), sensor_msgs_msg_dds__Image__desc, dds::Profile::SensorData, depth,
+        [this](std::shared_ptr<const Image> m, const dds_sample_info_t&) { node_->onColour(ros2::imageView(m)); });
+    depth_ = std::make_unique<dds::Reader<Image>>(
+        p_, rt("depth/image_raw"), sensor_msgs_msg_dds__Image__desc, dds::Profile::SensorData, depth,
+        [this](std::shared_ptr<const Image> m, const dds_sample_info_t&) { node_->onDepth(ros2::imageView(m)); });
+    info_ = std::make_unique<dds::Reader<CameraInfo>>(
+        p_, rt("color/camera_info"), sensor_msgs_msg_dds__CameraInfo__desc, dds::Profile::SensorData, depth,
+        [this](std::shared_ptr<const CameraInfo> m, const dds_sample_info_t&) { node_->onInfo(ros2::cameraInfo(*m)); });
+    desired_ = std::make_unique<dds::Reader<Image>>(p_, rt("desired/image"), sensor_msgs_msg_dds__Image__desc,
+                                                    dds::Profile::Latched, 1,
+                                                    [this](std::shared_ptr<const Image> m, const dds_sample_info_t&) {
+                                                      enqueue([this, m] { node_->onDesired(ros2::imageView(m)); });
+                                                    });
+    command_ = std::make_unique<dds::Reader<ros2::String>>(
+        p_, rt("~/command"), std_msgs_msg_dds__String__desc, dds::Profile::Default, 10,
+        [this](std::shared_ptr<const ros2::String> m, const dds_sample_info_t&) {
+          const std::string name = m->data ? m->data : "";
+          enqueue([this, name] {
+            const node::TriggerResult r = node_->call(name);
+            const std::string json =
+                nlohmann::json{{"service", name}, {"success", r.success}, {"message", r.message}}.dump();
+            ros2::String s{const_cast<char*>(json.c_str())};
+            result_->write(s);
+          });
+        });
+    for (const std::string& name : node::ServoNode::serviceNames()) {
+      const std::string fq = p_.resolve("~/" + name);
+      auto reply = std::make_shared<dds::Writer<std_srvs_srv_dds__Trigger_Response_>>(
+          p_, "rr" + fq + "Reply", std_srvs_srv_dds__Trigger_Response__desc, dds::Profile::Default, 10);
+      replies_.push_back(reply);
+      services_.push_back(std::make_unique<dds::Reader<std_srvs_srv_dds__Trigger_Request_>>(
+          p_, "rq" + fq + "Request", std_srvs_srv_dds__Trigger_Request__desc, dds::Profile::Default, 10,
+          [this, name, reply](std::shared_ptr<const std_srvs_srv_dds__Trigger_Request_> req, const dds_sample_info_t&) {
+            const uint64_t guid = req->guid_;
+            const int64_t seq = req->seq_;
+            enqueue([this, name, reply, guid, seq] {
+              const node::TriggerResult r = node_->call(name);
+              // rmw_cyclonedds_cpp: the reply echoes the request's client guid and sequence number.
+              std_srvs_srv_dds__Trigger_Response_ res{guid, seq, r.success, const_cast<char*>(r.message.c_str())};
+              reply->write(res);
+            });
+          }));
+    }
+    worker_ = std::thread([this] { serviceLoop(); });
+    spdlog::info("{}: on DDS domain {}, namespace {}", args.node_name,
+                 std::getenv("ROS_DOMAIN_ID") ? std::getenv("ROS_DOMAIN_ID") : "0", args.ns);
+  }
+
+  ~Ros2ServoNode() override {
+    {
+      std::lock_guard<std::mutex> lock(queue_mutex_);
+      quit_ = true;
+    }
+    queue_cv_.notify_all();
+    if (worker_.joinable()) worker_.join();
+  }
+
+  void shutdown() {
+    // Inputs off first, then the node's last zero twist, then give it time to leave.
+    colour_.reset();
+    depth_.reset();
+    info_.reset();
+    node_->shutdown();
+  }
+
+  void publishTwist(const node::TwistMessage& t) override { cmd_->write(ros2::twistStruct(t)); }
+  void publishState(const std::string& json) override {
+    ros2::String s{const_cast<char*>(json.c_str())};
+    state_->write(s);
+  }
+  void publishRoll(double roll) override { roll_->write(ros2::Float64{roll}); }
+  void publishGripper(double value) override { gripper_->write(ros2::Float64{value}); }
+  bool wantsDebugImage() override { return debug_->matched() > 0; }
+  void publishDebugImage(const node::ImageMessage& m) override { debug_->write(ros2::imageStruct(m)); }
+
+ private:
+  std::string rt(const std::string& ros_name) const { return "rt" + p_.resolve(ros_name); }
+
+  // Service calls and desired images wait for the method (seconds): never on Cyclone's receive thread.
+  void enqueue(std::function<void()> job) {
+    {
+      std::lock_guard<std::mutex> lock(queue_mutex_);
+      jobs_.push_back(std::move(job));
+    }
+    queue_cv_.notify_one();
+  }
+  void serviceLoop() {
+    for (;;) {
+      std::function<void()> job;
+      {
+        std::unique_lock<std::mutex> lock(queue_mutex_);
+        queue_cv_.wait(lock, [this] { return quit_ || !jobs_.empty(); });
+        if (quit_) return;
+        job = std::move(jobs_.front());
+        jobs_.pop_front();
+      }
+      job();
+    }
+  }
+
+  dds::Participant p_;
+  std::unique_ptr<dds::Writer<ros2::TwistStamped>> cmd_;
+  std::unique_ptr<dds::Writer<ros2::String>> state_, result_;
+  std::unique_ptr<dds::Writer<ros2::Float64>> roll_, gripper_;
+  std::unique_ptr<dds::Writer<Image>> debug_;
+  std::vector<std::shared_ptr<dds::Writer<std_srvs_srv_dds__Trigger_Response_>>> replies_;
+  std::unique_ptr<node::ServoNode> node_;
+  std::unique_ptr<dds::Reader<Image>> colour_, depth_, desired_;
+  std::unique_ptr<dds::Reader<CameraInfo>> info_;
+  std::unique_ptr<dds::Reader<ros2::String>> command_;
+  std::vector<std::unique_ptr<dds::Reader<std_srvs_srv_dds__Trigger_Request_>>> services_;
+  std::mutex queue_mutex_;
+  std::condition_variable queue_cv_;
+  std::deque<std::function<void()>> jobs_;
+  bool quit_ = false;
+  std::thread worker_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const ros2::RosArgs args = ros2::parseRosArgs(argc, argv, "artvs_servo_node");
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    Ros2ServoNode node(args);
+    while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    node.shutdown();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the zero twist leave
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "artvs_ros2_servo_node: %s\n", e.what());
+    return 1;
+  }
+}

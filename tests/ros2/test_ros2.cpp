@@ -1,0 +1,365 @@
+// ROS 2 over plain DDS: our bytes against the real ROS 2 stack's (../shared/fixtures/ros2) and an independent
+// encoder (@foxglove/rosmsg2-serialization under node), and the DDS servo node as a process on loopback: the graph,
+// the rmw_cyclonedds service convention, and the fault table's zero twists.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <fstream>
+#include <mutex>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "artvs/node/node_messages.h"
+#include "cdr.h"
+#include "child_process.h"
+#include "dds.h"
+#include "dds_harness.h"
+#include "ros2_convert.h"
+#include "ros2_services.h"
+#include "test_support.h"
+
+namespace artvs {
+namespace {
+
+using testing::ChildProcess;
+using testing::waitFor;
+
+std::vector<uint8_t> readBytes(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+
+// Bodies equal after the 2-byte encapsulation kind, trailing padding aside (design/ROS2.md).
+void expectSameBody(const std::vector<uint8_t>& ours, const std::vector<uint8_t>& theirs, size_t our_skip = 0) {
+  ASSERT_GE(ours.size(), 4u + our_skip);
+  ASSERT_GE(theirs.size(), 4u);
+  EXPECT_EQ(ours[0], theirs[0]);
+  EXPECT_EQ(ours[1], theirs[1]);
+  std::vector<uint8_t> a(ours.begin() + 4 + static_cast<long>(our_skip), ours.end()),
+      b(theirs.begin() + 4, theirs.end());
+  while (a.size() > b.size() && a.back() == 0) a.pop_back();
+  while (b.size() > a.size() && b.back() == 0) b.pop_back();
+  EXPECT_EQ(a, b);
+}
+
+TEST(Ros2Cdr, Ros2FixturesDecodeToTheirValuesAndReencodeToTheirBytes) {
+  ARTVS_REQUIRE_SHARED(dir, "fixtures/ros2/cases.json");
+  const auto root = dir.parent_path();
+  const nlohmann::json cases = nlohmann::json::parse(std::ifstream(dir));
+
+  const auto twist_bytes = readBytes(root / "twist_stamped.cdr");
+  const auto twist = dds::deserializeAs<ros2::TwistStamped>(twist_bytes, geometry_msgs_msg_dds__TwistStamped__desc);
+  ASSERT_TRUE(twist);
+  const auto& tc = cases["twist_stamped.cdr"];
+  EXPECT_EQ(twist->header.stamp.sec, tc["header"]["stamp"]["sec"].get<int>());
+  EXPECT_EQ(twist->header.stamp.nanosec, tc["header"]["stamp"]["nanosec"].get<unsigned>());
+  EXPECT_STREQ(twist->header.frame_id, "tool0");
+  EXPECT_EQ(twist->twist.linear.y, tc["twist"]["linear"][1].get<double>());
+  EXPECT_EQ(twist->twist.angular.z, tc["twist"]["angular"][2].get<double>());
+  expectSameBody(dds::serialize(twist.get(), geometry_msgs_msg_dds__TwistStamped__desc), twist_bytes);
+
+  const auto bgr_bytes = readBytes(root / "image_bgr8.cdr");
+  const auto bgr = dds::deserializeAs<ros2::Image>(bgr_bytes, sensor_msgs_msg_dds__Image__desc);
+  ASSERT_TRUE(bgr);
+  const cv::Mat image = node::colourImage(ros2::imageView(bgr));
+  ASSERT_EQ(image.size(), cv::Size(5, 3));
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 5; ++c)  // B 10r+c, G 100+c, R 200-r
+      EXPECT_EQ(image.at<cv::Vec3b>(r, c),
+                cv::Vec3b(static_cast<uchar>(10 * r + c), static_cast<uchar>(100 + c), static_cast<uchar>(200 - r)));
+  expectSameBody(dds::serialize(bgr.get(), sensor_msgs_msg_dds__Image__desc), bgr_bytes);
+
+  const auto f32_bytes = readBytes(root / "image_32fc1.cdr");
+  const auto f32 = dds::deserializeAs<ros2::Image>(f32_bytes, sensor_msgs_msg_dds__Image__desc);
+  ASSERT_TRUE(f32);
+  const cv::Mat depth = node::depthImage(ros2::imageView(f32));
+  EXPECT_FLOAT_EQ(depth.at<float>(1, 3), 0.5f + 0.1f + 0.03f);
+  EXPECT_TRUE(std::isnan(depth.at<float>(1, 2)));
+  expectSameBody(dds::serialize(f32.get(), sensor_msgs_msg_dds__Image__desc), f32_bytes);
+
+  const auto u16_bytes = readBytes(root / "image_16uc1.cdr");
+  const auto u16 = dds::deserializeAs<ros2::Image>(u16_bytes, sensor_msgs_msg_dds__Image__desc);
+  ASSERT_TRUE(u16);
+  EXPECT_EQ(node::depthImage(ros2::imageView(u16)).size(), cv::Size(3, 2));
+  expectSameBody(dds::serialize(u16.get(), sensor_msgs_msg_dds__Image__desc), u16_bytes);
+
+  const auto info_bytes = readBytes(root / "camera_info.cdr");
+  const auto info = dds::deserializeAs<ros2::CameraInfo>(info_bytes, sensor_msgs_msg_dds__CameraInfo__desc);
+  ASSERT_TRUE(info);
+  const CameraIntrinsics k = node::intrinsics(ros2::cameraInfo(*info));
+  EXPECT_EQ(k.fx, 1200.5);
+  EXPECT_EQ(k.cy, 540.75);
+  EXPECT_EQ(k.width, 1440);
+  EXPECT_EQ(info->d._length, 5u);
+  EXPECT_TRUE(info->roi.do_rectify);
+  EXPECT_EQ(info->roi.width, 4u);
+  expectSameBody(dds::serialize(info.get(), sensor_msgs_msg_dds__CameraInfo__desc), info_bytes);
+
+  const auto string_bytes = readBytes(root / "string_state.cdr");
+  const auto state = dds::deserializeAs<ros2::String>(string_bytes, std_msgs_msg_dds__String__desc);
+  ASSERT_TRUE(state);
+  EXPECT_EQ(std::string(state->data), cases["string_state.cdr"]["data"].get<std::string>());
+  expectSameBody(dds::serialize(state.get(), std_msgs_msg_dds__String__desc), string_bytes);
+
+  // Services: our payload is rmw_cyclonedds_cpp's (16-byte request header, then the body the fixture holds).
+  std_srvs_srv_dds__Trigger_Request_ req{0x0102030405060708ULL, 42, 0};
+  expectSameBody(dds::serialize(&req, std_srvs_srv_dds__Trigger_Request__desc), readBytes(root / "trigger_request.cdr"),
+                 16);
+  std_srvs_srv_dds__Trigger_Response_ res{1, 2, true, const_cast<char*>("started")};
+  expectSameBody(dds::serialize(&res, std_srvs_srv_dds__Trigger_Response__desc),
+                 readBytes(root / "trigger_response.cdr"), 16);
+}
+
+TEST(Ros2Cdr, MalformedSamplesAreRefused) {
+  node::ImageMessage m = node::imageMessage(cv::Mat(4, 6, CV_8UC3, cv::Scalar(1, 2, 3)), {5, "cam"});
+  const ros2::Image s = ros2::imageStruct(m);
+  std::vector<uint8_t> bytes = dds::serialize(&s, sensor_msgs_msg_dds__Image__desc);
+  ASSERT_TRUE(dds::deserializeAs<ros2::Image>(bytes, sensor_msgs_msg_dds__Image__desc));
+  for (size_t cut : {size_t{3}, size_t{10}, bytes.size() - 1})  // truncated anywhere
+    EXPECT_FALSE(dds::deserialize(bytes.data(), cut, sensor_msgs_msg_dds__Image__desc)) << cut;
+  std::vector<uint8_t> absurd = bytes;
+  const size_t data_len_at = bytes.size() - 72 - 4;  // the pixel sequence's count precedes its 72 bytes
+  absurd[data_len_at + 3] = 0x7f;                    // 2 GB of pixels announced
+  EXPECT_FALSE(dds::deserialize(absurd.data(), absurd.size(), sensor_msgs_msg_dds__Image__desc));
+  // A TwistStamped's bytes are not a CameraInfo.
+  const ros2::TwistStamped t = ros2::twistStruct({{1, "tool0"}, Twist::Ones()});
+  const auto tb = dds::serialize(&t, geometry_msgs_msg_dds__TwistStamped__desc);
+  EXPECT_FALSE(dds::deserialize(tb.data(), tb.size(), sensor_msgs_msg_dds__CameraInfo__desc));
+}
+
+// The independent encoder, as CI installs it (scripts/install-deps.sh): skipped visibly elsewhere, failed under CI.
+std::filesystem::path npmReference() { return std::filesystem::path(ARTVS_SOURCE_DIR) / "tests/ros2/cdr_reference"; }
+
+bool haveNpmReference() {
+  return std::filesystem::exists(npmReference() / "node_modules/@foxglove/rosmsg2-serialization") &&
+         std::system("command -v node >/dev/null 2>&1") == 0;
+}
+
+nlohmann::json npmDecode(const std::string& type, const std::vector<uint8_t>& bytes, const std::string& tmp) {
+  {
+    std::ofstream f(tmp + ".cdr", std::ios::binary);
+    f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<long>(bytes.size()));
+  }
+  const std::string cmd = "node " + (npmReference() / "cdr_reference.mjs").string() + " decode " + type + " " + tmp +
+                          ".cdr " + tmp + ".json";
+  if (std::system(cmd.c_str()) != 0) return nullptr;
+  return nlohmann::json::parse(std::ifstream(tmp + ".json"));
+}
+
+std::vector<uint8_t> npmEncode(const std::string& type, const nlohmann::json& value, const std::string& tmp) {
+  std::ofstream(tmp + ".in.json") << value.dump();
+  const std::string cmd = "node " + (npmReference() / "cdr_reference.mjs").string() + " encode " + type + " " + tmp +
+                          ".in.json " + tmp + ".out.cdr";
+  if (std::system(cmd.c_str()) != 0) return {};
+  return readBytes(tmp + ".out.cdr");
+}
+
+TEST(Ros2Cdr, IndependentEncoderReadsOurBytesAndWeReadItsBytes) {
+  if (!haveNpmReference()) {
+    if (test::runningInCi()) FAIL() << "the npm reference encoder is missing under CI=true";
+    GTEST_SKIP() << "SKIPPED: tests/ros2/cdr_reference/node_modules missing (scripts/install-deps.sh installs it)";
+  }
+  const std::string tmp = (std::filesystem::temp_directory_path() / ("artvs_cdr_" + std::to_string(getpid()))).string();
+  // Ours -> theirs.
+  const ros2::TwistStamped t = ros2::twistStruct(
+      {{1798000000123456789LL, "tool0"}, (Twist() << 0.01, -0.02, 0.03, -0.004, 0.005, -0.006).finished()});
+  const nlohmann::json tj =
+      npmDecode("geometry_msgs/msg/TwistStamped", dds::serialize(&t, geometry_msgs_msg_dds__TwistStamped__desc), tmp);
+  ASSERT_FALSE(tj.is_null());
+  EXPECT_EQ(tj["header"]["stamp"]["sec"], 1798000000);
+  EXPECT_EQ(tj["header"]["stamp"]["nanosec"], 123456789);
+  EXPECT_EQ(tj["header"]["frame_id"], "tool0");
+  EXPECT_EQ(tj["twist"]["angular"]["z"].get<double>(), -0.006);
+  ros2::CameraInfoStorage info;
+  node::CameraInfoMessage cm{{5, "cam"}, 1080, 1440, {1200.5, 0, 720.25, 0, 1201.5, 540.75, 0, 0, 1}};
+  ros2::fillCameraInfo(cm, info);
+  const nlohmann::json ij =
+      npmDecode("sensor_msgs/msg/CameraInfo", dds::serialize(&info.msg, sensor_msgs_msg_dds__CameraInfo__desc), tmp);
+  ASSERT_FALSE(ij.is_null());
+  EXPECT_EQ(ij["k"][2].get<double>(), 720.25);
+  EXPECT_EQ(ij["p"][6].get<double>(), 540.75);
+  EXPECT_EQ(ij["distortion_model"], "plumb_bob");
+  EXPECT_EQ(ij["d"].size(), 5u);
+  // Theirs -> ours.
+  const auto bytes = npmEncode("sensor_msgs/msg/Image",
+                               {{"header", {{"stamp", {{"sec", 3}, {"nanosec", 4}}}, {"frame_id", "cam"}}},
+                                {"height", 1},
+                                {"width", 2},
+                                {"encoding", "mono8"},
+                                {"is_bigendian", 0},
+                                {"step", 2},
+                                {"data", {7, 9}}},
+                               tmp);
+  const auto img = dds::deserializeAs<ros2::Image>(bytes, sensor_msgs_msg_dds__Image__desc);
+  ASSERT_TRUE(img);
+  EXPECT_EQ(ros2::stampOf(img->header.stamp), 3000000004LL);
+  EXPECT_EQ(node::colourImage(ros2::imageView(img)).at<cv::Vec3b>(0, 1), cv::Vec3b(9, 9, 9));
+}
+
+// --- the DDS servo node as a process -------------------------------------------------------------------------
+
+std::string binary(const std::string& name) { return std::string(ARTVS_BINARY_DIR) + "/bin/" + name; }
+
+struct Received {
+  std::mutex m;
+  std::vector<node::TwistMessage> twists;
+  std::vector<nlohmann::json> states;
+  std::vector<std::string> node_names;
+  std::vector<std_srvs_srv_dds__Trigger_Response_> replies;
+  std::vector<std::string> reply_messages;
+};
+
+class Ros2NodeTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::useLoopbackDds(static_cast<int>(
+        std::hash<std::string>{}(::testing::UnitTest::GetInstance()->current_test_info()->name()) % 97));
+    dir_ = std::filesystem::temp_directory_path() / ("artvs_ros2_" + std::to_string(getpid()) + "_" +
+                                                     ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+    peer_ = std::make_unique<dds::Participant>("artvs_test_peer");
+    colour_ = std::make_unique<dds::Writer<ros2::Image>>(*peer_, "rt/color/image_raw", sensor_msgs_msg_dds__Image__desc,
+                                                         dds::Profile::Default, 1);
+    depth_ = std::make_unique<dds::Writer<ros2::Image>>(*peer_, "rt/depth/image_raw", sensor_msgs_msg_dds__Image__desc,
+                                                        dds::Profile::Default, 1);
+    info_ = std::make_unique<dds::Writer<ros2::CameraInfo>>(
+        *peer_, "rt/color/camera_info", sensor_msgs_msg_dds__CameraInfo__desc, dds::Profile::Default, 1);
+    twists_ = std::make_unique<dds::Reader<ros2::TwistStamped>>(
+        *peer_, "rt/artvs_servo_node/cmd_vel", geometry_msgs_msg_dds__TwistStamped__desc, dds::Profile::Default, 10,
+        [this](std::shared_ptr<const ros2::TwistStamped> t, const dds_sample_info_t&) {
+          std::lock_guard<std::mutex> l(got_.m);
+          got_.twists.push_back(ros2::twistOf(*t));
+        });
+    states_ = std::make_unique<dds::Reader<ros2::String>>(
+        *peer_, "rt/artvs_servo_node/state", std_msgs_msg_dds__String__desc, dds::Profile::Latched, 10,
+        [this](std::shared_ptr<const ros2::String> s, const dds_sample_info_t&) {
+          std::lock_guard<std::mutex> l(got_.m);
+          got_.states.push_back(nlohmann::json::parse(s->data));
+        });
+    graph_ = std::make_unique<dds::Reader<rmw_dds_common_msg_dds__ParticipantEntitiesInfo_>>(
+        *peer_, "ros_discovery_info", rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc, dds::Profile::Latched, 1,
+        [this](std::shared_ptr<const rmw_dds_common_msg_dds__ParticipantEntitiesInfo_> g, const dds_sample_info_t&) {
+          std::lock_guard<std::mutex> l(got_.m);
+          for (uint32_t i = 0; i < g->node_entities_info_seq._length; ++i) {
+            const auto& n = g->node_entities_info_seq._buffer[i];
+            if (n.writer_gid_seq._length > 0 && n.reader_gid_seq._length > 0)
+              got_.node_names.push_back(std::string(n.node_namespace) + "|" + n.node_name);
+          }
+        });
+  }
+
+  ChildProcess& startServo(const std::vector<std::string>& params) {
+    std::vector<std::string> argv = {binary("artvs_ros2_servo_node"), "--ros-args"};
+    for (const std::string& p : params) argv.insert(argv.end(), {"-p", p});
+    children_.push_back(std::make_unique<ChildProcess>(argv, (dir_ / "servo.log").string()));
+    return *children_.back();
+  }
+
+  bool waitForState(double timeout_s, const std::function<bool(const nlohmann::json&)>& pred) {
+    return waitFor(timeout_s, [&] {
+      std::lock_guard<std::mutex> l(got_.m);
+      for (const auto& s : got_.states)
+        if (pred(s)) return true;
+      return false;
+    });
+  }
+
+  // One frame: colour (given encoding), 32FC1 depth of 0.5 m, camera_info of the image's size, one stamp.
+  void publishFrame(node::StampNs stamp, const cv::Mat& colour, const std::string& encoding = "") {
+    node::ImageMessage c = node::imageMessage(colour, {stamp, "camera_color_optical_frame"});
+    if (!encoding.empty()) c.encoding = encoding;
+    node::ImageMessage d = node::imageMessage(cv::Mat(colour.size(), CV_32F, cv::Scalar(0.5)), c.header);
+    ros2::CameraInfoStorage info;
+    const double f = colour.cols;
+    ros2::fillCameraInfo({c.header,
+                          static_cast<uint32_t>(colour.rows),
+                          static_cast<uint32_t>(colour.cols),
+                          {f, 0, colour.cols / 2.0, 0, f, colour.rows / 2.0, 0, 0, 1}},
+                         info);
+    info_->write(info.msg);
+    depth_->write(ros2::imageStruct(d));
+    colour_->write(ros2::imageStruct(c));
+  }
+
+  void TearDown() override {
+    for (auto& c : children_) c->stop();
+    if (HasFailure()) std::cerr << "servo log:\n" << std::ifstream(dir_ / "servo.log").rdbuf() << '\n';
+  }
+
+  std::filesystem::path dir_;
+  Received got_;
+  std::unique_ptr<dds::Participant> peer_;
+  std::unique_ptr<dds::Writer<ros2::Image>> colour_, depth_;
+  std::unique_ptr<dds::Writer<ros2::CameraInfo>> info_;
+  std::unique_ptr<dds::Reader<ros2::TwistStamped>> twists_;
+  std::unique_ptr<dds::Reader<ros2::String>> states_;
+  std::unique_ptr<dds::Reader<rmw_dds_common_msg_dds__ParticipantEntitiesInfo_>> graph_;
+  std::vector<std::unique_ptr<ChildProcess>> children_;
+};
+
+cv::Mat texture(int w, int h) {
+  cv::Mat m(h, w, CV_8UC3);
+  cv::randu(m, cv::Scalar::all(0), cv::Scalar::all(255));
+  return m;
+}
+
+TEST_F(Ros2NodeTest, NodeIsInTheRosGraphAndAnswersCycloneServiceCalls) {
+  startServo({"method:=orb"});
+  // ros2 node list: our participant says which node it holds, with its endpoints.
+  ASSERT_TRUE(waitFor(20, [&] {
+    std::lock_guard<std::mutex> l(got_.m);
+    return std::find(got_.node_names.begin(), got_.node_names.end(), "/|artvs_servo_node") != got_.node_names.end();
+  })) << "no ros_discovery_info naming /artvs_servo_node";
+  dds::Writer<std_srvs_srv_dds__Trigger_Request_> request(
+      *peer_, "rq/artvs_servo_node/startRequest", std_srvs_srv_dds__Trigger_Request__desc, dds::Profile::Default, 10);
+  dds::Reader<std_srvs_srv_dds__Trigger_Response_> reply(
+      *peer_, "rr/artvs_servo_node/startReply", std_srvs_srv_dds__Trigger_Response__desc, dds::Profile::Default, 10,
+      [this](std::shared_ptr<const std_srvs_srv_dds__Trigger_Response_> r, const dds_sample_info_t&) {
+        std::lock_guard<std::mutex> l(got_.m);
+        got_.replies.push_back(*r);
+        got_.reply_messages.push_back(r->message);
+      });
+  ASSERT_TRUE(waitFor(20, [&] { return request.matched() > 0; }));
+  std_srvs_srv_dds__Trigger_Request_ req{0xfeedbeef01020304ULL, 77, 0};
+  ASSERT_TRUE(waitFor(10, [&] {  // the reply writer may match a moment after the request reader
+    request.write(req);
+    return waitFor(0.5, [&] {
+      std::lock_guard<std::mutex> l(got_.m);
+      return !got_.replies.empty();
+    });
+  }));
+  std::lock_guard<std::mutex> l(got_.m);
+  EXPECT_EQ(got_.replies[0].guid_, req.guid_);  // echoed: the client keeps only its own replies
+  EXPECT_EQ(got_.replies[0].seq_, req.seq_);
+  EXPECT_FALSE(got_.replies[0].success);  // no desired image yet
+  EXPECT_NE(got_.reply_messages[0].find("start"), std::string::npos);
+}
+
+TEST_F(Ros2NodeTest, BadFramesGiveAZeroTwistWithTheReason) {
+  const std::string desired = (dir_ / "desired.png").string();
+  const cv::Mat image = texture(160, 120);
+  cv::imwrite(desired, image);
+  startServo({"method:=orb", "desired_image:=" + desired, "autostart:=true"});
+  ASSERT_TRUE(waitFor(20, [&] { return colour_->matched() > 0 && info_->matched() > 0 && depth_->matched() > 0; }));
+  node::StampNs stamp = 1000000000;
+  const auto faultSeen = [&](const std::string& prefix) {
+    return waitFor(10, [&] {
+      publishFrame(stamp += 1000000, image, prefix == "bad_image" ? "yuv422" : "");
+      return waitFor(0.3, [&] {
+        std::lock_guard<std::mutex> l(got_.m);
+        for (const auto& s : got_.states)
+          if (s.value("fault", "").rfind(prefix, 0) == 0) {
+            // The zero twist that goes with the fault, on the same stamp.
+            for (const auto& t : got_.twists)
+              if (t.header.stamp_ns == s.value("stamp_ns", -1LL)) return t.twist.isZero();
+          }
+        return false;
+      });
+    });
+  };
+  EXPECT_TRUE(faultSeen("bad_image"));
+}
+
+}  // namespace
+}  // namespace artvs
