@@ -6,15 +6,20 @@
 #include <atomic>
 #include <fstream>
 #include <mutex>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "artvs/benchmark/sim_runner.h"
+#include "artvs/benchmark/sim_settings.h"
+#include "artvs/core/error.h"
 #include "artvs/node/node_messages.h"
 #include "cdr.h"
 #include "child_process.h"
 #include "dds.h"
 #include "dds_harness.h"
+#include "ros2_args.h"
 #include "ros2_convert.h"
 #include "ros2_services.h"
 #include "test_support.h"
@@ -126,6 +131,48 @@ TEST(Ros2Cdr, MalformedSamplesAreRefused) {
   const ros2::TwistStamped t = ros2::twistStruct({{1, "tool0"}, Twist::Ones()});
   const auto tb = dds::serialize(&t, geometry_msgs_msg_dds__TwistStamped__desc);
   EXPECT_FALSE(dds::deserialize(tb.data(), tb.size(), sensor_msgs_msg_dds__CameraInfo__desc));
+}
+
+TEST(Ros2Args, ParamsFileRemapsAndOverridesAsRos2Does) {
+  const auto dir = std::filesystem::temp_directory_path() / ("artvs_args_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "a.yaml") << "/**:\n  ros__parameters:\n    timeout: 0.25\n    method: orb\n"
+                                   "artvs_servo_node:\n  ros__parameters:\n    method: artvs\n"
+                                   "    grasp:\n      enabled: true\n    limits.max_linear: 0.05\n"
+                                   "    offset: [0.0, 1, 2.5]\n    label: \"12\"\n";
+  std::vector<std::string> words = {"prog",
+                                    "--ros-args",
+                                    "--params-file",
+                                    (dir / "a.yaml").string(),
+                                    "-p",
+                                    "timeout:=0.5",
+                                    "-r",
+                                    "color/image_raw:=/camera/color",
+                                    "-r",
+                                    "__ns:=arm"};
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  const ros2::RosArgs a = ros2::parseRosArgs(static_cast<int>(argv.size()), argv.data(), "artvs_servo_node");
+  EXPECT_EQ(a.ns, "/arm");
+  EXPECT_EQ(a.remaps.at("color/image_raw"), "/camera/color");
+  EXPECT_EQ(node::param(a.params, "method", ""), "artvs");           // the node's section over /**
+  EXPECT_EQ(node::param(a.params, "timeout", 0.0), 0.5);             // -p over the file
+  EXPECT_TRUE(node::param(a.params, "grasp/enabled", false));        // nested map
+  EXPECT_EQ(node::param(a.params, "limits/max_linear", 0.0), 0.05);  // dotted name
+  EXPECT_EQ(node::numbers(a.params, "offset"), (std::vector<double>{0, 1, 2.5}));
+  EXPECT_EQ(node::param(a.params, "label", ""), "12");  // quoted: text
+  EXPECT_THROW(node::param(a.params, "method", 1.0), Error);
+  testing::useLoopbackDds(1);  // the participant below stays on loopback
+  dds::Participant p("artvs_servo_node", a.ns);
+  p.remap("color/image_raw", "/camera/color");
+  EXPECT_EQ(p.resolve("color/image_raw"), "/camera/color");
+  EXPECT_EQ(p.resolve("depth/image_raw"), "/arm/depth/image_raw");
+  EXPECT_EQ(p.resolve("~/cmd_vel"), "/arm/artvs_servo_node/cmd_vel");
+  words = {"prog", "--ros-args", "--params-file", (dir / "missing.yaml").string()};
+  argv.clear();
+  for (auto& w : words) argv.push_back(w.data());
+  EXPECT_THROW(ros2::parseRosArgs(static_cast<int>(argv.size()), argv.data(), "n"), Error);
+  std::filesystem::remove_all(dir);
 }
 
 // The independent encoder, as CI installs it (scripts/install-deps.sh): skipped visibly elsewhere, failed under CI.
@@ -359,6 +406,76 @@ TEST_F(Ros2NodeTest, BadFramesGiveAZeroTwistWithTheReason) {
     });
   };
   EXPECT_TRUE(faultSeen("bad_image"));
+}
+
+// --- the DDS sim camera node and the DDS servo node in lock-step ----------------------------------------------
+
+// (a) Lock-step over DDS ends like `artvs sim` on the same pose and clock, as tests/ros/test_ros_nodes.cpp's
+// LockStepOrbEndsLikeArtvsSim does over ROS 1: the alignment roll applied instantly as the simulator does, no
+// ramp-in and the simulator's per-component clip as the only limit; the desired image comes without depth, so both
+// sides name the alignment without the rectification. One pose (5) keeps it short on a small machine.
+TEST(Ros2Slow, LockStepOrbOverDdsEndsLikeArtvsSim) {
+  testing::useLoopbackDds(98);  // Ros2NodeTest's slots are 0..96
+  const std::string method = "orb";
+  const int index = 5;
+  const auto dir = std::filesystem::temp_directory_path() / ("artvs_ros2_lockstep_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string result = (dir / "result.json").string();
+  std::filesystem::remove(result);
+
+  std::vector<std::string> servo_argv = {binary("artvs_ros2_servo_node"), "--ros-args"};
+  for (const std::string& p : {"autostart:=true", "method:=" + method, "index:=" + std::to_string(index),
+                               std::string("external_alignment:=true"), std::string("limits/ramp_in_s:=0"),
+                               std::string("limits/max_linear:=1.0"), std::string("limits/max_angular:=1.0"),
+                               std::string("alignment:=fine-1024-rescored")})
+    servo_argv.insert(servo_argv.end(), {"-p", p});
+  // The servo node's ~/cmd_vel, ~/alignment_roll and ~/state are the camera's cmd_vel, alignment_roll, servo_state.
+  std::vector<std::string> sim_argv = {binary("artvs_ros2_sim_camera_node"),
+                                       "--ros-args",
+                                       "-p",
+                                       "index:=" + std::to_string(index),
+                                       "-p",
+                                       "instant_alignment:=true",
+                                       "-p",
+                                       "result:=" + result,
+                                       "-r",
+                                       "cmd_vel:=/artvs_servo_node/cmd_vel",
+                                       "-r",
+                                       "alignment_roll:=/artvs_servo_node/alignment_roll",
+                                       "-r",
+                                       "servo_state:=/artvs_servo_node/state"};
+  int rc = -1;
+  {
+    ChildProcess servo(servo_argv, (dir / "servo.log").string());
+    ChildProcess sim(sim_argv, (dir / "sim.log").string());
+    rc = sim.wait(400);
+    servo.stop();
+    sim.stop();
+  }
+  const auto logs = [&] {
+    std::stringstream s;
+    s << "servo log:\n"
+      << std::ifstream(dir / "servo.log").rdbuf() << "\nsim log:\n"
+      << std::ifstream(dir / "sim.log").rdbuf();
+    return s.str();
+  };
+  ASSERT_EQ(rc, 0) << "sim camera node did not end well in time; logs in " << dir << "\n" << logs();
+  std::ifstream f(result);
+  ASSERT_TRUE(f) << "no result record in " << dir << "\n" << logs();
+  const nlohmann::json got = nlohmann::json::parse(f);
+
+  SimRunConfig config =
+      simRunConfigFrom({{"method", method}, {"index", std::to_string(index)}, {"alignment", "fine-1024-rescored"}});
+  const TrialResult expected = SimTrials(config).run(index);
+  SCOPED_TRACE(method + " pose " + std::to_string(index) + ": " + got.dump());
+  EXPECT_EQ(got["converged"].get<bool>(), expected.converged);
+  EXPECT_NEAR(got["iterations"].get<int>(), expected.iterations, 3);
+  EXPECT_NEAR(got["et_cm"].get<double>(), expected.et_cm, 0.1 * expected.et_cm + 1e-6);
+  EXPECT_NEAR(got["er_deg"].get<double>(), expected.er_deg, 0.1 * expected.er_deg + 1e-6);
+  if (expected.ideal_rotation_deg >= 0) {
+    EXPECT_NEAR(got["rotation_deg"].get<double>(), expected.rotation_deg, 1e-6);
+  }
+  if (!HasFailure()) std::filesystem::remove_all(dir);
 }
 
 }  // namespace
