@@ -97,12 +97,12 @@ sensor_msgs::CameraInfo rosCameraInfo(const artvs::node::CameraInfoMessage& m) {
 
 class RosSimCamera final : public artvs::node::SimCameraTransport {
  public:
-  RosSimCamera(ros::NodeHandle nh, ros::NodeHandle pnh) {
-    colour_pub_ = nh.advertise<sensor_msgs::Image>("color/image_raw", 1);
-    depth_pub_ = nh.advertise<sensor_msgs::Image>("depth/image_raw", 1);
-    info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("color/camera_info", 1);
-    desired_pub_ = nh.advertise<sensor_msgs::Image>("desired/image", 1, true);
-    result_pub_ = pnh.advertise<std_msgs::String>("trial_result", 1, true);
+  RosSimCamera(ros::NodeHandle nh, ros::NodeHandle pnh)
+      : colour_pub_(nh.advertise<sensor_msgs::Image>("color/image_raw", 1)),
+        depth_pub_(nh.advertise<sensor_msgs::Image>("depth/image_raw", 1)),
+        info_pub_(nh.advertise<sensor_msgs::CameraInfo>("color/camera_info", 1)),
+        desired_pub_(nh.advertise<sensor_msgs::Image>("desired/image", 1, true)),
+        result_pub_(pnh.advertise<std_msgs::String>("trial_result", 1, true)) {
     // Callbacks run only inside spinFor(), that is in SimCamera::run(), after attach().
     twist_sub_ = nh.subscribe("cmd_vel", 5, &RosSimCamera::onTwist, this);
     roll_sub_ = nh.subscribe("alignment_roll", 5, &RosSimCamera::onRoll, this);
