@@ -1,5 +1,7 @@
 #include "ros_io.h"
 
+#include <algorithm>
+
 #include <cv_bridge/cv_bridge.h>
 
 #include "artvs/core/error.h"
@@ -37,10 +39,30 @@ node::CameraInfoMessage cameraInfo(const sensor_msgs::CameraInfo& msg) {
   return m;
 }
 
+sensor_msgs::CameraInfo cameraInfoMessage(const node::CameraInfoMessage& m) {
+  sensor_msgs::CameraInfo info;
+  info.header = header(m.header);
+  info.width = m.width;
+  info.height = m.height;
+  info.distortion_model = "plumb_bob";
+  info.D = {0, 0, 0, 0, 0};
+  std::copy(m.k, m.k + 9, info.K.begin());
+  info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  const double* k = m.k;
+  info.P = {k[0], k[1], k[2], 0, k[3], k[4], k[5], 0, k[6], k[7], k[8], 0};
+  return info;
+}
+
+std_msgs::Header header(const node::Header& h) {
+  std_msgs::Header out;
+  out.stamp = rosTime(h.stamp_ns);
+  out.frame_id = h.frame_id;
+  return out;
+}
+
 sensor_msgs::Image imageMessage(const node::ImageMessage& m) {
   sensor_msgs::Image msg;
-  msg.header.stamp = rosTime(m.header.stamp_ns);
-  msg.header.frame_id = m.header.frame_id;
+  msg.header = header(m.header);
   msg.height = m.height;
   msg.width = m.width;
   msg.encoding = m.encoding;
@@ -69,10 +91,7 @@ geometry_msgs::TwistStamped twistMessage(const Twist& v, const std_msgs::Header&
 }
 
 geometry_msgs::TwistStamped twistMessage(const node::TwistMessage& t) {
-  std_msgs::Header h;
-  h.stamp = rosTime(t.header.stamp_ns);
-  h.frame_id = t.header.frame_id;
-  return twistMessage(t.twist, h);
+  return twistMessage(t.twist, header(t.header));
 }
 
 Twist twistOf(const geometry_msgs::Twist& msg) {
@@ -83,18 +102,24 @@ Twist twistOf(const geometry_msgs::Twist& msg) {
 
 namespace {
 
-nlohmann::json toJson(XmlRpc::XmlRpcValue& v, const std::string& name) {
+// One parameter server value as the JSON a node parameter reads (node_params.h checks the type).
+nlohmann::json jsonOf(const XmlRpc::XmlRpcValue& v) {
   switch (v.getType()) {
-    case XmlRpc::XmlRpcValue::TypeString: return static_cast<std::string>(v);
     case XmlRpc::XmlRpcValue::TypeInt: return static_cast<int>(v);
     case XmlRpc::XmlRpcValue::TypeDouble: return static_cast<double>(v);
     case XmlRpc::XmlRpcValue::TypeBoolean: return static_cast<bool>(v);
+    case XmlRpc::XmlRpcValue::TypeString: return static_cast<std::string>(v);
     case XmlRpc::XmlRpcValue::TypeArray: {
       nlohmann::json a = nlohmann::json::array();
-      for (int i = 0; i < v.size(); ++i) a.push_back(toJson(v[i], name));
+      for (int i = 0; i < v.size(); ++i) a.push_back(jsonOf(v[i]));
       return a;
     }
-    default: return nlohmann::json::object();  // a map or binary: no node parameter is one (read as a wrong type)
+    case XmlRpc::XmlRpcValue::TypeStruct: {
+      nlohmann::json o = nlohmann::json::object();
+      for (const auto& [key, value] : v) o[key] = jsonOf(value);
+      return o;
+    }
+    default: return nullptr;  // a date or binary: no node parameter is one (read as a wrong type)
   }
 }
 
@@ -104,7 +129,7 @@ node::ParamLookup privateParams(const ros::NodeHandle& private_nh) {
   return [private_nh](const std::string& name) -> std::optional<nlohmann::json> {
     XmlRpc::XmlRpcValue v;
     if (!private_nh.getParam(name, v)) return std::nullopt;
-    return toJson(v, name);
+    return jsonOf(v);
   };
 }
 

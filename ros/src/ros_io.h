@@ -20,6 +20,9 @@ ros::Time rosTime(node::StampNs stamp);
 // A received image as the node's message, sharing its pixels (the message stays alive as long as the view).
 node::ImageMessage imageView(const sensor_msgs::ImageConstPtr& msg);
 node::CameraInfoMessage cameraInfo(const sensor_msgs::CameraInfo& msg);
+// A pinhole camera without distortion (D zero, R identity, P from K), as the simulated camera publishes it.
+sensor_msgs::CameraInfo cameraInfoMessage(const node::CameraInfoMessage& m);
+std_msgs::Header header(const node::Header& h);
 sensor_msgs::Image imageMessage(const node::ImageMessage& m);
 sensor_msgs::Image imageMessage(const cv::Mat& image, const std::string& encoding, const std_msgs::Header& header);
 

@@ -20,80 +20,12 @@
 #include <nlohmann/json.hpp>
 
 #include "artvs/node/sim_camera.h"
+#include "ros_io.h"
 
 namespace {
 
 using artvs::node::ParamLookup;
 using artvs::node::StampNs;
-
-// One parameter server value as the JSON a node parameter reads (node_params.h checks the type).
-nlohmann::json jsonOf(const XmlRpc::XmlRpcValue& v) {
-  switch (v.getType()) {
-    case XmlRpc::XmlRpcValue::TypeInt: return static_cast<int>(v);
-    case XmlRpc::XmlRpcValue::TypeDouble: return static_cast<double>(v);
-    case XmlRpc::XmlRpcValue::TypeBoolean: return static_cast<bool>(v);
-    case XmlRpc::XmlRpcValue::TypeString: return static_cast<std::string>(v);
-    case XmlRpc::XmlRpcValue::TypeArray: {
-      nlohmann::json a = nlohmann::json::array();
-      for (int i = 0; i < v.size(); ++i) a.push_back(jsonOf(v[i]));
-      return a;
-    }
-    case XmlRpc::XmlRpcValue::TypeStruct: {
-      nlohmann::json o = nlohmann::json::object();
-      for (const auto& [key, value] : v) o[key] = jsonOf(value);
-      return o;
-    }
-    default: return nullptr;  // a date or binary: no node parameter is one (read as a wrong type)
-  }
-}
-
-// The private parameters on the parameter server, read at each lookup.
-ParamLookup rosParams(const ros::NodeHandle& nh) {
-  return [nh](const std::string& name) -> std::optional<nlohmann::json> {
-    XmlRpc::XmlRpcValue v;
-    if (!nh.getParam(name, v)) return std::nullopt;
-    return jsonOf(v);
-  };
-}
-
-ros::Time rosTime(StampNs stamp) {
-  ros::Time t;
-  t.fromNSec(static_cast<uint64_t>(stamp));
-  return t;
-}
-
-std_msgs::Header rosHeader(const artvs::node::Header& h) {
-  std_msgs::Header out;
-  out.stamp = rosTime(h.stamp_ns);
-  out.frame_id = h.frame_id;
-  return out;
-}
-
-sensor_msgs::Image rosImage(const artvs::node::ImageMessage& m) {
-  sensor_msgs::Image msg;
-  msg.header = rosHeader(m.header);
-  msg.height = m.height;
-  msg.width = m.width;
-  msg.encoding = m.encoding;
-  msg.is_bigendian = m.is_bigendian;
-  msg.step = m.step;
-  msg.data.assign(m.data, m.data + m.size);
-  return msg;
-}
-
-sensor_msgs::CameraInfo rosCameraInfo(const artvs::node::CameraInfoMessage& m) {
-  sensor_msgs::CameraInfo info;
-  info.header = rosHeader(m.header);
-  info.width = m.width;
-  info.height = m.height;
-  info.distortion_model = "plumb_bob";
-  info.D = {0, 0, 0, 0, 0};
-  std::copy(m.k, m.k + 9, info.K.begin());
-  info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  const double* k = m.k;
-  info.P = {k[0], k[1], k[2], 0, k[3], k[4], k[5], 0, k[6], k[7], k[8], 0};
-  return info;
-}
 
 class RosSimCamera final : public artvs::node::SimCameraTransport {
  public:
@@ -115,7 +47,7 @@ class RosSimCamera final : public artvs::node::SimCameraTransport {
                     const artvs::node::CameraInfoMessage& info, const artvs::Pose& wMc,
                     const std::string& world_frame) override {
     geometry_msgs::TransformStamped tf;
-    tf.header.stamp = rosTime(colour.header.stamp_ns);
+    tf.header.stamp = artvs::ros_io::rosTime(colour.header.stamp_ns);
     tf.header.frame_id = world_frame;
     tf.child_frame_id = colour.header.frame_id;
     const Eigen::Quaterniond q(wMc.rotation());
@@ -127,11 +59,13 @@ class RosSimCamera final : public artvs::node::SimCameraTransport {
     tf.transform.rotation.z = q.z();
     tf.transform.rotation.w = q.w();
     tf_.sendTransform(tf);
-    info_pub_.publish(rosCameraInfo(info));
-    depth_pub_.publish(rosImage(depth));
-    colour_pub_.publish(rosImage(colour));
+    info_pub_.publish(artvs::ros_io::cameraInfoMessage(info));
+    depth_pub_.publish(artvs::ros_io::imageMessage(depth));
+    colour_pub_.publish(artvs::ros_io::imageMessage(colour));
   }
-  void publishDesired(const artvs::node::ImageMessage& desired) override { desired_pub_.publish(rosImage(desired)); }
+  void publishDesired(const artvs::node::ImageMessage& desired) override {
+    desired_pub_.publish(artvs::ros_io::imageMessage(desired));
+  }
   void publishResult(const std::string& json) override {
     std_msgs::String s;
     s.data = json;
@@ -189,7 +123,7 @@ int main(int argc, char** argv) {
   try {
     ros::NodeHandle nh, pnh("~");
     RosSimCamera transport(nh, pnh);
-    artvs::node::SimCamera camera(rosParams(pnh), transport);
+    artvs::node::SimCamera camera(artvs::ros_io::privateParams(pnh), transport);
     transport.attach(camera);
     const int rc = camera.run();
     ros::WallDuration(0.3).sleep();  // let the latched result reach its subscribers
