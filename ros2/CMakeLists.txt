@@ -25,7 +25,7 @@ target_include_directories(artvs_ros2_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(artvs_ros2_io PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
 target_link_libraries(artvs_ros2_io PUBLIC artvs artvs_ros2_msgs)
 
-foreach(program servo_node)
+foreach(program servo_node sim_camera_node moveit_servo_output)
   add_executable(artvs_ros2_${program} src/${program}_main.cpp)
   target_compile_options(artvs_ros2_${program} PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
   target_link_libraries(artvs_ros2_${program} PRIVATE artvs_ros2_io)
