@@ -12,12 +12,16 @@ PACKAGES=(
   clang-format cppcheck  # make lint
   slurm-wlm munge  # cluster campaigns (scripts/campaign.py); the test starts a private single-node Slurm
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module artvs (python/) and its tests
-  # ROS 1 from Debian (ros/): the nodes, their tests' private rosmaster, rosbag record and rostopic for the bag test
+  # ROS 1 from Debian (ros/): the nodes, their tests' private rosmaster, rosbag, and the command-line tools the docs
+  # use (rosservice call, rostopic echo: they need the Python message packages of the types they print)
   libroscpp-dev libcv-bridge-dev libtf2-ros-dev libtf2-eigen-dev librosbag-dev libstd-srvs-dev
   libmessage-filters-dev libgeometry-msgs-dev libsensor-msgs-dev libdiagnostic-msgs-dev
-  python3-rosmaster python3-roslaunch python3-rosbag python3-rostopic
+  python3-rosmaster python3-roslaunch python3-rosbag python3-rostopic python3-rosservice
+  python3-std-srvs python3-geometry-msgs python3-std-msgs python3-sensor-msgs
   # ROS 2 over plain DDS (ros2/): Cyclone DDS C API and idlc
-  cyclonedds-dev cyclonedds-tools
+  cyclonedds-dev cyclonedds-tools openssl
+  libfastrtps-dev libfastcdr-dev fastddsgen  # the independent Fast DDS peer of the ROS 2 tests
+  libsqlite3-dev liblz4-dev libzstd-dev lz4 zstd  # rosbag2 replay: .db3 and MCAP lz4/zstd chunks; CLIs for its tests
 )
 # Optional: Debian's PyTorch for the speed comparison script (scripts/compare-torch.py).
 if [ "${ARTVS_WITH_TORCH:-0}" = "1" ]; then PACKAGES+=(python3-torch python3-numpy); fi

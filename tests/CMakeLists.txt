@@ -101,7 +101,8 @@ set_tests_properties(Install.ConsumerProjectBuildsAgainstTheInstalledPackage PRO
 
 # ROS 2 over DDS: bytes against the ROS 2 fixtures and the npm encoder, the DDS nodes as processes on loopback.
 if(TARGET artvs_ros2_io)
-  add_executable(test_ros2 ros2/test_ros2.cpp ros2/test_ros2_moveit.cpp common/child_process.cpp)
+  add_executable(test_ros2 ros2/test_ros2.cpp ros2/test_ros2_moveit.cpp ros2/test_ros2_fastdds.cpp ros2/test_ros2_security.cpp
+                           ros2/test_ros2_bag.cpp common/child_process.cpp)
   target_compile_options(test_ros2 PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
   target_compile_definitions(test_ros2 PRIVATE ARTVS_BINARY_DIR="${PROJECT_BINARY_DIR}"
                                                ARTVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -109,5 +110,10 @@ if(TARGET artvs_ros2_io)
   target_include_directories(test_ros2 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/ros2 ${CMAKE_CURRENT_SOURCE_DIR}/common)
   target_link_libraries(test_ros2 PRIVATE artvs_ros2_io GTest::gtest GTest::gtest_main)
   add_dependencies(test_ros2 artvs_ros2_servo_node artvs_ros2_sim_camera_node artvs_ros2_moveit_servo_output)
+  add_subdirectory(ros2/fastdds_peer)
+  if(TARGET artvs_fastdds_peer)
+    add_dependencies(test_ros2 artvs_fastdds_peer)
+    target_compile_definitions(test_ros2 PRIVATE ARTVS_HAVE_FASTDDS_PEER=1)
+  endif()
   gtest_discover_tests(test_ros2 DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED: ")
 endif()

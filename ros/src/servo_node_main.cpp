@@ -6,13 +6,13 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <map>
 #include <string>
 
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
 #include "artvs/core/error.h"
+#include "artvs/node/bag_replay.h"
 #include "artvs/node/servo_core.h"
 #include "ros_io.h"
 #include "servo_node.h"
@@ -35,13 +35,14 @@ bool hasArgument(int argc, char** argv, const char* name) {
 }
 
 int replay(int argc, char** argv) {
-  using artvs::node::FrameResult;
   namespace ros_io = artvs::ros_io;
+  using Kind = artvs::node::ReplayTopics::Kind;
   const std::string bag_path = argument(argc, argv, "--bag", ""), out_path = argument(argc, argv, "--out", "");
-  const std::string colour_topic = argument(argc, argv, "--colour", "/color/image_raw");
-  const std::string depth_topic = argument(argc, argv, "--depth", "/depth/image_raw");
-  const std::string info_topic = argument(argc, argv, "--info", "/color/camera_info");
-  const std::string desired_topic = argument(argc, argv, "--desired", "/desired/image");
+  artvs::node::ReplayTopics topics;
+  topics.colour = argument(argc, argv, "--colour", topics.colour);
+  topics.depth = argument(argc, argv, "--depth", topics.depth);
+  topics.info = argument(argc, argv, "--info", topics.info);
+  topics.desired = argument(argc, argv, "--desired", topics.desired);
   if (out_path.empty()) throw artvs::Error("--bag needs --out FILE (the replayed twists, JSON lines)");
   ros::Time::init();
   artvs::node::ServoCore core(ros_io::argumentParams(argc, argv));
@@ -53,46 +54,26 @@ int replay(int argc, char** argv) {
   }
   std::ofstream out(out_path);
   if (!out) throw artvs::Error("cannot write " + out_path);
-  struct Pending {
-    sensor_msgs::ImageConstPtr colour, depth;
-    sensor_msgs::CameraInfoConstPtr info;
-  };
-  std::map<uint64_t, Pending> pending;  // by stamp: lock-step and RealSense triples share one stamp
-  int frames = 0, twists = 0;
+  artvs::node::BagReplay replay(core, out);
   for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
-    const std::string& topic = m.getTopic();
-    if (topic == desired_topic) {
-      if (const auto d = m.instantiate<sensor_msgs::Image>()) core.setDesired(ros_io::imageView(d));
-      continue;
+    switch (topics.kind(m.getTopic())) {
+      case Kind::Desired:
+        if (const auto d = m.instantiate<sensor_msgs::Image>()) replay.onDesired(ros_io::imageView(d));
+        break;
+      case Kind::Colour:
+        if (const auto image = m.instantiate<sensor_msgs::Image>()) replay.onColour(ros_io::imageView(image));
+        break;
+      case Kind::Depth:
+        if (const auto image = m.instantiate<sensor_msgs::Image>()) replay.onDepth(ros_io::imageView(image));
+        break;
+      case Kind::Info:
+        if (const auto info = m.instantiate<sensor_msgs::CameraInfo>()) replay.onInfo(ros_io::cameraInfo(*info));
+        break;
+      case Kind::Other: break;
     }
-    uint64_t stamp = 0;
-    if (topic == colour_topic || topic == depth_topic) {
-      const auto image = m.instantiate<sensor_msgs::Image>();
-      if (!image) continue;
-      stamp = image->header.stamp.toNSec();
-      (topic == colour_topic ? pending[stamp].colour : pending[stamp].depth) = image;
-    } else if (topic == info_topic) {
-      const auto info = m.instantiate<sensor_msgs::CameraInfo>();
-      if (!info) continue;
-      stamp = info->header.stamp.toNSec();
-      pending[stamp].info = info;
-    } else {
-      continue;
-    }
-    Pending& p = pending[stamp];
-    if (!p.colour || !p.depth || !p.info) continue;
-    const FrameResult r =
-        core.process(ros_io::imageView(p.colour), ros_io::imageView(p.depth), ros_io::cameraInfo(*p.info));
-    pending.erase(pending.begin(), std::next(pending.find(stamp)));
-    ++frames;
-    if (!r.twist) continue;
-    const artvs::Twist& t = r.twist->twist;
-    nlohmann::json line = {{"stamp_ns", r.twist->header.stamp_ns}, {"twist", {t[0], t[1], t[2], t[3], t[4], t[5]}}};
-    out << line.dump() << '\n';
-    ++twists;
   }
-  std::fprintf(stderr, "artvs_servo_node: replayed %d frames of %s, %d twists -> %s\n", frames, bag_path.c_str(),
-               twists, out_path.c_str());
+  std::fprintf(stderr, "artvs_servo_node: replayed %d frames of %s, %d twists -> %s\n", replay.frames(),
+               bag_path.c_str(), replay.twists(), out_path.c_str());
   return 0;
 }
 

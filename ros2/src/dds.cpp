@@ -1,5 +1,6 @@
 #include "dds.h"
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -15,7 +16,74 @@ std::string resolveName(const std::string& name, const std::string& ns, const st
   return base + "/" + name;
 }
 
-Participant::Participant(const std::string& node_name, const std::string& ns) : name_(node_name), ns_(ns) {
+namespace {
+
+std::string env(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? v : "";
+}
+
+// Where Debian installs Cyclone's security plugins (not on the loader's path); ARTVS_DDS_SECURITY_LIBS overrides.
+std::string pluginPath(const char* name) {
+  std::string dir = env("ARTVS_DDS_SECURITY_LIBS");
+  if (dir.empty()) dir = ARTVS_DDS_SECURITY_DIR;
+  return dir + "/" + name;
+}
+
+void addSecurity(dds_qos_t* q, const SecuritySettings& s) {
+  const auto file = [&](const char* f) { return "file:" + s.enclave_dir + "/" + f; };
+  const std::pair<const char*, std::string> props[] = {
+      {"dds.sec.auth.library.path", pluginPath("libdds_security_auth.so")},
+      {"dds.sec.auth.library.init", "init_authentication"},
+      {"dds.sec.auth.library.finalize", "finalize_authentication"},
+      {"dds.sec.auth.identity_ca", file("identity_ca.cert.pem")},
+      {"dds.sec.auth.identity_certificate", file("cert.pem")},
+      {"dds.sec.auth.private_key", file("key.pem")},
+      {"dds.sec.access.library.path", pluginPath("libdds_security_ac.so")},
+      {"dds.sec.access.library.init", "init_access_control"},
+      {"dds.sec.access.library.finalize", "finalize_access_control"},
+      {"dds.sec.access.permissions_ca", file("permissions_ca.cert.pem")},
+      {"dds.sec.access.governance", file("governance.p7s")},
+      {"dds.sec.access.permissions", file("permissions.p7s")},
+      {"dds.sec.crypto.library.path", pluginPath("libdds_security_crypto.so")},
+      {"dds.sec.crypto.library.init", "init_crypto"},
+      {"dds.sec.crypto.library.finalize", "finalize_crypto"},
+  };
+  for (const auto& [name, value] : props) dds_qset_prop(q, name, value.c_str());
+}
+
+}  // namespace
+
+SecuritySettings securityFromEnvironment(const std::string& enclave) {
+  SecuritySettings s;
+  if (env("ROS_SECURITY_ENABLE") != "true") return s;
+  const std::string keystore = env("ROS_SECURITY_KEYSTORE");
+  const std::string strategy = env("ROS_SECURITY_STRATEGY");
+  const bool enforce = strategy != "Permissive";
+  s.enclave = !env("ROS_SECURITY_ENCLAVE_OVERRIDE").empty() ? env("ROS_SECURITY_ENCLAVE_OVERRIDE")
+              : !enclave.empty()                           ? enclave
+                                                           : "/";
+  s.enclave_dir = keystore + "/enclaves" + (s.enclave == "/" ? "" : s.enclave);
+  std::string missing;
+  for (const char* f : {"identity_ca.cert.pem", "cert.pem", "key.pem", "permissions_ca.cert.pem", "governance.p7s",
+                        "permissions.p7s"})
+    if (std::FILE* fp = std::fopen((s.enclave_dir + "/" + f).c_str(), "rb")) std::fclose(fp);
+    else missing += std::string(missing.empty() ? "" : ", ") + f;
+  if (keystore.empty()) missing = "ROS_SECURITY_KEYSTORE is not set";
+  if (!missing.empty()) {
+    if (enforce)
+      throw std::runtime_error("ROS_SECURITY_ENABLE=true, but the enclave " + s.enclave + " lacks: " + missing +
+                               " (in " + s.enclave_dir + ")");
+    std::fprintf(stderr, "SROS2 (Permissive): enclave %s lacks %s: running without security\n", s.enclave.c_str(),
+                 missing.c_str());
+    return SecuritySettings{};
+  }
+  s.enabled = true;
+  return s;
+}
+
+Participant::Participant(const std::string& node_name, const std::string& ns, const std::string& enclave)
+    : name_(node_name), ns_(ns) {
   uint32_t domain = 0;
   if (const char* d = std::getenv("ROS_DOMAIN_ID"); d && *d) {
     char* end = nullptr;
@@ -24,10 +92,12 @@ Participant::Participant(const std::string& node_name, const std::string& ns) : 
       throw std::runtime_error("ROS_DOMAIN_ID must be 0..232, got " + std::string(d));
     domain = static_cast<uint32_t>(v);
   }
+  const SecuritySettings security = securityFromEnvironment(enclave);
   dds_qos_t* q = dds_create_qos();
   // rmw_cyclonedds_cpp puts the security enclave in the participant's user data; ROS 2 tools read it.
-  static const char enclave[] = "enclave=/;";
-  dds_qset_userdata(q, enclave, sizeof(enclave) - 1);
+  const std::string user_data = "enclave=" + security.enclave + ";";
+  dds_qset_userdata(q, user_data.data(), user_data.size());
+  if (security.enabled) addSecurity(q, security);
   participant_ = dds_create_participant(domain, q, nullptr);
   dds_delete_qos(q);
   if (participant_ < 0)

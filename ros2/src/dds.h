@@ -24,10 +24,24 @@ enum class Profile {
 // resolved name's source form, as ROS 2's `-r from:=to` does.
 std::string resolveName(const std::string& name, const std::string& ns, const std::string& node);
 
+// SROS2 (ROS 2's DDS Security): with ROS_SECURITY_ENABLE=true, the participant authenticates with the enclave's
+// certificate from ROS_SECURITY_KEYSTORE (`enclaves/<enclave>/`: identity_ca.cert.pem, cert.pem, key.pem,
+// permissions_ca.cert.pem, governance.p7s, permissions.p7s, as `ros2 security create_enclave` writes them) and
+// enforces the signed governance and permissions through Cyclone's security plugins. The enclave: `enclave`, or
+// ROS_SECURITY_ENCLAVE_OVERRIDE, or "/". ROS_SECURITY_STRATEGY=Permissive runs unsecured when files are missing;
+// Enforce (the default) refuses to start.
+struct SecuritySettings {
+  bool enabled = false;
+  std::string enclave_dir;  // holds the six files
+  std::string enclave = "/";
+};
+SecuritySettings securityFromEnvironment(const std::string& enclave = "");
+
 class Participant {
  public:
   // domain: ROS_DOMAIN_ID when set (0 otherwise). The node is listed as `ns`/`name` once endpoints are created.
-  Participant(const std::string& node_name, const std::string& ns = "/");
+  // Security from the environment (securityFromEnvironment); Error when it is asked for and cannot be had.
+  Participant(const std::string& node_name, const std::string& ns = "/", const std::string& enclave = "");
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

@@ -31,7 +31,9 @@ RosArgs parseRosArgs(int argc, char** argv, const std::string& default_node_name
     if (ros_args && s == "--params-file") {
       files.push_back(next("--params-file"));
     } else if (ros_args && (s == "-p" || s == "--param")) {
-      storage.push_back("_" + next("-p"));
+      std::string name_value = next("-p");
+      name_value.insert(name_value.begin(), '_');
+      storage.push_back(std::move(name_value));
       plain.push_back(storage.back().data());
     } else if (ros_args && (s == "-r" || s == "--remap")) {
       const std::string r = next("-r");
@@ -39,8 +41,10 @@ RosArgs parseRosArgs(int argc, char** argv, const std::string& default_node_name
       if (eq == std::string::npos || eq == 0) throw Error("remap '" + r + "' is not from:=to");
       const std::string from = r.substr(0, eq), to = r.substr(eq + 2);
       if (from == "__node" || from == "__name") a.node_name = to;
-      else if (from == "__ns") a.ns = to.empty() || to[0] != '/' ? "/" + to : to;
-      else a.remaps[from] = to;
+      else if (from == "__ns") {
+        a.ns = to;
+        if (a.ns.empty() || a.ns[0] != '/') a.ns.insert(a.ns.begin(), '/');
+      } else a.remaps[from] = to;
     } else if (s.size() > 1 && s[0] == '_' && s.find(":=") != std::string::npos) {
       plain.push_back(argv[i]);
     }

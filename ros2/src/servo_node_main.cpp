@@ -1,22 +1,29 @@
 // artvs_ros2_servo_node: the servo node (src/artvs/node/servo_node.h) over ROS 2's DDS, with no ROS 2 install
 // (docs/ros2.md): `artvs_ros2_servo_node --ros-args --params-file servo.yaml -r color/image_raw:=/camera/...`.
 // Topics, parameters and faults are the ROS 1 node's; services answer rmw_cyclonedds_cpp clients, and the same
-// control is a topic (~/command, std_msgs/String) for clients on other middlewares.
+// control is a topic (~/command, std_msgs/String) for clients on other middlewares. Offline,
+// `artvs_ros2_servo_node --bag run.mcap --out twists.jsonl [--ros-args -p ...]` replays a rosbag2 recording (.db3,
+// .mcap or its folder) as the ROS 1 node's `--bag` does, and writes the twists it would have published.
 #include <atomic>
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <deque>
+#include <fstream>
 #include <thread>
 
 #include <spdlog/spdlog.h>
 
 #include "artvs/core/error.h"
+#include "artvs/node/bag_replay.h"
 #include "artvs/node/servo_node.h"
+#include "cdr.h"
 #include "dds.h"
 #include "ros2_args.h"
 #include "ros2_convert.h"
 #include "ros2_services.h"
+#include "rosbag2_reader.h"
 
 namespace {
 
@@ -165,10 +172,79 @@ class Ros2ServoNode : public node::ServoNodeOutputs {
   std::thread worker_;
 };
 
+std::string argument(int argc, char** argv, const char* name, const std::string& fallback) {
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::strcmp(argv[i], "--ros-args") == 0) break;
+    if (std::strcmp(argv[i], name) == 0) return argv[i + 1];
+  }
+  return fallback;
+}
+
+bool hasArgument(int argc, char** argv, const char* name) {
+  for (int i = 1; i < argc && std::strcmp(argv[i], "--ros-args") != 0; ++i)
+    if (std::strcmp(argv[i], name) == 0) return true;
+  return false;
+}
+
+// A recorded message as the ROS 2 type it must be: an Error naming the message when it is not.
+template <typename T>
+std::shared_ptr<const T> decode(const ros2::BagMessage& m, const dds_topic_descriptor_t& desc, const char* type) {
+  const std::string which = "message on " + m.topic + " at " + std::to_string(m.log_time_ns) + " ns";
+  if (!m.encoding.empty() && m.encoding != "cdr")
+    throw Error(which + " is serialised as '" + m.encoding + "', not cdr");
+  if (!m.type.empty() && m.type != type) throw Error(which + " is a " + m.type + ", not a " + type);
+  auto sample = dds::deserializeAs<T>(m.data, desc);
+  if (!sample) throw Error(which + " is not a valid " + std::string(type) + " (corrupt CDR)");
+  return sample;
+}
+
+int replay(int argc, char** argv) {
+  using Kind = node::ReplayTopics::Kind;
+  const std::string bag_path = argument(argc, argv, "--bag", ""), out_path = argument(argc, argv, "--out", "");
+  node::ReplayTopics topics;
+  topics.colour = argument(argc, argv, "--colour", topics.colour);
+  topics.depth = argument(argc, argv, "--depth", topics.depth);
+  topics.info = argument(argc, argv, "--info", topics.info);
+  topics.desired = argument(argc, argv, "--desired", topics.desired);
+  if (bag_path.empty()) throw Error("--bag needs a recording (.db3, .mcap or a rosbag2 folder)");
+  if (out_path.empty()) throw Error("--bag needs --out FILE (the replayed twists, JSON lines)");
+  const ros2::RosArgs args = ros2::parseRosArgs(argc, argv, "artvs_servo_node");
+  node::ServoCore core(args.params);
+  const std::vector<ros2::BagMessage> messages = ros2::readBag(bag_path);
+  std::ofstream out(out_path);
+  if (!out) throw Error("cannot write " + out_path);
+  node::BagReplay replay(core, out);
+  constexpr const char* kImage = "sensor_msgs/msg/Image";
+  for (const ros2::BagMessage& m : messages) {
+    switch (topics.kind(m.topic)) {
+      case Kind::Desired:
+        replay.onDesired(ros2::imageView(decode<Image>(m, sensor_msgs_msg_dds__Image__desc, kImage)));
+        break;
+      case Kind::Colour:
+        replay.onColour(ros2::imageView(decode<Image>(m, sensor_msgs_msg_dds__Image__desc, kImage)));
+        break;
+      case Kind::Depth:
+        replay.onDepth(ros2::imageView(decode<Image>(m, sensor_msgs_msg_dds__Image__desc, kImage)));
+        break;
+      case Kind::Info:
+        replay.onInfo(ros2::cameraInfo(
+            *decode<CameraInfo>(m, sensor_msgs_msg_dds__CameraInfo__desc, "sensor_msgs/msg/CameraInfo")));
+        break;
+      case Kind::Other: break;
+    }
+  }
+  out.close();
+  if (!out) throw Error("cannot write " + out_path);
+  std::fprintf(stderr, "artvs_ros2_servo_node: replayed %d frames of %s, %d twists -> %s\n", replay.frames(),
+               bag_path.c_str(), replay.twists(), out_path.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   try {
+    if (hasArgument(argc, argv, "--bag")) return replay(argc, argv);
     const ros2::RosArgs args = ros2::parseRosArgs(argc, argv, "artvs_servo_node");
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);

@@ -15,6 +15,7 @@
 #include "artvs/benchmark/sim_settings.h"
 #include "artvs/core/error.h"
 #include "artvs/node/node_messages.h"
+#include "artvs/simulation/scene.h"
 #include "cdr.h"
 #include "child_process.h"
 #include "dds.h"
@@ -416,19 +417,34 @@ TEST_F(Ros2NodeTest, BadFramesGiveAZeroTwistWithTheReason) {
 // sides name the alignment without the rectification. One pose (5) keeps it short on a small machine.
 TEST(Ros2Slow, LockStepOrbOverDdsEndsLikeArtvsSim) {
   testing::useLoopbackDds(98);  // Ros2NodeTest's slots are 0..96
+  // Frames reach the servo node's best-effort image readers in one burst of fragments each: a socket receive buffer
+  // of the kernel's default (~208 KiB) drops some of every frame, and full-size frames (1440 x 1080: 4.7 MB colour,
+  // 6.2 MB depth) overflow even the usual maximum (rmem_max, 4 MiB), so that nearly every frame waits for the
+  // camera's resend (2 s). Frames at 0.75 (1080 x 810: 6.1 MB in all) in a larger buffer get through, and both
+  // sides use that camera; at 0.5 ORB diverges on this pose, at 0.75 it converges like the full-size trial.
+  std::string uri = std::getenv("CYCLONEDDS_URI");
+  const std::string buffer = "<SocketReceiveBufferSize min=\"default\"/>";
+  ASSERT_NE(uri.find(buffer), std::string::npos);
+  uri.replace(uri.find(buffer), buffer.size(), "<SocketReceiveBufferSize min=\"default\" max=\"16MiB\"/>");
+  setenv("CYCLONEDDS_URI", uri.c_str(), 1);
   const std::string method = "orb";
   const int index = 5;
+  const double kScale = 0.75;
   const auto dir = std::filesystem::temp_directory_path() / ("artvs_ros2_lockstep_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const std::string result = (dir / "result.json").string();
   std::filesystem::remove(result);
 
   std::vector<std::string> servo_argv = {binary("artvs_ros2_servo_node"), "--ros-args"};
-  for (const std::string& p : {"autostart:=true", "method:=" + method, "index:=" + std::to_string(index),
-                               std::string("external_alignment:=true"), std::string("limits/ramp_in_s:=0"),
-                               std::string("limits/max_linear:=1.0"), std::string("limits/max_angular:=1.0"),
-                               std::string("alignment:=fine-1024-rescored")})
-    servo_argv.insert(servo_argv.end(), {"-p", p});
+  const std::vector<std::string> servo_params = {"autostart:=true",
+                                                 "method:=" + method,
+                                                 "index:=" + std::to_string(index),
+                                                 "external_alignment:=true",
+                                                 "limits/ramp_in_s:=0",
+                                                 "limits/max_linear:=1.0",
+                                                 "limits/max_angular:=1.0",
+                                                 "alignment:=fine-1024-rescored"};
+  for (const std::string& p : servo_params) servo_argv.insert(servo_argv.end(), {"-p", p});
   // The servo node's ~/cmd_vel, ~/alignment_roll and ~/state are the camera's cmd_vel, alignment_roll, servo_state.
   std::vector<std::string> sim_argv = {binary("artvs_ros2_sim_camera_node"),
                                        "--ros-args",
@@ -436,6 +452,8 @@ TEST(Ros2Slow, LockStepOrbOverDdsEndsLikeArtvsSim) {
                                        "index:=" + std::to_string(index),
                                        "-p",
                                        "instant_alignment:=true",
+                                       "-p",
+                                       "scale:=" + std::to_string(kScale),
                                        "-p",
                                        "result:=" + result,
                                        "-r",
@@ -466,7 +484,11 @@ TEST(Ros2Slow, LockStepOrbOverDdsEndsLikeArtvsSim) {
 
   SimRunConfig config =
       simRunConfigFrom({{"method", method}, {"index", std::to_string(index)}, {"alignment", "fine-1024-rescored"}});
-  const TrialResult expected = SimTrials(config).run(index);
+  CameraIntrinsics camera = simulationCamera();  // at the sim camera node's scale (sim_camera.cpp)
+  camera.fx *= kScale, camera.fy *= kScale, camera.cx *= kScale, camera.cy *= kScale;
+  camera.width = static_cast<int>(std::lround(camera.width * kScale));
+  camera.height = static_cast<int>(std::lround(camera.height * kScale));
+  const TrialResult expected = SimTrials(config, camera).run(index);
   SCOPED_TRACE(method + " pose " + std::to_string(index) + ": " + got.dump());
   EXPECT_EQ(got["converged"].get<bool>(), expected.converged);
   EXPECT_NEAR(got["iterations"].get<int>(), expected.iterations, 3);
