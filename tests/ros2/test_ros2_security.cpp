@@ -43,8 +43,8 @@ TEST(Ros2Security, OnlyAuthenticatedParticipantsDriveTheNode) {
   // Unauthenticated participants: a Cyclone camera and a Fast DDS peer, no keystore.
   unsetenv("ROS_SECURITY_ENABLE");
   // Lock-step with no servo answering: the same frame re-sent every 0.1 s until it gives up after 3 s.
-  ChildProcess camera({bin + "artvs_ros2_sim_camera_node", "--ros-args", "-p", "scale:=0.25", "-p",
-                       "resend_after:=0.1", "-p", "start_timeout:=3.0"},
+  ChildProcess camera({bin + "artvs_ros2_sim_camera_node", "--ros-args", "-p", "scale:=0.25", "-p", "resend_after:=0.1",
+                       "-p", "start_timeout:=3.0"},
                       (dir / "camera.log").string());
   setenv("ARTVS_PEER_MATCH_TIMEOUT_S", "6", 1);
   std::unique_ptr<ChildProcess> fast;
