@@ -61,12 +61,12 @@ SecuritySettings securityFromEnvironment(const std::string& enclave) {
   const std::string strategy = env("ROS_SECURITY_STRATEGY");
   const bool enforce = strategy != "Permissive";
   s.enclave = !env("ROS_SECURITY_ENCLAVE_OVERRIDE").empty() ? env("ROS_SECURITY_ENCLAVE_OVERRIDE")
-              : !enclave.empty()                           ? enclave
-                                                           : "/";
+              : !enclave.empty()                            ? enclave
+                                                            : "/";
   s.enclave_dir = keystore + "/enclaves" + (s.enclave == "/" ? "" : s.enclave);
   std::string missing;
-  for (const char* f : {"identity_ca.cert.pem", "cert.pem", "key.pem", "permissions_ca.cert.pem", "governance.p7s",
-                        "permissions.p7s"})
+  for (const char* f :
+       {"identity_ca.cert.pem", "cert.pem", "key.pem", "permissions_ca.cert.pem", "governance.p7s", "permissions.p7s"})
     if (std::FILE* fp = std::fopen((s.enclave_dir + "/" + f).c_str(), "rb")) std::fclose(fp);
     else missing += std::string(missing.empty() ? "" : ", ") + f;
   if (keystore.empty()) missing = "ROS_SECURITY_KEYSTORE is not set";

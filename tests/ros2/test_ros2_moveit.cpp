@@ -98,7 +98,7 @@ TEST(Ros2MoveitServo, ToolFrameStreamAtItsRateAndZeroOnEveryFault) {
     }
     std::printf("moveit servo output: %d twists in the last second (rate 100), worst stamp age %.1f ms\n", n,
                 worst_age * 1e3);
-    EXPECT_GE(n, 70);  // 100 Hz, on a loaded 2-core machine
+    EXPECT_GE(n, 70);            // 100 Hz, on a loaded 2-core machine
     EXPECT_LE(n, 100 + 10 + 5);  // the re-sends, plus each of the 10 commands sent at once on arrival
     EXPECT_LT(worst_age, 0.05);  // a fresh stamp on every re-send
   }
