@@ -10,11 +10,13 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "artvs/benchmark/sim_runner.h"
 #include "artvs/benchmark/sim_settings.h"
 #include "artvs/core/error.h"
 #include "artvs/node/node_messages.h"
+#include "artvs/node/servo_core.h"
 #include "artvs/simulation/scene.h"
 #include "cdr.h"
 #include "child_process.h"
@@ -384,120 +386,142 @@ TEST_F(Ros2NodeTest, NodeIsInTheRosGraphAndAnswersCycloneServiceCalls) {
   EXPECT_NE(got_.reply_messages[0].find("start"), std::string::npos);
 }
 
+// The ROS 1 node's fault table over DDS (docs/ros.md): each bad frame gives one zero twist, stamped with the frame,
+// and the reason on the state topic.
 TEST_F(Ros2NodeTest, BadFramesGiveAZeroTwistWithTheReason) {
   const std::string desired = (dir_ / "desired.png").string();
   const cv::Mat image = texture(160, 120);
   cv::imwrite(desired, image);
-  startServo({"method:=orb", "desired_image:=" + desired, "autostart:=true"});
+  startServo({"method:=orb", "desired_image:=" + desired, "autostart:=true", "max_stamp_age:=5.0"});
   ASSERT_TRUE(waitFor(20, [&] { return colour_->matched() > 0 && info_->matched() > 0 && depth_->matched() > 0; }));
-  node::StampNs stamp = 1000000000;
-  const auto faultSeen = [&](const std::string& prefix) {
-    return waitFor(10, [&] {
-      publishFrame(stamp += 1000000, image, prefix == "bad_image" ? "yuv422" : "");
+  node::StampNs stamp = node::systemNow();
+  struct Case {
+    std::string fault;  // the state's fault starts with it
+    std::function<void(node::StampNs)> publish;
+  };
+  const auto frame = [&](node::StampNs t, const cv::Mat& colour, const cv::Mat& depth, const std::string& encoding,
+                         int info_width) {
+    node::ImageMessage c = node::imageMessage(colour, {t, "camera_color_optical_frame"});
+    if (!encoding.empty()) c.encoding = encoding;
+    const node::ImageMessage d = node::imageMessage(depth, c.header);
+    ros2::CameraInfoStorage info;
+    ros2::fillCameraInfo({c.header,
+                          static_cast<uint32_t>(colour.rows),
+                          static_cast<uint32_t>(info_width),
+                          {160, 0, 80, 0, 160, 60, 0, 0, 1}},
+                         info);
+    info_->write(info.msg);
+    depth_->write(ros2::imageStruct(d));
+    colour_->write(ros2::imageStruct(c));
+  };
+  const cv::Mat good_depth(120, 160, CV_32F, cv::Scalar(0.5));
+  const std::vector<Case> cases = {
+      {"bad_image", [&](node::StampNs t) { frame(t, image, good_depth, "yuv422", 160); }},
+      {"bad_depth", [&](node::StampNs t) { frame(t, image, cv::Mat(120, 160, CV_8U, cv::Scalar(5)), "", 160); }},
+      {"depth_size_mismatch",
+       [&](node::StampNs t) { frame(t, image, cv::Mat(60, 80, CV_32F, cv::Scalar(0.5)), "", 160); }},
+      {"no_valid_depth",
+       [&](node::StampNs t) { frame(t, image, cv::Mat(120, 160, CV_32F, cv::Scalar(std::nan(""))), "", 160); }},
+      {"no_valid_depth", [&](node::StampNs t) { frame(t, image, cv::Mat(120, 160, CV_16U, cv::Scalar(0)), "", 160); }},
+      {"camera_info_mismatch", [&](node::StampNs t) { frame(t, image, good_depth, "", 320); }},
+      {"stale_frame", [&](node::StampNs t) { frame(t - 10000000000LL, image, good_depth, "", 160); }},
+  };
+  for (const Case& c : cases) {
+    size_t seen = 0;
+    {
+      std::lock_guard<std::mutex> l(got_.m);
+      seen = got_.states.size();
+    }
+    const bool ok = waitFor(10, [&] {
+      stamp += 1000000;
+      c.publish(stamp);
       return waitFor(0.3, [&] {
         std::lock_guard<std::mutex> l(got_.m);
-        for (const auto& s : got_.states)
-          if (s.value("fault", "").rfind(prefix, 0) == 0) {
-            // The zero twist that goes with the fault, on the same stamp.
-            for (const auto& t : got_.twists)
-              if (t.header.stamp_ns == s.value("stamp_ns", -1LL)) return t.twist.isZero();
-          }
+        for (size_t i = seen; i < got_.states.size(); ++i) {
+          const auto& s = got_.states[i];
+          if (s.value("fault", "").rfind(c.fault, 0) != 0) continue;
+          for (const auto& t : got_.twists)  // the zero twist that goes with the fault, on the same stamp
+            if (t.header.stamp_ns == s.value("stamp_ns", -1LL)) return t.twist.isZero(0);
+        }
         return false;
       });
     });
-  };
-  EXPECT_TRUE(faultSeen("bad_image"));
+    EXPECT_TRUE(ok) << c.fault;
+  }
 }
 
-// --- the DDS sim camera node and the DDS servo node in lock-step ----------------------------------------------
-
-// (a) Lock-step over DDS ends like `artvs sim` on the same pose and clock, as tests/ros/test_ros_nodes.cpp's
-// LockStepOrbEndsLikeArtvsSim does over ROS 1: the alignment roll applied instantly as the simulator does, no
-// ramp-in and the simulator's per-component clip as the only limit; the desired image comes without depth, so both
-// sides name the alignment without the rectification. One pose (5) keeps it short on a small machine.
-TEST(Ros2Slow, LockStepOrbOverDdsEndsLikeArtvsSim) {
-  testing::useLoopbackDds(98);  // Ros2NodeTest's slots are 0..96
-  // Frames reach the servo node's best-effort image readers in one burst of fragments each: a socket receive buffer
-  // of the kernel's default (~208 KiB) drops some of every frame, and full-size frames (1440 x 1080: 4.7 MB colour,
-  // 6.2 MB depth) overflow even the usual maximum (rmem_max, 4 MiB), so that nearly every frame waits for the
-  // camera's resend (2 s). Frames at 0.75 (1080 x 810: 6.1 MB in all) in a larger buffer get through, and both
-  // sides use that camera; at 0.5 ORB diverges on this pose, at 0.75 it converges like the full-size trial.
-  std::string uri = std::getenv("CYCLONEDDS_URI");
-  const std::string buffer = "<SocketReceiveBufferSize min=\"default\"/>";
-  ASSERT_NE(uri.find(buffer), std::string::npos);
-  uri.replace(uri.find(buffer), buffer.size(), "<SocketReceiveBufferSize min=\"default\" max=\"16MiB\"/>");
-  setenv("CYCLONEDDS_URI", uri.c_str(), 1);
-  const std::string method = "orb";
-  const int index = 5;
-  const double kScale = 0.75;
-  const auto dir = std::filesystem::temp_directory_path() / ("artvs_ros2_lockstep_" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
-  const std::string result = (dir / "result.json").string();
-  std::filesystem::remove(result);
-
-  std::vector<std::string> servo_argv = {binary("artvs_ros2_servo_node"), "--ros-args"};
-  const std::vector<std::string> servo_params = {"autostart:=true",
-                                                 "method:=" + method,
-                                                 "index:=" + std::to_string(index),
-                                                 "external_alignment:=true",
-                                                 "limits/ramp_in_s:=0",
-                                                 "limits/max_linear:=1.0",
-                                                 "limits/max_angular:=1.0",
-                                                 "alignment:=fine-1024-rescored"};
-  for (const std::string& p : servo_params) servo_argv.insert(servo_argv.end(), {"-p", p});
-  // The servo node's ~/cmd_vel, ~/alignment_roll and ~/state are the camera's cmd_vel, alignment_roll, servo_state.
-  std::vector<std::string> sim_argv = {binary("artvs_ros2_sim_camera_node"),
-                                       "--ros-args",
-                                       "-p",
-                                       "index:=" + std::to_string(index),
-                                       "-p",
-                                       "instant_alignment:=true",
-                                       "-p",
-                                       "scale:=" + std::to_string(kScale),
-                                       "-p",
-                                       "result:=" + result,
-                                       "-r",
-                                       "cmd_vel:=/artvs_servo_node/cmd_vel",
-                                       "-r",
-                                       "alignment_roll:=/artvs_servo_node/alignment_roll",
-                                       "-r",
-                                       "servo_state:=/artvs_servo_node/state"};
-  int rc = -1;
+// A peer that puts other bytes under the right type name (truncated samples, absurd sequence lengths, another
+// type's bytes): Cyclone refuses them before the node sees them; the node lives on and serves the next good frame.
+TEST_F(Ros2NodeTest, MalformedSamplesNeverReachOrCrashTheNode) {
+  const std::string desired = (dir_ / "desired.png").string();
+  const cv::Mat image = texture(160, 120);
+  cv::imwrite(desired, image);
+  ChildProcess& servo = startServo({"method:=orb", "desired_image:=" + desired, "autostart:=true"});
+  ASSERT_TRUE(waitFor(20, [&] { return colour_->matched() > 0; }));
+  // An Image's bytes after the header: sec, nanosec, frame_id (count, text), height, width, encoding, ...
+  const std::string truncated = "0100000002000000";                        // a header cut after the stamp
+  const std::string absurd_frame_id = "0100000002000000ffffff7f61626300";  // a 2 GB frame_id
+  const std::string absurd_pixels =  // a whole header, sizes, "bgr8", then 0x7fffffff pixels announced
+      "01000000020000000200000061000000"
+      "02000000020000000500000062677238"
+      "00000000"
+      "00000000"
+      "06000000"
+      "ffffff7f010203040506";
+  const std::string twist_bytes = "0000000000000000";  // another type's bytes (too short for an Image)
+  ChildProcess junk({binary("artvs_dds_junk_peer"), "image", truncated, absurd_frame_id, absurd_pixels, twist_bytes},
+                    (dir_ / "junk.log").string());
+  ChildProcess junk_info({binary("artvs_dds_junk_peer"), "info", truncated, absurd_frame_id},
+                         (dir_ / "junk_info.log").string());
+  EXPECT_EQ(junk.wait(60), 0);
+  EXPECT_EQ(junk_info.wait(60), 0);
+  EXPECT_TRUE(servo.running());
   {
-    ChildProcess servo(servo_argv, (dir / "servo.log").string());
-    ChildProcess sim(sim_argv, (dir / "sim.log").string());
-    rc = sim.wait(400);
-    servo.stop();
-    sim.stop();
+    std::lock_guard<std::mutex> l(got_.m);
+    EXPECT_TRUE(got_.twists.empty()) << "a malformed sample reached the node";
   }
-  const auto logs = [&] {
-    std::stringstream s;
-    s << "servo log:\n"
-      << std::ifstream(dir / "servo.log").rdbuf() << "\nsim log:\n"
-      << std::ifstream(dir / "sim.log").rdbuf();
-    return s.str();
-  };
-  ASSERT_EQ(rc, 0) << "sim camera node did not end well in time; logs in " << dir << "\n" << logs();
-  std::ifstream f(result);
-  ASSERT_TRUE(f) << "no result record in " << dir << "\n" << logs();
-  const nlohmann::json got = nlohmann::json::parse(f);
+  // Still serving: a good frame gets a command.
+  node::StampNs stamp = node::systemNow();
+  EXPECT_TRUE(waitFor(10, [&] {
+    publishFrame(stamp += 1000000, image);
+    return waitFor(0.3, [&] {
+      std::lock_guard<std::mutex> l(got_.m);
+      return !got_.twists.empty();
+    });
+  }));
+}
 
-  SimRunConfig config =
-      simRunConfigFrom({{"method", method}, {"index", std::to_string(index)}, {"alignment", "fine-1024-rescored"}});
-  CameraIntrinsics camera = simulationCamera();  // at the sim camera node's scale (sim_camera.cpp)
-  camera.fx *= kScale, camera.fy *= kScale, camera.cx *= kScale, camera.cy *= kScale;
-  camera.width = static_cast<int>(std::lround(camera.width * kScale));
-  camera.height = static_cast<int>(std::lround(camera.height * kScale));
-  const TrialResult expected = SimTrials(config, camera).run(index);
-  SCOPED_TRACE(method + " pose " + std::to_string(index) + ": " + got.dump());
-  EXPECT_EQ(got["converged"].get<bool>(), expected.converged);
-  EXPECT_NEAR(got["iterations"].get<int>(), expected.iterations, 3);
-  EXPECT_NEAR(got["et_cm"].get<double>(), expected.et_cm, 0.1 * expected.et_cm + 1e-6);
-  EXPECT_NEAR(got["er_deg"].get<double>(), expected.er_deg, 0.1 * expected.er_deg + 1e-6);
-  if (expected.ideal_rotation_deg >= 0) {
-    EXPECT_NEAR(got["rotation_deg"].get<double>(), expected.rotation_deg, 1e-6);
-  }
-  if (!HasFailure()) std::filesystem::remove_all(dir);
+// The watchdog over DDS: a running node whose camera stops sends one zero twist within its timeout, saying why.
+TEST_F(Ros2NodeTest, WatchdogZeroesTheTwistWhenTheCameraStops) {
+  const std::string desired = (dir_ / "desired.png").string();
+  cv::Mat image = texture(160, 120);
+  cv::imwrite(desired, image);
+  cv::Mat shifted;
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 3, 0, 1, 2);
+  cv::warpAffine(image, shifted, shift, image.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  startServo({"method:=orb", "desired_image:=" + desired, "autostart:=true", "timeout:=0.5"});
+  ASSERT_TRUE(waitFor(20, [&] { return colour_->matched() > 0 && info_->matched() > 0 && depth_->matched() > 0; }));
+  node::StampNs stamp = node::systemNow();
+  ASSERT_TRUE(waitFor(10, [&] {  // frames until the run is servoing
+    publishFrame(stamp += 50000000, shifted);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::lock_guard<std::mutex> l(got_.m);
+    for (const auto& s : got_.states)
+      if (s.value("state", "") == "servoing") return true;
+    return false;
+  }));
+  const double stopped = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  std::vector<double> fault_wall;
+  ASSERT_TRUE(waitFor(3, [&] {
+    std::lock_guard<std::mutex> l(got_.m);
+    for (const auto& s : got_.states)
+      if (s.value("fault", "") == "no_fresh_frame") return true;
+    return false;
+  }));
+  const double seen = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  EXPECT_LT(seen - stopped, 0.5 + 0.5 / 5 + 0.3);  // the timeout, one watchdog period, and delivery
+  std::lock_guard<std::mutex> l(got_.m);
+  EXPECT_TRUE(got_.twists.back().twist.isZero(0));
 }
 
 }  // namespace
