@@ -53,14 +53,21 @@ class Ros2ServoNode : public node::ServoNodeOutputs {
                                                           dds::Profile::Default, 10);
     node_ = std::make_unique<node::ServoNode>(args.params, *this);
     const int depth = node::param(args.params, "image_queue", 5);
+    // best_effort (the default) matches any camera; reliable recovers the fragments of large frames that a full
+    // socket buffer drops, from a reliable writer (realsense2_camera's, our simulated camera's), at the cost of
+    // matching reliable writers only (docs/ros2.md).
+    const std::string reliability = node::param(args.params, "image_reliability", "best_effort");
+    if (reliability != "best_effort" && reliability != "reliable")
+      throw Error("~image_reliability must be best_effort or reliable, got '" + reliability + "'");
+    const dds::Profile images = reliability == "reliable" ? dds::Profile::Default : dds::Profile::SensorData;
     colour_ = std::make_unique<dds::Reader<Image>>(
-        p_, rt("color/image_raw"), sensor_msgs_msg_dds__Image__desc, dds::Profile::SensorData, depth,
+        p_, rt("color/image_raw"), sensor_msgs_msg_dds__Image__desc, images, depth,
         [this](std::shared_ptr<const Image> m, const dds_sample_info_t&) { node_->onColour(ros2::imageView(m)); });
     depth_ = std::make_unique<dds::Reader<Image>>(
-        p_, rt("depth/image_raw"), sensor_msgs_msg_dds__Image__desc, dds::Profile::SensorData, depth,
+        p_, rt("depth/image_raw"), sensor_msgs_msg_dds__Image__desc, images, depth,
         [this](std::shared_ptr<const Image> m, const dds_sample_info_t&) { node_->onDepth(ros2::imageView(m)); });
     info_ = std::make_unique<dds::Reader<CameraInfo>>(
-        p_, rt("color/camera_info"), sensor_msgs_msg_dds__CameraInfo__desc, dds::Profile::SensorData, depth,
+        p_, rt("color/camera_info"), sensor_msgs_msg_dds__CameraInfo__desc, images, depth,
         [this](std::shared_ptr<const CameraInfo> m, const dds_sample_info_t&) { node_->onInfo(ros2::cameraInfo(*m)); });
     desired_ = std::make_unique<dds::Reader<Image>>(p_, rt("desired/image"), sensor_msgs_msg_dds__Image__desc,
                                                     dds::Profile::Latched, 1,

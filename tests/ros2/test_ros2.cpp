@@ -524,5 +524,93 @@ TEST_F(Ros2NodeTest, WatchdogZeroesTheTwistWhenTheCameraStops) {
   EXPECT_TRUE(got_.twists.back().twist.isZero(0));
 }
 
+// --- the DDS sim camera node and the DDS servo node in lock-step ----------------------------------------------
+
+// (a) Lock-step over DDS ends like `artvs sim` on the same pose and clock, as tests/ros/test_ros_nodes.cpp's
+// LockStep*EndsLikeArtvsSim do over ROS 1, at the benchmark's full size: the alignment roll applied instantly as the
+// simulator does, no ramp-in and the simulator's per-component clip as the only limit; the desired image comes
+// without depth, so both sides name the alignment without the rectification. A full-size frame (4.7 MB colour,
+// 6.2 MB depth) is one burst of fragments that overflows a socket buffer of the kernel's default; best-effort image
+// readers would lose nearly every frame, so the servo node's readers are reliable here (~image_reliability) and
+// take the lost fragments again from the camera's reliable writers.
+void expectLockStepEndsLikeArtvsSim(const std::string& method, int index, int slot) {
+  testing::useLoopbackDds(slot);
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("artvs_ros2_lockstep_" + method + std::to_string(index) + "_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string result = (dir / "result.json").string();
+  std::filesystem::remove(result);
+  std::vector<std::string> servo_argv = {binary("artvs_ros2_servo_node"), "--ros-args"};
+  const std::vector<std::string> servo_params = {"autostart:=true",
+                                                 "method:=" + method,
+                                                 "index:=" + std::to_string(index),
+                                                 "external_alignment:=true",
+                                                 "limits/ramp_in_s:=0",
+                                                 "limits/max_linear:=1.0",
+                                                 "limits/max_angular:=1.0",
+                                                 "alignment:=fine-1024-rescored",
+                                                 "image_reliability:=reliable"};
+  for (const std::string& p : servo_params) servo_argv.insert(servo_argv.end(), {"-p", p});
+  // The servo node's ~/cmd_vel, ~/alignment_roll and ~/state are the camera's cmd_vel, alignment_roll, servo_state.
+  const std::vector<std::string> sim_argv = {binary("artvs_ros2_sim_camera_node"),
+                                             "--ros-args",
+                                             "-p",
+                                             "index:=" + std::to_string(index),
+                                             "-p",
+                                             "instant_alignment:=true",
+                                             "-p",
+                                             "result:=" + result,
+                                             "-r",
+                                             "cmd_vel:=/artvs_servo_node/cmd_vel",
+                                             "-r",
+                                             "alignment_roll:=/artvs_servo_node/alignment_roll",
+                                             "-r",
+                                             "servo_state:=/artvs_servo_node/state"};
+  int rc = -1;
+  {
+    ChildProcess servo(servo_argv, (dir / "servo.log").string());
+    ChildProcess sim(sim_argv, (dir / "sim.log").string());
+    rc = sim.wait(600);
+    servo.stop();
+    sim.stop();
+  }
+  const auto logs = [&] {
+    std::stringstream s;
+    s << "servo log:\n"
+      << std::ifstream(dir / "servo.log").rdbuf() << "\nsim log:\n"
+      << std::ifstream(dir / "sim.log").rdbuf();
+    return s.str();
+  };
+  ASSERT_EQ(rc, 0) << "sim camera node did not end well in time; logs in " << dir << "\n" << logs();
+  std::ifstream f(result);
+  ASSERT_TRUE(f) << "no result record in " << dir << "\n" << logs();
+  const nlohmann::json got = nlohmann::json::parse(f);
+  SimRunConfig config =
+      simRunConfigFrom({{"method", method}, {"index", std::to_string(index)}, {"alignment", "fine-1024-rescored"}});
+  const TrialResult expected = SimTrials(config).run(index);
+  SCOPED_TRACE(method + " pose " + std::to_string(index) + ": " + got.dump());
+  std::printf("lock-step over DDS, %s pose %d: %d iterations, %.4f cm (artvs sim: %d, %.4f cm), %.1f s\n",
+              method.c_str(), index, got["iterations"].get<int>(), got["et_cm"].get<double>(), expected.iterations,
+              expected.et_cm, got["wall_s"].get<double>());
+  EXPECT_EQ(got["converged"].get<bool>(), expected.converged);
+  EXPECT_NEAR(got["iterations"].get<int>(), expected.iterations, 3);
+  EXPECT_NEAR(got["et_cm"].get<double>(), expected.et_cm, 0.1 * expected.et_cm + 1e-6);
+  EXPECT_NEAR(got["er_deg"].get<double>(), expected.er_deg, 0.1 * expected.er_deg + 1e-6);
+  if (expected.ideal_rotation_deg >= 0) {
+    EXPECT_NEAR(got["rotation_deg"].get<double>(), expected.rotation_deg, 1e-6);
+  }
+  if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
+}
+
+TEST(Ros2Slow, LockStepOrbOverDdsEndsLikeArtvsSim) {
+  expectLockStepEndsLikeArtvsSim("orb", 0, 98);
+  expectLockStepEndsLikeArtvsSim("orb", 5, 98);
+}
+
+TEST(Ros2Slow, LockStepBuiltinArtvsOverDdsEndsLikeArtvsSim) {
+  expectLockStepEndsLikeArtvsSim("artvs", 0, 99);
+  expectLockStepEndsLikeArtvsSim("artvs", 5, 99);
+}
+
 }  // namespace
 }  // namespace artvs
