@@ -8,6 +8,8 @@
 #include <fstream>
 #include <mutex>
 
+#include <nlohmann/json.hpp>
+
 #include "artvs/live/twist_frame.h"
 #include "artvs/node/servo_core.h"
 #include "child_process.h"
@@ -146,6 +148,90 @@ TEST(Ros2MoveitServo, ToolFrameStreamAtItsRateAndZeroOnEveryFault) {
     EXPECT_TRUE(got.back().twist.twist.isZero(0));
   }
   if (HasFailure()) std::cerr << std::ifstream(dir / "relay.log").rdbuf();
+  std::filesystem::remove_all(dir);
+}
+
+// docs/ros2.md's two commands for the reference robot, as typed (configs/ros2/ur_realsense.yaml, RealSense's topic
+// names remapped): both programs start on the file, the servo node takes frames on the remapped topics, and the
+// output relays its twist to MoveIt Servo's topic in tool0.
+TEST(Ros2MoveitServo, TheDocsCommandsForTheReferenceRobotRunAsTyped) {
+  testing::useLoopbackDds(12);
+  const auto dir = std::filesystem::temp_directory_path() / ("artvs_ur_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string bin = std::string(ARTVS_BINARY_DIR) + "/bin/";
+  const std::string params = std::string(ARTVS_SOURCE_DIR) + "/configs/ros2/ur_realsense.yaml";
+  ChildProcess servo({bin + "artvs_ros2_servo_node", "--ros-args", "--params-file", params, "-r",
+                      "color/image_raw:=/camera/camera/color/image_raw", "-r",
+                      "depth/image_raw:=/camera/camera/aligned_depth_to_color/image_raw", "-r",
+                      "color/camera_info:=/camera/camera/color/camera_info"},
+                     (dir / "servo.log").string());
+  ChildProcess relay({bin + "artvs_ros2_moveit_servo_output", "--ros-args", "--params-file", params, "-r",
+                      "cmd_vel:=/artvs_servo_node/cmd_vel"},
+                     (dir / "relay.log").string());
+  dds::Participant peer("artvs_test_robot");
+  std::mutex m;
+  std::vector<node::TwistMessage> out;
+  std::vector<std::string> faults;
+  dds::Reader<ros2::TwistStamped> moveit(peer, "rt/servo_node/delta_twist_cmds",
+                                         geometry_msgs_msg_dds__TwistStamped__desc, dds::Profile::Default, 10,
+                                         [&](std::shared_ptr<const ros2::TwistStamped> t, const dds_sample_info_t&) {
+                                           std::lock_guard<std::mutex> l(m);
+                                           out.push_back(ros2::twistOf(*t));
+                                         });
+  dds::Reader<ros2::String> state(peer, "rt/artvs_servo_node/state", std_msgs_msg_dds__String__desc,
+                                  dds::Profile::Latched, 10,
+                                  [&](std::shared_ptr<const ros2::String> s, const dds_sample_info_t&) {
+                                    std::lock_guard<std::mutex> l(m);
+                                    faults.push_back(nlohmann::json::parse(s->data).value("fault", ""));
+                                  });
+  dds::Writer<ros2::Image> colour(peer, "rt/camera/camera/color/image_raw", sensor_msgs_msg_dds__Image__desc,
+                                  dds::Profile::Default, 1);
+  dds::Writer<ros2::Image> depth(peer, "rt/camera/camera/aligned_depth_to_color/image_raw",
+                                 sensor_msgs_msg_dds__Image__desc, dds::Profile::Default, 1);
+  dds::Writer<ros2::CameraInfo> info(peer, "rt/camera/camera/color/camera_info", sensor_msgs_msg_dds__CameraInfo__desc,
+                                     dds::Profile::Default, 1);
+  dds::Writer<ros2::TFMessage> tf_static(peer, "rt/tf_static", tf2_msgs_msg_dds__TFMessage__desc, dds::Profile::Latched,
+                                         1);
+  geometry_msgs_msg_dds__TransformStamped_ t =
+      transformStamped("tool0", "camera_color_optical_frame", Pose::Identity());
+  tf_static.write(ros2::TFMessage{{1, 1, &t, false}});
+  ASSERT_TRUE(waitFor(20, [&] { return colour.matched() > 0 && depth.matched() > 0 && info.matched() > 0; }))
+      << "the servo node does not read the remapped RealSense topics";
+  // A frame on RealSense's topics: the file gives no goal image, so the node answers with that fault (it ran it).
+  node::StampNs stamp = node::systemNow();
+  EXPECT_TRUE(waitFor(10, [&] {
+    stamp = std::max(stamp + 1000000, node::systemNow());  // fresh: the file's max_stamp_age is 0.3 s
+    const node::Header h{stamp, "camera_color_optical_frame"};
+    ros2::CameraInfoStorage k;
+    ros2::fillCameraInfo({h, 60, 80, {80, 0, 40, 0, 80, 30, 0, 0, 1}}, k);
+    const node::ImageMessage c = node::imageMessage(cv::Mat(60, 80, CV_8UC3, cv::Scalar(1, 2, 3)), h);
+    const node::ImageMessage d = node::imageMessage(cv::Mat(60, 80, CV_32F, cv::Scalar(0.5)), h);
+    info.write(k.msg);
+    depth.write(ros2::imageStruct(d));
+    colour.write(ros2::imageStruct(c));
+    return waitFor(0.3, [&] {
+      std::lock_guard<std::mutex> l(m);
+      return std::find(faults.begin(), faults.end(), "no_desired_image") != faults.end();
+    });
+  }));
+  // The servo node's command, as the output relays it to MoveIt Servo.
+  dds::Writer<ros2::TwistStamped> cmd(peer, "rt/artvs_servo_node/cmd_vel", geometry_msgs_msg_dds__TwistStamped__desc,
+                                      dds::Profile::Default, 10);
+  Twist v = Twist::Zero();
+  v[0] = 0.01;
+  EXPECT_TRUE(waitFor(10, [&] {
+    cmd.write(ros2::twistStruct({{node::systemNow(), "camera_color_optical_frame"}, v}));
+    return waitFor(0.3, [&] {
+      std::lock_guard<std::mutex> l(m);
+      return !out.empty() && out.back().header.frame_id == "tool0" && out.back().twist[0] == 0.01;
+    });
+  }));
+  EXPECT_TRUE(servo.running());
+  EXPECT_TRUE(relay.running());
+  if (HasFailure()) {
+    for (const std::string& f : faults) std::cerr << "servo state fault: " << f << '\n';
+    std::cerr << std::ifstream(dir / "servo.log").rdbuf() << '\n' << std::ifstream(dir / "relay.log").rdbuf() << '\n';
+  }
   std::filesystem::remove_all(dir);
 }
 
