@@ -46,7 +46,7 @@ asan: deps
 lint: deps
 	@git ls-files '*.cpp' '*.h' | xargs clang-format --dry-run --Werror
 	@cppcheck --quiet --error-exitcode=1 --inline-suppr --enable=warning,performance,portability --std=c++20 \
-	  --language=c++ -I src --suppress=missingIncludeSystem src apps ros/src
+	  --language=c++ -I src --suppress=missingIncludeSystem src apps ros/src ros2/src
 
 fuzz: deps
 	@./scripts/run-fuzz.sh

@@ -249,6 +249,7 @@ class McapParser {
         if (!progress) break;
       }
       return finish(ret == 0 && src.pos == in_size);
+      // cppcheck-suppress missingReturn ; the block ends in return (cppcheck 2.10 misreads it)
     }
 #endif
 #ifdef ARTVS_MCAP_LZ4
@@ -269,6 +270,7 @@ class McapParser {
         if (dst_size == 0 && src_size == 0) break;
       }
       return finish(hint == 0 && consumed == in_size);
+      // cppcheck-suppress missingReturn ; the block ends in return (cppcheck 2.10 misreads it)
     }
 #endif
     (void)in;
