@@ -32,14 +32,15 @@ bench: build
 # packaging and the scripts (Install: a consumer built without the sanitizer runtime cannot link the instrumented
 # libraries; Campaign: Slurm and shell around the same artvs sim the unit tests cover; Ros: node processes on
 # Debian's uninstrumented ROS libraries, whose exit-time allocations LeakSanitizer would report; src/artvs/live,
-# the loop those nodes wrap, runs here; Ros2Node: the DDS node as a process, on Debian's uninstrumented Cyclone DDS, whose
-# CDR parsing Ros2Cdr covers here). -O1 -g1 (line tables, enough
-# for the sanitizers' stack traces): GCC 12 compiles Eigen-heavy files under UBSan 2-2.5x slower at -O2 -g.
+# the loop those nodes wrap, runs here; the ROS 2 suites that start DDS participants, on Debian's uninstrumented
+# Cyclone DDS and Fast DDS: their CDR parsing (Ros2Cdr) and the rosbag2 replay (Ros2Bag) run here, and the fuzz run
+# covers both). -O1 -g1 (line tables, enough for the sanitizers' stack traces): GCC 12 compiles Eigen-heavy files
+# under UBSan 2-2.5x slower at -O2 -g.
 asan: deps
 	@test -f build-asan/build.ninja || cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DARTVS_SANITIZE=ON -DARTVS_BUILD_BENCH=OFF
 	@cmake --build build-asan -j $(JOBS)
-	@cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS) -E "Slow\.|^Install\.|^Campaign\.|^Ros\.|^Ros2Node|^Ros2Args"
+	@cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS) -E "Slow\.|^Install\.|^Campaign\.|^Ros\.|^Ros2(Node|Args|MoveitServo|FastDds|Security)\."
 
 # Layout (.clang-format) and static analysis (cppcheck) of the library and the CLI; CI runs it first. Findings are
 # fixed, or suppressed inline with the reason beside them.
