@@ -29,6 +29,8 @@ node::TwistMessage twistOf(const TwistStamped& msg);
 // Structs that point into `m` / `frame_id` (which must outlive the write).
 Image imageStruct(const node::ImageMessage& m);
 TwistStamped twistStruct(const node::TwistMessage& t);
+Image imageStruct(const node::ImageMessage&& m) = delete;  // the struct would point into a dead temporary
+TwistStamped twistStruct(const node::TwistMessage&& t) = delete;
 // Camera info for intrinsics k at an image size; d, r, p as a pinhole camera without distortion gives them.
 struct CameraInfoStorage {
   std::string frame_id, model = "plumb_bob";

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstring>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -36,6 +37,12 @@ using testing::waitFor;
 std::vector<uint8_t> readBytes(const std::filesystem::path& p) {
   std::ifstream f(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(f), {}};
+}
+
+cv::Mat texture(int w, int h) {
+  cv::Mat m(h, w, CV_8UC3);
+  cv::randu(m, cv::Scalar::all(0), cv::Scalar::all(255));
+  return m;
 }
 
 // Bodies equal after the 2-byte encapsulation kind, trailing padding aside (design/ROS2.md).
@@ -131,7 +138,8 @@ TEST(Ros2Cdr, MalformedSamplesAreRefused) {
   absurd[data_len_at + 3] = 0x7f;                    // 2 GB of pixels announced
   EXPECT_FALSE(dds::deserialize(absurd.data(), absurd.size(), sensor_msgs_msg_dds__Image__desc));
   // A TwistStamped's bytes are not a CameraInfo.
-  const ros2::TwistStamped t = ros2::twistStruct({{1, "tool0"}, Twist::Ones()});
+  const node::TwistMessage tm{{1, "tool0"}, Twist::Ones()};
+  const ros2::TwistStamped t = ros2::twistStruct(tm);
   const auto tb = dds::serialize(&t, geometry_msgs_msg_dds__TwistStamped__desc);
   EXPECT_FALSE(dds::deserialize(tb.data(), tb.size(), sensor_msgs_msg_dds__CameraInfo__desc));
 }
@@ -212,8 +220,9 @@ TEST(Ros2Cdr, IndependentEncoderReadsOurBytesAndWeReadItsBytes) {
   }
   const std::string tmp = (std::filesystem::temp_directory_path() / ("artvs_cdr_" + std::to_string(getpid()))).string();
   // Ours -> theirs.
-  const ros2::TwistStamped t = ros2::twistStruct(
-      {{1798000000123456789LL, "tool0"}, (Twist() << 0.01, -0.02, 0.03, -0.004, 0.005, -0.006).finished()});
+  const node::TwistMessage tm{{1798000000123456789LL, "tool0"},
+                              (Twist() << 0.01, -0.02, 0.03, -0.004, 0.005, -0.006).finished()};
+  const ros2::TwistStamped t = ros2::twistStruct(tm);
   const nlohmann::json tj =
       npmDecode("geometry_msgs/msg/TwistStamped", dds::serialize(&t, geometry_msgs_msg_dds__TwistStamped__desc), tmp);
   ASSERT_FALSE(tj.is_null());
@@ -245,6 +254,85 @@ TEST(Ros2Cdr, IndependentEncoderReadsOurBytesAndWeReadItsBytes) {
   ASSERT_TRUE(img);
   EXPECT_EQ(ros2::stampOf(img->header.stamp), 3000000004LL);
   EXPECT_EQ(node::colourImage(ros2::imageView(img)).at<cv::Vec3b>(0, 1), cv::Vec3b(9, 9, 9));
+}
+
+// Every type we read or write, both ways through the independent codec: our bytes decoded by it and encoded again
+// are our bytes (modulo trailing padding), and we read its bytes back to the same sample. Services: the body after
+// rmw_cyclonedds_cpp's 16-byte request header.
+TEST(Ros2Cdr, EveryTypeRoundTripsThroughTheIndependentCodec) {
+  if (!haveNpmReference()) {
+    if (test::runningInCi()) FAIL() << "the npm reference encoder is missing under CI=true";
+    GTEST_SKIP() << "SKIPPED: tests/ros2/cdr_reference/node_modules missing (scripts/install-deps.sh installs it)";
+  }
+  const std::string tmp = (std::filesystem::temp_directory_path() / ("artvs_rt_" + std::to_string(getpid()))).string();
+  const node::Header h{1798000001000000500LL, "camera_color_optical_frame"};
+  const node::ImageMessage image = node::imageMessage(texture(5, 3), h);
+  const node::ImageMessage depth = node::imageMessage(cv::Mat(2, 4, CV_32F, cv::Scalar(0.75)), h);
+  ros2::CameraInfoStorage info;
+  ros2::fillCameraInfo({h, 1080, 1440, {1200.5, 0, 720.25, 0, 1201.5, 540.75, 0, 0, 1}}, info);
+  const node::TwistMessage twist_message{h, (Twist() << 0.1, -0.2, 0.3, -0.04, 0.05, -0.06).finished()};
+  const ros2::TwistStamped twist = ros2::twistStruct(twist_message);  // points into twist_message
+  ros2::String text{const_cast<char*>("{\"state\":\"servoing\",\"mean_px\":1.5}")};
+  ros2::Float64 value{-0.7853981633974483};
+  geometry_msgs_msg_dds__TransformStamped_ chain[2] = {};
+  chain[0].header.frame_id = const_cast<char*>("tool0");
+  chain[0].child_frame_id = const_cast<char*>("camera_link");
+  chain[0].transform.translation = {0, 0, 0.1};
+  chain[0].transform.rotation = {0, 0, 0, 1};
+  chain[1].header.frame_id = const_cast<char*>("camera_link");
+  chain[1].child_frame_id = const_cast<char*>("camera_color_optical_frame");
+  chain[1].transform.rotation = {-0.5, 0.5, -0.5, 0.5};
+  ros2::TFMessage tf{{2, 2, chain, false}};
+  rmw_dds_common_msg_dds__Gid_ gids[2] = {};
+  for (int i = 0; i < 16; ++i)
+    gids[0].data[i] = static_cast<uint8_t>(i), gids[1].data[i] = static_cast<uint8_t>(200 + i);
+  rmw_dds_common_msg_dds__NodeEntitiesInfo_ node_info{};
+  std::strcpy(node_info.node_namespace, "/");
+  std::strcpy(node_info.node_name, "artvs_servo_node");
+  node_info.reader_gid_seq = {1, 1, &gids[0], false};
+  node_info.writer_gid_seq = {2, 2, gids, false};
+  rmw_dds_common_msg_dds__ParticipantEntitiesInfo_ graph{};
+  graph.gid = gids[1];
+  graph.node_entities_info_seq = {1, 1, &node_info, false};
+  std_srvs_srv_dds__Trigger_Request_ request{7, 8, 0};
+  std_srvs_srv_dds__Trigger_Response_ response{7, 8, true, const_cast<char*>("start: ok")};
+  const ros2::Image image_struct = ros2::imageStruct(image), depth_struct = ros2::imageStruct(depth);
+  struct Case {
+    const char* type;
+    const void* sample;
+    const dds_topic_descriptor_t* desc;
+    size_t header;  // bytes of rmw_cyclonedds_cpp's request header before the body
+  };
+  const std::vector<Case> cases = {
+      {"sensor_msgs/msg/Image", &image_struct, &sensor_msgs_msg_dds__Image__desc, 0},
+      {"sensor_msgs/msg/Image", &depth_struct, &sensor_msgs_msg_dds__Image__desc, 0},
+      {"sensor_msgs/msg/CameraInfo", &info.msg, &sensor_msgs_msg_dds__CameraInfo__desc, 0},
+      {"geometry_msgs/msg/TwistStamped", &twist, &geometry_msgs_msg_dds__TwistStamped__desc, 0},
+      {"std_msgs/msg/String", &text, &std_msgs_msg_dds__String__desc, 0},
+      {"std_msgs/msg/Float64", &value, &std_msgs_msg_dds__Float64__desc, 0},
+      {"tf2_msgs/msg/TFMessage", &tf, &tf2_msgs_msg_dds__TFMessage__desc, 0},
+      {"rmw_dds_common/msg/ParticipantEntitiesInfo", &graph, &rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc, 0},
+      {"std_srvs/srv/Trigger_Request", &request, &std_srvs_srv_dds__Trigger_Request__desc, 16},
+      {"std_srvs/srv/Trigger_Response", &response, &std_srvs_srv_dds__Trigger_Response__desc, 16},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.type);
+    const std::vector<uint8_t> ours = dds::serialize(c.sample, *c.desc);
+    std::vector<uint8_t> body(ours.begin(), ours.begin() + 4);  // the encapsulation, then the body alone
+    body.insert(body.end(), ours.begin() + 4 + static_cast<long>(c.header), ours.end());
+    const nlohmann::json decoded = npmDecode(c.type, body, tmp);
+    ASSERT_FALSE(decoded.is_null());
+    const std::vector<uint8_t> theirs = npmEncode(c.type, decoded, tmp);
+    ASSERT_FALSE(theirs.empty());
+    expectSameBody(ours, theirs, c.header);
+    // Their bytes, read by us (the request header put back), serialise to ours.
+    std::vector<uint8_t> with_header(theirs.begin(), theirs.begin() + 4);
+    with_header.insert(with_header.end(), ours.begin() + 4, ours.begin() + 4 + static_cast<long>(c.header));
+    with_header.insert(with_header.end(), theirs.begin() + 4, theirs.end());
+    const std::shared_ptr<void> back = dds::deserialize(with_header.data(), with_header.size(), *c.desc);
+    ASSERT_TRUE(back);
+    expectSameBody(dds::serialize(back.get(), *c.desc), ours);
+  }
 }
 
 // --- the DDS servo node as a process -------------------------------------------------------------------------
@@ -347,12 +435,6 @@ class Ros2NodeTest : public ::testing::Test {
   std::unique_ptr<dds::Reader<rmw_dds_common_msg_dds__ParticipantEntitiesInfo_>> graph_;
   std::vector<std::unique_ptr<ChildProcess>> children_;
 };
-
-cv::Mat texture(int w, int h) {
-  cv::Mat m(h, w, CV_8UC3);
-  cv::randu(m, cv::Scalar::all(0), cv::Scalar::all(255));
-  return m;
-}
 
 TEST_F(Ros2NodeTest, NodeIsInTheRosGraphAndAnswersCycloneServiceCalls) {
   startServo({"method:=orb"});

@@ -79,7 +79,8 @@ TEST(Ros2MoveitServo, ToolFrameStreamAtItsRateAndZeroOnEveryFault) {
   v[3] = 0.2;  // about the camera's x axis
   const Twist expected = twistInFrame(v, link * optical);
   const auto send = [&](const Twist& t) {
-    cmd.write(ros2::twistStruct({{node::systemNow(), "camera_color_optical_frame"}, t}));
+    const node::TwistMessage command{{node::systemNow(), "camera_color_optical_frame"}, t};
+    cmd.write(ros2::twistStruct(command));
   };
   // The servo node's ~10 Hz commands for 1.5 s; the relay's stream is measured over the last second.
   const double t0 = wallNow();
@@ -220,7 +221,8 @@ TEST(Ros2MoveitServo, TheDocsCommandsForTheReferenceRobotRunAsTyped) {
   Twist v = Twist::Zero();
   v[0] = 0.01;
   EXPECT_TRUE(waitFor(10, [&] {
-    cmd.write(ros2::twistStruct({{node::systemNow(), "camera_color_optical_frame"}, v}));
+    const node::TwistMessage command{{node::systemNow(), "camera_color_optical_frame"}, v};
+    cmd.write(ros2::twistStruct(command));
     return waitFor(0.3, [&] {
       std::lock_guard<std::mutex> l(m);
       return !out.empty() && out.back().header.frame_id == "tool0" && out.back().twist[0] == 0.01;
