@@ -15,20 +15,12 @@
 #include <nlohmann/json.hpp>
 
 #include "ros_harness.h"
+#include "stats.h"
 
 namespace {
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))];
-}
+using artvs::testing::median;
+using artvs::testing::percentile;
 
 }  // namespace
 

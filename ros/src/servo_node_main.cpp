@@ -4,7 +4,6 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
-#include <cstring>
 #include <fstream>
 #include <string>
 
@@ -22,28 +21,13 @@ namespace {
 std::atomic<bool> g_stop{false};
 void onSignal(int) { g_stop = true; }
 
-std::string argument(int argc, char** argv, const char* name, const std::string& fallback) {
-  for (int i = 1; i + 1 < argc; ++i)
-    if (std::strcmp(argv[i], name) == 0) return argv[i + 1];
-  return fallback;
-}
-
-bool hasArgument(int argc, char** argv, const char* name) {
-  for (int i = 1; i < argc; ++i)
-    if (std::strcmp(argv[i], name) == 0) return true;
-  return false;
-}
-
 int replay(int argc, char** argv) {
   namespace ros_io = artvs::ros_io;
   using Kind = artvs::node::ReplayTopics::Kind;
-  const std::string bag_path = argument(argc, argv, "--bag", ""), out_path = argument(argc, argv, "--out", "");
-  artvs::node::ReplayTopics topics;
-  topics.colour = argument(argc, argv, "--colour", topics.colour);
-  topics.depth = argument(argc, argv, "--depth", topics.depth);
-  topics.info = argument(argc, argv, "--info", topics.info);
-  topics.desired = argument(argc, argv, "--desired", topics.desired);
-  if (out_path.empty()) throw artvs::Error("--bag needs --out FILE (the replayed twists, JSON lines)");
+  const artvs::node::ReplayArguments args = artvs::node::replayArguments(argc, argv);
+  const std::string& bag_path = args.bag;
+  const std::string& out_path = args.out;
+  const artvs::node::ReplayTopics& topics = args.topics;
   ros::Time::init();
   artvs::node::ServoCore core(ros_io::argumentParams(argc, argv));
   rosbag::Bag bag;
@@ -81,7 +65,7 @@ int replay(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   try {
-    if (hasArgument(argc, argv, "--bag")) return replay(argc, argv);
+    if (artvs::node::wantsReplay(argc, argv)) return replay(argc, argv);
     // Our own SIGINT handling: the node must still publish its last zero twist after Ctrl-C.
     ros::init(argc, argv, "artvs_servo_node", ros::init_options::NoSigintHandler);
     std::signal(SIGINT, onSignal);

@@ -8,7 +8,6 @@
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
-#include <cstring>
 #include <deque>
 #include <fstream>
 #include <thread>
@@ -179,20 +178,6 @@ class Ros2ServoNode : public node::ServoNodeOutputs {
   std::thread worker_;
 };
 
-std::string argument(int argc, char** argv, const char* name, const std::string& fallback) {
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::strcmp(argv[i], "--ros-args") == 0) break;
-    if (std::strcmp(argv[i], name) == 0) return argv[i + 1];
-  }
-  return fallback;
-}
-
-bool hasArgument(int argc, char** argv, const char* name) {
-  for (int i = 1; i < argc && std::strcmp(argv[i], "--ros-args") != 0; ++i)
-    if (std::strcmp(argv[i], name) == 0) return true;
-  return false;
-}
-
 // A recorded message as the ROS 2 type it must be: an Error naming the message when it is not.
 template <typename T>
 std::shared_ptr<const T> decode(const ros2::BagMessage& m, const dds_topic_descriptor_t& desc, const char* type) {
@@ -207,14 +192,10 @@ std::shared_ptr<const T> decode(const ros2::BagMessage& m, const dds_topic_descr
 
 int replay(int argc, char** argv) {
   using Kind = node::ReplayTopics::Kind;
-  const std::string bag_path = argument(argc, argv, "--bag", ""), out_path = argument(argc, argv, "--out", "");
-  node::ReplayTopics topics;
-  topics.colour = argument(argc, argv, "--colour", topics.colour);
-  topics.depth = argument(argc, argv, "--depth", topics.depth);
-  topics.info = argument(argc, argv, "--info", topics.info);
-  topics.desired = argument(argc, argv, "--desired", topics.desired);
-  if (bag_path.empty()) throw Error("--bag needs a recording (.db3, .mcap or a rosbag2 folder)");
-  if (out_path.empty()) throw Error("--bag needs --out FILE (the replayed twists, JSON lines)");
+  const node::ReplayArguments replay_args = node::replayArguments(argc, argv);
+  const std::string& bag_path = replay_args.bag;
+  const std::string& out_path = replay_args.out;
+  const node::ReplayTopics& topics = replay_args.topics;
   const ros2::RosArgs args = ros2::parseRosArgs(argc, argv, "artvs_servo_node");
   node::ServoCore core(args.params);
   const std::vector<ros2::BagMessage> messages = ros2::readBag(bag_path);
@@ -251,7 +232,7 @@ int replay(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   try {
-    if (hasArgument(argc, argv, "--bag")) return replay(argc, argv);
+    if (node::wantsReplay(argc, argv)) return replay(argc, argv);
     const ros2::RosArgs args = ros2::parseRosArgs(argc, argv, "artvs_servo_node");
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);

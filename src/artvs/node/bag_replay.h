@@ -46,6 +46,16 @@ class BagReplay {
   int frames_ = 0, twists_ = 0;
 };
 
+// The replay's command line, as both nodes take it: `--bag PATH --out FILE [--colour T] [--depth T] [--info T]
+// [--desired T]` (before any `--ros-args`). Error when the recording or the output is not named.
+struct ReplayArguments {
+  std::string bag, out;
+  ReplayTopics topics;
+};
+ReplayArguments replayArguments(int argc, char** argv);
+// Whether `--bag` is on the command line (before any `--ros-args`).
+bool wantsReplay(int argc, char** argv);
+
 // One line of the replay's output, without the newline.
 std::string twistJsonLine(const TwistMessage& twist);
 

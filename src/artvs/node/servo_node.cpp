@@ -47,35 +47,20 @@ void ServoNode::offer(std::optional<SyncedFrame> f) {
   frame_ready_.notify_one();
 }
 
-void ServoNode::onColour(ImageMessage m) {
-  colour_wall_ = wallNow();
+template <typename Message, typename Add>
+void ServoNode::receive(Message m, std::atomic<double>& seen, Add add) {
+  seen = wallNow();  // for the watchdog's diagnosis: which stream stopped
   std::optional<SyncedFrame> f;
   {
     std::lock_guard<std::mutex> lock(sync_mutex_);
-    f = sync_.addColour(std::move(m));
+    f = (sync_.*add)(std::move(m));
   }
   offer(std::move(f));
 }
 
-void ServoNode::onDepth(ImageMessage m) {
-  depth_wall_ = wallNow();
-  std::optional<SyncedFrame> f;
-  {
-    std::lock_guard<std::mutex> lock(sync_mutex_);
-    f = sync_.addDepth(std::move(m));
-  }
-  offer(std::move(f));
-}
-
-void ServoNode::onInfo(CameraInfoMessage m) {
-  info_wall_ = wallNow();
-  std::optional<SyncedFrame> f;
-  {
-    std::lock_guard<std::mutex> lock(sync_mutex_);
-    f = sync_.addInfo(std::move(m));
-  }
-  offer(std::move(f));
-}
+void ServoNode::onColour(ImageMessage m) { receive(std::move(m), colour_wall_, &FrameSync::addColour); }
+void ServoNode::onDepth(ImageMessage m) { receive(std::move(m), depth_wall_, &FrameSync::addDepth); }
+void ServoNode::onInfo(CameraInfoMessage m) { receive(std::move(m), info_wall_, &FrameSync::addInfo); }
 
 void ServoNode::onDesired(const ImageMessage& m) {
   std::lock_guard<std::mutex> core(core_mutex_);

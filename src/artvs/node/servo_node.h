@@ -59,6 +59,8 @@ class ServoNode {
   void watchdogLoop();
   void onFrame(const SyncedFrame& f);
   void offer(std::optional<SyncedFrame> f);
+  template <typename Message, typename Add>
+  void receive(Message m, std::atomic<double>& seen, Add add);
   void publish(const FrameResult& result);         // with publish_mutex_ held
   void publishZeroNow(const std::string& reason);  // with publish_mutex_ held; touches no core_ state
   void raise(const std::string& reason);           // a fault from outside the method thread
