@@ -100,18 +100,24 @@ int main(int argc, char** argv) {
     std::set<long long> stamps;
     int twice = 0;
     for (const auto& s : states) twice += !stamps.insert(s.value("stamp_ns", 0LL)).second;
-    long after_warmup_min = -1, after_warmup_max = -1;
+    // Growth: the last minute's median against the first minute's after warm-up (a frame's 11 MB buffers come and
+    // go, so single samples swing by a frame or two).
+    std::vector<double> first, last;
+    const double end = rss.back().first;
+    for (const auto& [t, kb] : rss) {
+      if (t >= 60 && t < 120) first.push_back(static_cast<double>(kb));
+      if (t >= end - 60) last.push_back(static_cast<double>(kb));
+    }
+    long low = -1, high = -1;
     for (const auto& [t, kb] : rss)
-      if (t >= 60) {
-        after_warmup_min = after_warmup_min < 0 ? kb : std::min(after_warmup_min, kb);
-        after_warmup_max = std::max(after_warmup_max, kb);
-      }
-    std::printf("soak %.0f s (1440x1080 bgr8 + 32FC1 depth at 15 Hz), method %s, servo node alive: %s\n",
-                rss.back().first, method.c_str(), servo.running() ? "yes" : "no");
+      if (t >= 60) low = low < 0 ? kb : std::min(low, kb), high = std::max(high, kb);
+    std::printf("soak %.0f s (1440x1080 bgr8 + 32FC1 depth at 15 Hz), method %s, servo node alive: %s\n", end,
+                method.c_str(), servo.running() ? "yes" : "no");
     std::printf("frames served %zu, served twice %d, watchdog zeros %d\n", states.size(), twice, watchdog_zeros);
-    std::printf("resident memory: %ld kB at start, %ld kB at 60 s, %ld kB at the end; growth after warm-up %ld kB\n",
-                rss.front().second, rss.size() > 6 ? rss[6].second : -1, rss.back().second,
-                after_warmup_max - after_warmup_min);
+    std::printf(
+        "resident memory after warm-up (60 s): %ld..%ld kB; median of 60-120 s %.0f kB, of the last minute %.0f kB:"
+        " growth %.0f kB\n",
+        low, high, median(first), median(last), median(last) - median(first));
     return 0;
   }
   std::fprintf(stderr, "bench_ros2_overhead: %d frames at 1440x1080, method %s, camera at 15 Hz\n", frames,
