@@ -1,6 +1,7 @@
 <!-- The simulated loop: the benchmark scene as a ROS camera on a twist-driven robot, and the servo node.
      ROS_PACKAGE_PATH=$PWD/build/ros roslaunch artvs sim_loop.launch method:=orb index:=5
-     mode:=lockstep (deterministic, comparable with `artvs sim`) or free (frames at `rate` on the wall clock). -->
+     mode:=lockstep (deterministic, ends like artvs sim with the same pose and method) or free (frames at `rate` on the
+     wall clock, the robot's limits and ramp-in). -->
 <launch>
   <arg name="method" default="artvs"/>          <!-- artvs | vitvs | orb | sift | akaze -->
   <arg name="backbone" default="builtin"/>      <!-- ViT methods: builtin or a checkpoint folder -->
@@ -34,6 +35,11 @@
     <param name="index" value="$(arg index)"/>    <!-- the trial's sampling seed, as artvs sim -->
     <param name="autostart" value="true"/>
     <param name="external_alignment" value="$(eval mode == 'lockstep')"/>
+    <!-- lock-step is artvs sim over ROS: no ramp-in, and the simulator's per-component clip (1 m/s, 1 rad/s) as the
+         only limit; free-running keeps the robot's defaults (0.1 m/s, 0.5 rad/s, 1 s ramp-in) -->
+    <param name="limits/ramp_in_s" value="0.0" if="$(eval mode == 'lockstep')"/>
+    <param name="limits/max_linear" value="1.0" if="$(eval mode == 'lockstep')"/>
+    <param name="limits/max_angular" value="1.0" if="$(eval mode == 'lockstep')"/>
     <param name="grasp/enabled" value="$(arg grasp)"/>
   </node>
 </launch>

@@ -74,10 +74,10 @@ class RosSimCamera final : public artvs::node::SimCameraTransport {
   bool servoSubscribed() override { return colour_pub_.getNumSubscribers() > 0; }
   bool spinFor(double seconds, const std::function<bool()>& done) override {
     const double until = ros::WallTime::now().toSec() + seconds;
-    while (ros::ok() && ros::WallTime::now().toSec() < until) {
+    do {  // one pass at least: a camera behind its rate still reads the servo
       ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.002));
       if (done()) return true;
-    }
+    } while (ros::ok() && ros::WallTime::now().toSec() < until);
     return done();
   }
   bool ok() override { return ros::ok(); }

@@ -113,7 +113,7 @@ class Ros2SimCamera final : public node::SimCameraTransport {
   bool servoSubscribed() override { return colour_->matched() > 0; }
   bool spinFor(double seconds, const std::function<bool()>& done) override {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (!g_stop && std::chrono::steady_clock::now() < until) {
+    do {  // one pass at least: a camera behind its rate still reads the servo
       std::deque<std::function<void()>> jobs;
       {
         std::unique_lock<std::mutex> lock(mutex_);
@@ -123,7 +123,7 @@ class Ros2SimCamera final : public node::SimCameraTransport {
       for (auto& job : jobs)
         if (camera_) job();
       if (done()) return true;
-    }
+    } while (!g_stop && std::chrono::steady_clock::now() < until);
     return done();
   }
   bool ok() override { return !g_stop; }

@@ -44,6 +44,7 @@ class FakeServo final : public SimCameraTransport {
   std::vector<ImageMessage> desired;
   std::vector<std::string> results, warnings;
   std::deque<std::function<void()>> inbox;
+  bool deadline_first = false;
 
   void publishFrame(const ImageMessage& colour, const ImageMessage& depth, const CameraInfoMessage& info,
                     const Pose& world_from_camera, const std::string& world_frame) override {
@@ -58,6 +59,8 @@ class FakeServo final : public SimCameraTransport {
   bool servoSubscribed() override { return true; }
   bool spinFor(double seconds, const std::function<bool()>& done) override {
     const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+    // As the ROS transports loop: no pass over the callbacks once the time is up (0 s: none at all).
+    if (deadline_first && Clock::now() >= until) return done();
     for (;;) {
       while (!inbox.empty()) {
         const auto message = inbox.front();
@@ -375,6 +378,78 @@ TEST(SimCamera, FreeRunningIntegratesTheLatestTwistOverWallTime) {
   EXPECT_EQ(cv::norm(pixels(closed.depth, CV_16UC1), mm, cv::NORM_INF), 0.0);
   EXPECT_EQ(r["gripper_closed"], true);
   EXPECT_NEAR(r["depth_at_close_m"].get<double>(), view.depth.at<float>(135, 180), 1e-6);
+}
+
+// Free-running: a twist moves the camera from its arrival, not from the frame it answers (the servo's latency is
+// part of the loop, as on a robot): the previous twist runs until the next one arrives. Pure translations along x
+// and y commute, so the two shares of a frame interval read off the motion.
+TEST(SimCamera, FreeRunningExecutesEachTwistFromItsArrival) {
+  Twist v = Twist::Zero(), w = Twist::Zero();
+  v[0] = 0.02;
+  w[1] = 0.03;
+  FakeServo servo;
+  servo.answer = [&](FakeServo& s, const SentFrame& f, size_t n) {
+    if (n == 0) s.reply(f.colour.header.stamp_ns, {}, v);
+    if (n != 1) return;
+    s.inbox.push_back([] { std::this_thread::sleep_for(std::chrono::milliseconds(50)); });  // the servo computes
+    s.reply(f.colour.header.stamp_ns, {}, w);
+  };
+  runTrial(servo, {{"scale", 0.25},
+                   {"mode", "free"},
+                   {"rate", 5.0},
+                   {"judge", false},
+                   {"max_frames", 3},
+                   {"command_timeout", 5.0}});
+  ASSERT_EQ(servo.frames.size(), 3u);
+  const Twist first = logSE3(servo.frames[0].wMc.inverse() * servo.frames[1].wMc);
+  EXPECT_LT(first.tail<5>().cwiseAbs().maxCoeff(), 1e-12) << first.transpose();
+  const Twist second = logSE3(servo.frames[1].wMc.inverse() * servo.frames[2].wMc);
+  const double v_s = second[0] / v[0], w_s = second[1] / w[1];
+  EXPECT_GE(v_s, 0.045) << "the old twist ran until the new one arrived";
+  EXPECT_GT(w_s, 0.05) << "then the new one ran";
+  const double interval = std::chrono::duration<double>(servo.frames[2].sent - servo.frames[1].sent).count();
+  EXPECT_NEAR(v_s + w_s, interval, 0.02);
+  EXPECT_LT(second.tail<4>().cwiseAbs().maxCoeff(), 1e-12) << second.transpose();
+}
+
+// Free-running: a twist runs for ~command_timeout after its arrival and then the robot stops, whatever the frame
+// clock: a servo slower than the timeout moves the camera in steps, never by a stale command.
+TEST(SimCamera, FreeRunningTwistExpiresAfterTheCommandTimeout) {
+  Twist v;
+  v << 0.02, 0.01, -0.03, 0.02, 0.01, -0.04;
+  FakeServo servo;
+  servo.answer = [&](FakeServo& s, const SentFrame& f, size_t n) {
+    s.reply(f.colour.header.stamp_ns, {}, n == 0 ? std::optional<Twist>(v) : std::nullopt);  // then states only
+  };
+  runTrial(servo, {{"scale", 0.25},
+                   {"mode", "free"},
+                   {"rate", 5.0},
+                   {"judge", false},
+                   {"max_frames", 3},
+                   {"command_timeout", 0.05}});
+  ASSERT_EQ(servo.frames.size(), 3u);
+  const Twist moved = logSE3(servo.frames[0].wMc.inverse() * servo.frames[1].wMc);
+  EXPECT_LT((moved - v * 0.05).cwiseAbs().maxCoeff(), 1e-9) << moved.transpose();
+  expectSamePose(servo.frames[2].wMc, servo.frames[1].wMc);
+}
+
+// Free-running behind schedule (frames asked faster than they render, as on a loaded machine): the camera still
+// reads the servo's twists and states between frames, moves, and ends the trial when the servo says so.
+TEST(SimCamera, FreeRunningBehindItsRateStillReadsTheServo) {
+  Twist v = Twist::Zero();
+  v[2] = 0.05;
+  FakeServo servo;
+  servo.deadline_first = true;
+  servo.answer = [&](FakeServo& s, const SentFrame& f, size_t n) {
+    nlohmann::json state = {{"iteration", static_cast<int>(n) + 1}};
+    if (n == 5) state.update({{"state", "converged"}, {"stop_reason", "converged_pixels"}});
+    s.reply(f.colour.header.stamp_ns, state, v);
+  };
+  const nlohmann::json r = runTrial(servo, {{"scale", 0.25}, {"mode", "free"}, {"rate", 1000.0}});
+  EXPECT_EQ(r["stop_reason"], "converged_pixels") << r.dump();
+  EXPECT_LE(servo.frames.size(), 8u);
+  const Twist moved = logSE3(servo.frames.front().wMc.inverse() * servo.frames.back().wMc);
+  EXPECT_GT(moved[2], 0.0) << "the camera executed the twists";
 }
 
 // Parameters the node cannot run with: Error, before anything is published where the check allows it.

@@ -118,6 +118,18 @@ nlohmann::json runOverRos(RosWorld& world, const std::vector<std::string>& servo
   return readResult(result);
 }
 
+// A lock-step record against `artvs sim`'s trial: what README promises (iterations within 3, final errors within
+// 10 %, the same alignment angle).
+void expectEndsLike(const nlohmann::json& got, const TrialResult& expected) {
+  EXPECT_EQ(got["converged"].get<bool>(), expected.converged);
+  EXPECT_NEAR(got["iterations"].get<int>(), expected.iterations, 3);
+  EXPECT_NEAR(got["et_cm"].get<double>(), expected.et_cm, 0.1 * expected.et_cm + 1e-6);
+  EXPECT_NEAR(got["er_deg"].get<double>(), expected.er_deg, 0.1 * expected.er_deg + 1e-6);
+  if (expected.ideal_rotation_deg >= 0) {
+    EXPECT_NEAR(got["rotation_deg"].get<double>(), expected.rotation_deg, 1e-6);
+  }
+}
+
 // (a) Lock-step over ROS ends like `artvs sim` on the same pose and clock (fixed, dt = 1/15 s): the alignment roll
 // applied instantly as the simulator does, no ramp-in and the simulator's per-component clip as the only limit.
 // The node's desired image comes without depth, so its default alignment (fine-1024-rectified on the built-in
@@ -135,14 +147,78 @@ void expectSameAsArtvsSim(const std::string& method, const std::vector<int>& pos
         {"_index:=" + std::to_string(index), "_instant_alignment:=true"}, 600, "pose" + std::to_string(index));
     ASSERT_FALSE(got.is_null()) << "no result record in " << world.dir();
     SCOPED_TRACE(method + " pose " + std::to_string(index) + ": " + got.dump());
-    EXPECT_EQ(got["converged"].get<bool>(), expected.converged);
-    EXPECT_NEAR(got["iterations"].get<int>(), expected.iterations, 3);
-    EXPECT_NEAR(got["et_cm"].get<double>(), expected.et_cm, 0.1 * expected.et_cm + 1e-6);
-    EXPECT_NEAR(got["er_deg"].get<double>(), expected.er_deg, 0.1 * expected.er_deg + 1e-6);
-    if (expected.ideal_rotation_deg >= 0) {
-      EXPECT_NEAR(got["rotation_deg"].get<double>(), expected.rotation_deg, 1e-6);
-    }
+    expectEndsLike(got, expected);
   }
+}
+
+// A command-line tool of ROS 1's (roslaunch, rosservice, rostopic): skipped where it is not installed, failed in CI.
+void requireTool(const std::string& path) {
+  if (!std::filesystem::exists(path)) {
+    if (const char* ci = std::getenv("CI"); ci && std::string(ci) == "true")
+      FAIL() << path << " missing (scripts/install-deps.sh installs it)";
+    GTEST_SKIP() << "SKIPPED: " << path << " is not installed (scripts/install-deps.sh installs it)";
+  }
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// README's simulated loop as typed: `roslaunch artvs sim_loop.launch method:=orb index:=5` with build/ros on
+// ROS_PACKAGE_PATH ends like `artvs sim --index 5 --method orb`. The record is read from the camera node's latched
+// ~trial_result, so the command needs no argument of the test's.
+TEST(RosSlow, ReadmeSimLoopLaunchEndsLikeArtvsSim) {
+  requireRos();
+  requireTool("/usr/bin/roslaunch");
+  RosWorld world("readme_launch");
+  Inbox<std_msgs::String> results(world.nh(), "/artvs_sim_camera_node/trial_result");
+  const TrialResult expected = SimTrials(simRunConfigFrom({{"method", "orb"}, {"index", "5"}})).run(5);
+  setenv("ROS_PACKAGE_PATH", (std::string(ARTVS_BINARY_DIR) + "/ros").c_str(), 1);
+  // roslaunch uses the world's master (ROS_MASTER_URI); the camera node is required, so the launch ends with it.
+  ChildProcess& launch = world.start("/usr/bin/roslaunch", {"artvs", "sim_loop.launch", "method:=orb", "index:=5"});
+  ASSERT_TRUE(waitFor(600, [&] { return results.size() > 0; })) << "no trial result; logs in " << world.dir();
+  EXPECT_EQ(launch.wait(60), 0) << "roslaunch did not end with its required node; log in " << world.dir();
+  const nlohmann::json got = parse(results.last());
+  SCOPED_TRACE(got.dump());
+  EXPECT_EQ(got["mode"].get<std::string>(), "lockstep");
+  expectEndsLike(got, expected);
+}
+
+// README's commands as typed: `rosservice call /artvs_servo_node/start` (and `capture_desired`) answer success,
+// and `rostopic echo -n 1 /artvs_servo_node/cmd_vel` prints the twist the running servo sends.
+TEST(Ros, ReadmeServiceCallAndTopicEcho) {
+  requireRos();
+  requireTool("/usr/bin/rosservice");
+  requireTool("/usr/bin/rostopic");
+  RosWorld world("readme_cli");
+  Inbox<std_msgs::String> states(world.nh(), "/artvs_servo_node/state");
+  world.start("artvs_servo_node", {"_method:=orb", "_index:=0"});
+  world.start("artvs_sim_camera_node",
+              concat({"_index:=0", "_mode:=free", "_rate:=15", "_scale:=0.25", "_judge:=false"}, kSimRemaps));
+  ASSERT_TRUE(waitFor(60,
+                      [&] {
+                        for (const auto& s : states.all())
+                          if (parse(s)["has_desired"].get<bool>()) return true;
+                        return false;
+                      }))
+      << "no servo node with a desired image; logs in " << world.dir();
+  const auto run = [&](const std::vector<std::string>& argv, const std::string& name) {
+    const std::string log = world.dir() + "/" + name + ".txt";
+    ChildProcess tool(argv, log);
+    EXPECT_EQ(tool.wait(60), 0) << name << ": " << slurp(log);
+    return slurp(log);
+  };
+  const std::string started = run({"/usr/bin/rosservice", "call", "/artvs_servo_node/start"}, "start");
+  EXPECT_NE(started.find("success: True"), std::string::npos) << started;
+  const std::string echoed = run({"/usr/bin/rostopic", "echo", "-n", "1", "/artvs_servo_node/cmd_vel"}, "echo");
+  for (const char* field : {"frame_id: \"camera_color_optical_frame\"", "linear:", "angular:", "z:"})
+    EXPECT_NE(echoed.find(field), std::string::npos) << field << " not in: " << echoed;
+  const std::string captured =
+      run({"/usr/bin/rosservice", "call", "/artvs_servo_node/capture_desired"}, "capture_desired");
+  EXPECT_NE(captured.find("success: True"), std::string::npos) << captured;
 }
 
 TEST(RosSlow, LockStepOrbEndsLikeArtvsSim) {
@@ -157,15 +233,34 @@ TEST(RosSlow, LockStepBuiltinArtvsEndsLikeArtvsSim) {
 
 // (a) Free-running: frames at 15 Hz on the wall clock, twists integrated over wall time, the default limits and
 // ramp-in (ORB: built-in ART-VS's first iterations on this pose command up to 0.8 m/s, which the default 0.1 m/s
-// limit slows to no convergence within minutes).
+// limit slows to no convergence within minutes). Poses whose goal needs a roll of 270 (pose 0), 90 (100) and 0 deg
+// (50), at half size; ORB has no alignment, so the law itself turns the camera.
+void expectFreeRunningConverges(const std::vector<int>& poses, double scale) {
+  RosWorld world("free");
+  for (const int index : poses) {
+    const std::string i = std::to_string(index);
+    const nlohmann::json got =
+        runOverRos(world, {"_method:=orb", "_index:=" + i},
+                   {"_index:=" + i, "_mode:=free", "_rate:=15", "_scale:=" + std::to_string(scale)}, 600, "pose" + i);
+    ASSERT_FALSE(got.is_null()) << "no result record in " << world.dir();
+    SCOPED_TRACE("pose " + i + ": " + got.dump());
+    EXPECT_TRUE(got["converged"].get<bool>());
+    EXPECT_LT(got["et_cm"].get<double>(), 1.0);
+    EXPECT_LT(got["er_deg"].get<double>(), 1.0);
+  }
+}
+
 TEST(RosSlow, FreeRunningOrbConverges) {
   requireRos();
-  RosWorld world("free");
-  const nlohmann::json got =
-      runOverRos(world, {"_method:=orb", "_index:=0"}, {"_index:=0", "_mode:=free", "_rate:=15", "_scale:=0.5"}, 600);
-  ASSERT_FALSE(got.is_null());
-  EXPECT_TRUE(got["converged"].get<bool>()) << got.dump();
-  EXPECT_LT(got["et_cm"].get<double>(), 1.0) << got.dump();
+  expectFreeRunningConverges({0, 100, 50}, 0.5);
+}
+
+// Pose 5 (a 270 deg roll, 123 deg off the goal) at full size, as lock-step and artvs sim converge on it. At half
+// size ORB's matches on this pose lead away from the goal in lock-step as well (measured: 326 iterations, 173 cm,
+// diverged): the image size, not the wall clock.
+TEST(RosSlow, FreeRunningOrbConvergesOnPose5AtFullSize) {
+  requireRos();
+  expectFreeRunningConverges({5}, 1.0);
 }
 
 // The alignment roll on a robot: commanded by the servo node as twists about the optical axis and executed by the

@@ -13,6 +13,8 @@ namespace artvs::node {
 
 namespace {
 
+constexpr double kMinSpin = 5e-3;  // s: the shortest wait for callbacks between two free-running frames
+
 // Wall time for durations (the answer's delay, the twist's age, the run's length): steady, whatever the clock does.
 double wallSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -102,6 +104,9 @@ int SimCamera::run() {
 }
 
 void SimCamera::onTwist(const TwistMessage& twist) {
+  // Free-running: the previous command ran until this one arrived, not the new one since the last frame (that would
+  // hide the servo's latency from the loop).
+  if (!c_.lockstep) advanceFree(wallSeconds());
   last_twist_ = twist;
   last_twist_wall_ = wallSeconds();
   have_twist_ = true;
@@ -242,19 +247,29 @@ std::string SimCamera::runLockstep() {
   }
 }
 
+void SimCamera::advanceFree(double now) {
+  // The robot executes the latest command from its arrival until the next one, and no longer than the timeout.
+  if (have_twist_) {
+    const double from = std::max(moved_until_, last_twist_wall_);
+    const double to = std::min(now, last_twist_wall_ + c_.command_timeout);
+    if (to > from) wMc_ = integrateBodyTwist(wMc_, last_twist_.twist, to - from);
+  }
+  moved_until_ = std::max(moved_until_, now);
+}
+
 std::string SimCamera::runFree() {
   const double period = 1.0 / c_.rate;
-  double last = wallSeconds(), next = last;
-  const double give_up = last + 3600;
+  double next = wallSeconds();
+  moved_until_ = next;
+  const double give_up = next + 3600;
   for (;;) {
     if (!transport_.ok()) return "interrupted";
-    transport_.spinFor(std::max(0.0, next - wallSeconds()), [] { return false; });
-    next += period;
+    // At least one pass over the callbacks per frame: a camera behind its schedule (rendering slower than ~rate on a
+    // loaded machine) spun for 0 s, i.e. never read a twist or a state again and stood still for good.
+    transport_.spinFor(std::max(kMinSpin, next - wallSeconds()), [] { return false; });
     const double now = wallSeconds();
-    // The robot executes the latest command until it is older than the command timeout.
-    if (have_twist_ && now - last_twist_wall_ <= c_.command_timeout)
-      wMc_ = integrateBodyTwist(wMc_, last_twist_.twist, now - last);
-    last = now;
+    next = std::max(next + period, now);  // late frames are dropped, not sent in a burst to catch up
+    advanceFree(now);
     applyRoll();
     publishFrame(transport_.now());
     if (!latest_state_.is_null()) {

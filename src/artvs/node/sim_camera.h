@@ -85,6 +85,7 @@ class SimCamera {
   std::string judge(const nlohmann::json& state);
   std::string runLockstep();
   std::string runFree();
+  void advanceFree(double now);  // free mode: moves the camera by the commands executed until `now` (wall seconds)
   int finish(const std::string& end);
 
   SimCameraTransport& transport_;
@@ -98,6 +99,7 @@ class SimCamera {
   RenderedFrame last_frame_;
   TwistMessage last_twist_;
   double last_twist_wall_ = 0, wall_start_ = 0;  // steady-clock seconds
+  double moved_until_ = 0;                       // free mode: the camera pose holds the motion until this time
   bool have_twist_ = false, servo_ready_ = false, gripper_closed_ = false;
   std::optional<double> pending_roll_;
   std::map<StampNs, nlohmann::json> states_;
