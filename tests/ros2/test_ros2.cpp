@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <sstream>
 
@@ -692,6 +693,76 @@ TEST(Ros2Slow, LockStepOrbOverDdsEndsLikeArtvsSim) {
 TEST(Ros2Slow, LockStepBuiltinArtvsOverDdsEndsLikeArtvsSim) {
   expectLockStepEndsLikeArtvsSim("artvs", 0, 99);
   expectLockStepEndsLikeArtvsSim("artvs", 5, 99);
+}
+
+// Free-running over DDS, as tests/ros/test_ros_nodes.cpp's FreeRunningOrbConverges over ROS 1: frames at 15 Hz on
+// the wall clock, twists executed from their arrival, the default limits and ramp-in; poses whose goal needs a roll
+// of 270 (pose 0) and 90 deg (100), at half size. The MoveIt Servo output runs beside it on the servo node's twists:
+// while servoing its stream keeps its rate with fresh stamps, whatever the servo node's own rate.
+TEST(Ros2Slow, FreeRunningOrbConvergesAndTheMoveitStreamKeepsItsRate) {
+  testing::useLoopbackDds(97);
+  dds::Participant peer("artvs_test_robot");
+  std::mutex m;
+  std::vector<std::pair<double, node::StampNs>> stream;  // receive time (steady s), stamp age (ns)
+  dds::Reader<ros2::TwistStamped> moveit(
+      peer, "rt/servo_node/delta_twist_cmds", geometry_msgs_msg_dds__TwistStamped__desc, dds::Profile::Default, 100,
+      [&](std::shared_ptr<const ros2::TwistStamped> t, const dds_sample_info_t&) {
+        const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+        std::lock_guard<std::mutex> l(m);
+        if (!ros2::twistOf(*t).twist.isZero(0))
+          stream.push_back({now, node::systemNow() - ros2::stampOf(t->header.stamp)});
+      });
+  for (const int index : {0, 100}) {
+    const std::string i = std::to_string(index);
+    const auto dir = std::filesystem::temp_directory_path() / ("artvs_ros2_free_" + i + "_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    const std::string result = (dir / "result.json").string();
+    {
+      ChildProcess servo({binary("artvs_ros2_servo_node"), "--ros-args", "-p", "method:=orb", "-p", "index:=" + i, "-p",
+                          "autostart:=true", "-p", "image_reliability:=reliable"},
+                         (dir / "servo.log").string());
+      ChildProcess relay(
+          {binary("artvs_ros2_moveit_servo_output"), "--ros-args", "-r", "cmd_vel:=/artvs_servo_node/cmd_vel", "-p",
+           "camera_to_tool:=[0.0, 0.0, 0.1, 0.0, 0.0, 0.0, 1.0]"},
+          (dir / "relay.log").string());
+      ChildProcess sim(
+          {binary("artvs_ros2_sim_camera_node"), "--ros-args", "-p", "index:=" + i, "-p", "mode:=free", "-p",
+           "rate:=15", "-p", "scale:=0.5", "-p", "result:=" + result, "-r", "cmd_vel:=/artvs_servo_node/cmd_vel", "-r",
+           "alignment_roll:=/artvs_servo_node/alignment_roll", "-r", "servo_state:=/artvs_servo_node/state"},
+          (dir / "sim.log").string());
+      EXPECT_EQ(sim.wait(600), 0) << "logs in " << dir;
+    }
+    std::ifstream f(result);
+    ASSERT_TRUE(f) << "no result record in " << dir;
+    const nlohmann::json got = nlohmann::json::parse(f);
+    SCOPED_TRACE("pose " + i + ": " + got.dump());
+    std::printf("free-running over DDS, ORB pose %d: %s, %d iterations, %.3f cm, %.3f deg, %.0f s\n", index,
+                got["stop_reason"].get<std::string>().c_str(), got["iterations"].get<int>(), got["et_cm"].get<double>(),
+                got["er_deg"].get<double>(), got["wall_s"].get<double>());
+    EXPECT_TRUE(got["converged"].get<bool>());
+    EXPECT_LT(got["et_cm"].get<double>(), 1.0);
+    EXPECT_LT(got["er_deg"].get<double>(), 1.0);
+    if (!HasFailure()) std::filesystem::remove_all(dir);
+  }
+  // The stream while servoing: in each second with commands, close to the relay's 100 Hz, stamps a few ms old.
+  std::lock_guard<std::mutex> l(m);
+  ASSERT_GT(stream.size(), 200u);
+  std::map<long, int> per_second;
+  std::vector<double> ages;
+  for (const auto& [t, age] : stream) {
+    ++per_second[static_cast<long>(t)];
+    ages.push_back(static_cast<double>(age) * 1e-6);
+  }
+  std::vector<double> rates;
+  for (auto it = std::next(per_second.begin()); it != per_second.end() && std::next(it) != per_second.end(); ++it)
+    rates.push_back(it->second);  // whole seconds only (the first and the last are partial)
+  std::sort(rates.begin(), rates.end());
+  std::sort(ages.begin(), ages.end());
+  const double median_rate = rates[rates.size() / 2], p90_age = ages[ages.size() * 9 / 10];
+  std::printf("MoveIt Servo stream while servoing: median %.0f twists/s over %zu s, stamp age p90 %.2f ms\n",
+              median_rate, rates.size(), p90_age);
+  EXPECT_GE(median_rate, 80);
+  EXPECT_LT(p90_age, 20);
 }
 
 }  // namespace
