@@ -7,7 +7,9 @@
 
 #include <bit>
 #include <fstream>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -17,6 +19,9 @@
 #include "artvs/node/bag_replay.h"
 #include "artvs/node/servo_core.h"
 #include "cdr.h"
+#include "child_process.h"
+#include "dds.h"
+#include "dds_harness.h"
 #include "ros2_args.h"
 #include "ros2_convert.h"
 #include "rosbag2_reader.h"
@@ -333,6 +338,94 @@ TEST_F(Ros2Bag, CorruptRecordingsGiveAClearErrorAndANonZeroExit) {
   std::stringstream text;
   text << std::ifstream(log).rdbuf();
   EXPECT_NE(text.str().find("not a valid sensor_msgs/msg/Image"), std::string::npos) << text.str();
+}
+
+// (g) A lock-step run over DDS, recorded off the wire (every colour, depth, camera_info and desired sample as the
+// servo node received it, and the twists it sent), written by both independent writers, replays to the twists of the
+// live run, bit for bit: the recording carries all that the node computed from.
+TEST_F(Ros2Bag, RecordedLockStepRunReplaysToTheLiveTwists) {
+  ARTVS_REQUIRE_WRITERS();
+  testing::useLoopbackDds(71);
+  dds::Participant recorder("artvs_test_recorder");
+  std::mutex m;
+  std::vector<Recorded> recorded;
+  std::vector<std::string> live;
+  const auto record = [&](const char* topic, const char* type, const void* sample, const dds_topic_descriptor_t& d) {
+    std::lock_guard<std::mutex> l(m);
+    recorded.push_back({topic, type, node::systemNow(), dds::serialize(sample, d)});
+  };
+  using ros2::CameraInfo;
+  using ros2::Image;
+  dds::Reader<Image> colour(recorder, "rt/color/image_raw", sensor_msgs_msg_dds__Image__desc, dds::Profile::Default, 50,
+                            [&](std::shared_ptr<const Image> s, const dds_sample_info_t&) {
+                              record("/color/image_raw", "sensor_msgs/msg/Image", s.get(),
+                                     sensor_msgs_msg_dds__Image__desc);
+                            });
+  dds::Reader<Image> depth(recorder, "rt/depth/image_raw", sensor_msgs_msg_dds__Image__desc, dds::Profile::Default, 50,
+                           [&](std::shared_ptr<const Image> s, const dds_sample_info_t&) {
+                             record("/depth/image_raw", "sensor_msgs/msg/Image", s.get(),
+                                    sensor_msgs_msg_dds__Image__desc);
+                           });
+  dds::Reader<CameraInfo> info(
+      recorder, "rt/color/camera_info", sensor_msgs_msg_dds__CameraInfo__desc, dds::Profile::Default, 50,
+      [&](std::shared_ptr<const CameraInfo> s, const dds_sample_info_t&) {
+        record("/color/camera_info", "sensor_msgs/msg/CameraInfo", s.get(), sensor_msgs_msg_dds__CameraInfo__desc);
+      });
+  dds::Reader<Image> desired(recorder, "rt/desired/image", sensor_msgs_msg_dds__Image__desc, dds::Profile::Latched, 1,
+                             [&](std::shared_ptr<const Image> s, const dds_sample_info_t&) {
+                               record("/desired/image", "sensor_msgs/msg/Image", s.get(),
+                                      sensor_msgs_msg_dds__Image__desc);
+                             });
+  dds::Reader<ros2::TwistStamped> twists(recorder, "rt/artvs_servo_node/cmd_vel",
+                                         geometry_msgs_msg_dds__TwistStamped__desc, dds::Profile::Default, 50,
+                                         [&](std::shared_ptr<const ros2::TwistStamped> t, const dds_sample_info_t&) {
+                                           std::lock_guard<std::mutex> l(m);
+                                           live.push_back(node::twistJsonLine(ros2::twistOf(*t)));
+                                         });
+  const std::string bin = std::string(ARTVS_BINARY_DIR) + "/bin/";
+  {
+    testing::ChildProcess servo({bin + "artvs_ros2_servo_node", "--ros-args", "-p", "method:=orb", "-p", "index:=5",
+                                 "-p", "autostart:=true", "-p", "image_reliability:=reliable"},
+                                (dir_ / "servo.log").string());
+    testing::ChildProcess sim(
+        {bin + "artvs_ros2_sim_camera_node", "--ros-args", "-p", "index:=5", "-p", "scale:=0.25", "-p", "judge:=false",
+         "-p", "max_frames:=12", "-r", "cmd_vel:=/artvs_servo_node/cmd_vel", "-r",
+         "alignment_roll:=/artvs_servo_node/alignment_roll", "-r", "servo_state:=/artvs_servo_node/state"},
+        (dir_ / "sim.log").string());
+    ASSERT_EQ(sim.wait(120), 0) << std::ifstream(dir_ / "sim.log").rdbuf();
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the last twist
+  }
+  std::lock_guard<std::mutex> l(m);
+  ASSERT_GE(live.size(), 11u);
+  std::sort(recorded.begin(), recorded.end(),
+            [](const Recorded& a, const Recorded& b) { return a.log_time < b.log_time; });
+  // The desired image first (it came latched, before the frames), then the frames in arrival order.
+  std::stable_partition(recorded.begin(), recorded.end(),
+                        [](const Recorded& r) { return r.topic == "/desired/image"; });
+  for (size_t i = 0; i < recorded.size(); ++i) recorded[i].log_time = 1000 + static_cast<int64_t>(i);
+  const auto list = writeList(recorded);
+  for (const std::filesystem::path& bag : {writeMcap(list, "chunked"), writeDb3(list)}) {
+    SCOPED_TRACE(bag.string());
+    const auto out = dir_ / (bag.filename().string() + ".jsonl");
+    ASSERT_EQ(
+        run(shellQuoted(bin + "artvs_ros2_servo_node") + " --bag " + shellQuoted(bag) + " --out " + shellQuoted(out) +
+            " --ros-args -p method:=orb -p index:=5 -p autostart:=true 2>" + shellQuoted(dir_ / "replay.log")),
+        0)
+        << std::ifstream(dir_ / "replay.log").rdbuf();
+    std::vector<std::string> replayed;
+    std::ifstream f(out);
+    for (std::string line; std::getline(f, line);) replayed.push_back(line);
+    // Every frame's twist of the live run, in order (the live run also sent the zeros of its shutdown and of the
+    // watchdog once the camera had stopped, on stamps of no frame).
+    std::vector<std::string> live_frames;
+    for (const std::string& t : live)
+      if (std::find(replayed.begin(), replayed.end(), t) != replayed.end()) live_frames.push_back(t);
+    EXPECT_GE(live_frames.size(), 11u);
+    EXPECT_GE(replayed.size(), 12u);
+    const std::vector<std::string> tail(
+        replayed.end() - static_cast<long>(std::min(live_frames.size(), replayed.size())), replayed.end());
+    EXPECT_EQ(tail, live_frames);
+  }
 }
 
 }  // namespace
