@@ -1,4 +1,6 @@
 // artvs extract: backbone features of one image as a float32 .npy [Hp, Wp, D].
+#include <cstdio>
+
 #include <spdlog/spdlog.h>
 #include <opencv2/imgcodecs.hpp>
 
@@ -6,6 +8,7 @@
 #include "artvs/core/error.h"
 #include "artvs/core/npy.h"
 #include "artvs/core/timer.h"
+#include "artvs/engine/machine_precision.h"
 #include "commands.h"
 
 namespace artvs::cli {
@@ -69,7 +72,10 @@ void addBackboneFlags(CLI::App* cmd, BackboneFlags& flags) {
                   "position-table resize: hf (default), official (DINOv2 torch.hub) or align-corners (C-RADIOv3 "
                   "before June 2025)")
       ->check(CLI::IsMember({"hf", "official", "align-corners"}));
-  cmd->add_option("--precision", flags.precision, "f32 (default) or bf16")->check(CLI::IsMember({"f32", "bf16"}));
+  cmd->add_option("--precision", flags.precision,
+                  "f32 or bf16 (default: extract f32; servo bf16 where the CPU has AVX512-BF16 or AMX-BF16, f32 "
+                  "elsewhere)")
+      ->check(CLI::IsMember({"f32", "bf16"}));
   cmd->add_option("--threads", flags.threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
 }
 
@@ -79,6 +85,14 @@ BackboneOptions backboneOptions(const BackboneFlags& flags) {
   options.precision = flags.precision == "bf16" ? Precision::BF16 : Precision::F32;
   if (!flags.pos_interp.empty()) options.pos_interp = parsePosInterp(flags.pos_interp);
   return options;
+}
+
+void announcePrecision(const MethodConfig& config, bool named) {
+  if (!usesVitEngine(config)) return;
+  const Precision p = config.backbone_options.precision;
+  const std::string why =
+      named ? "named by --precision" : "chosen by the machine: " + machinePrecisionReason() + "; --precision overrides";
+  std::fprintf(stderr, "precision: %s (%s)\n", precisionName(p), why.c_str());
 }
 
 }  // namespace artvs::cli

@@ -131,6 +131,9 @@ void addServoCommand(CLI::App& app) {
       mc.vit.phase = Phase::Tiled;
     }
     mc.backbone_options = backboneOptions(o->backbone_flags);
+    const bool precision_named = !o->backbone_flags.precision.empty();
+    if (!precision_named) mc.backbone_options.precision = defaultPrecision(mc);
+    announcePrecision(mc, precision_named);
     Frame desired_frame(desired, cv::Mat());
     Frame frame(current, depth);
     frame.camera = camera;  // the desired image has no depth here, so align_rectify keeps the views as they are

@@ -79,6 +79,7 @@ void addSimCommand(CLI::App& app) {
       validate(config);
     }
     config.progress = !(*switches)[2];
+    announcePrecision(config.method, s.count("precision") > 0);
     if ((*switches)[4]) {
       std::cout << simPlan(config).dump() << '\n';
       return;

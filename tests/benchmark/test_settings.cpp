@@ -295,6 +295,7 @@ TEST(MethodFactory, BuildsEveryPresetsMethodWithoutAScene) {
       mc.backbone = "builtin";  // the same method on the built-in backbone, at its own native size
       mc.vit.size = {0, 0};
       mc.backbone_options.pos_interp.reset();
+      mc.backbone_options.precision = defaultPrecision(mc);  // the checkpoint's may be the machine's bf16
     }
     const std::unique_ptr<ServoMethod> m = makeMethod(mc);
     const MethodDescription about = m->describe();

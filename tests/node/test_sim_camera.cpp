@@ -464,6 +464,7 @@ TEST(SimCamera, BadParametersAreRefused) {
     }
   };
   refused({{"mode", "bogus"}}, "~mode must be lockstep or free");
+  refused({{"clock", "camera:15"}}, "~clock camera is artvs sim's");
   refused({{"scale", 0}}, "~scale in (0, 4]");
   refused({{"scale", 5}}, "~scale in (0, 4]");
   refused({{"rate", 0}}, "~rate must be > 0");

@@ -14,6 +14,7 @@
 #include "artvs/core/memory.h"
 #include "artvs/core/random.h"
 #include "artvs/core/timer.h"
+#include "artvs/engine/machine_precision.h"
 #include "artvs/roi/box_tracker.h"
 #include "artvs/roi/feature_detector.h"
 #include "artvs/simulation/oracle_method.h"
@@ -76,6 +77,14 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
   j["perturbed"] = c.perturb;
   j["overflow"] = c.perturbation.overflow == Overflow::Wrap ? "wrap" : "clip";
   j["clock"] = c.trial.clock.toString();
+  if (c.trial.clock.mode == SimClock::Mode::Camera) {  // absent for the other clocks (every older record)
+    if (c.trial.clock.cost_s >= 0) j["method_cost"] = c.trial.clock.cost_s;
+    else j["method_cost"] = "measured";
+    j["sim_time_s"] = r.sim_time_s;
+    j["goal_time_s"] = r.goal_time_s;
+    j["latency_s"] = r.latency_s;
+    j["frames"] = r.frames;
+  }
   if (c.trial.ibvs.robust) j["robust_control"] = true;  // absent: the paper's plain law (every older record)
   if (c.trial.ibvs.robust && c.trial.ibvs.robust_residual != RobustResidual::Error)
     j["robust_residual"] = robustResidualName(c.trial.ibvs.robust_residual);  // absent: error, as before
@@ -124,6 +133,8 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
   j["peak_rss_mb"] = peak_rss_mb;
   if (isVitMethod(c.method.method)) {
     j["backbone"] = c.method.backbone;
+    if (usesVitEngine(c.method))  // absent for the built-in backbones (f32 only, every older record)
+      j["precision"] = precisionName(c.method.backbone_options.precision);
     if (c.method.method == "artvs") j["tiled_backbone"] = tiledBackboneFor(c.method);
     j["tau"] = c.method.vit.tau;
     j["align_score"] = alignmentScoreName(c.method.vit.align_score);
@@ -155,12 +166,17 @@ void writeTrace(const std::string& dir, const TrialResult& r) {
   const std::string path = dir + "/trial_" + std::to_string(r.index) + ".csv";
   std::ofstream out(path);
   if (!out) throw Error("cannot write trace " + path);
-  out << "iteration,et_cm,er_deg,vx,vy,vz,wx,wy,wz,matches,candidates,phase,mean_px,compute_s,correct\n";
+  // The camera clock adds when each command was computed and when it acted (the other clocks' traces as before).
+  const bool camera = !r.trace.empty() && r.trace.front().frame >= 0;
+  out << "iteration,et_cm,er_deg,vx,vy,vz,wx,wy,wz,matches,candidates,phase,mean_px,compute_s,correct"
+      << (camera ? ",frame,frame_t,arrival_t\n" : "\n");
   for (const auto& t : r.trace) {
     out << t.iteration << ',' << t.et_cm << ',' << t.er_deg;
     for (int i = 0; i < 6; ++i) out << ',' << t.command[i];
     out << ',' << t.matches << ',' << t.candidates << ',' << t.phase << ',' << t.mean_px << ',' << t.compute_s << ','
-        << t.correct << '\n';
+        << t.correct;
+    if (camera) out << ',' << t.frame << ',' << t.frame_t << ',' << t.arrival_t;
+    out << '\n';
   }
 }
 

@@ -1,6 +1,7 @@
 #include "artvs/benchmark/sim_settings.h"
 
 #include <cmath>
+#include <optional>
 
 #include <yaml-cpp/yaml.h>
 
@@ -16,7 +17,9 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"tiled_backbone",
        "ART-VS tiled phase only: another backbone, same patch and native size (default: backbone; builtin-centred for "
        "builtin)"},
-      {"precision", "backbone precision: f32 | bf16"},
+      {"precision",
+       "ViT checkpoint backbones' precision: f32 | bf16 (default: bf16 where the CPU has AVX512-BF16 or AMX-BF16, "
+       "f32 elsewhere; the built-in backbones compute in f32)"},
       {"pos_interp",
        "position-table resize: hf (default) | official (DINOv2 torch.hub) | align-corners (C-RADIOv3 "
        "before June 2025)"},
@@ -36,7 +39,11 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"roi_tracker", "ROI mode's box tracker: csrt | kcf | mil | flow"},
       {"roi_current_padding", "ROI mode: pad the tracked box by this fraction of its size (0: the reference)"},
       {"roi_detector", "ROI mode's detector for the start and re-detection: builtin"},
-      {"clock", "fixed | wall | fps:F"},
+      {"clock",
+       "fixed | wall | fps:F | camera[:F] (frames at F Hz, default 15; each command acts method_cost after its "
+       "computation starts, on a camera that moved meanwhile)"},
+      {"method_cost",
+       "camera clock: seconds from a computation's start to its result, or measured (its compute time; default)"},
       {"max_iterations", "iteration cap"},
       {"gain", "IBVS gain lambda"},
       {"robust_control",
@@ -160,6 +167,7 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
   applyMethodDefaults(c.method, named("alignment", defaultAlignmentPreset(c.method.backbone)));
   c.trial.ibvs.robust = defaultRobustControl(c.method.method, c.method.backbone);  // method_factory.h
   c.trial.ibvs.robust_residual = defaultRobustResidual(c.method.method, c.method.backbone);
+  std::optional<double> method_cost;  // applied after the clock, whatever the order
   for (const auto& [key, v] : settings) {
     if (key == "alignment") continue;
     if (key == "method") c.method.method = v;
@@ -197,6 +205,7 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "roi_current_padding") c.method.vit.roi_current_padding = toDouble(key, v);
     else if (key == "roi_detector") c.roi_detector = v;
     else if (key == "clock") c.trial.clock = SimClock::parse(v);
+    else if (key == "method_cost") method_cost = SimClock::parseCost(v);
     else if (key == "max_iterations") c.trial.max_iterations = static_cast<int>(toInt(key, v));
     else if (key == "gain") c.trial.ibvs.gain = toDouble(key, v);
     else if (key == "robust_control") c.trial.ibvs.robust = toBool(key, v);
@@ -247,6 +256,12 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
       c.trace_dir = v;
       c.trial.record_trace = true;
     } else throw Error("unknown setting '" + key + "'");
+  }
+  if (!settings.count("precision")) c.method.backbone_options.precision = defaultPrecision(c.method);
+  if (method_cost) {
+    if (c.trial.clock.mode != SimClock::Mode::Camera)
+      throw Error("setting 'method_cost' needs the camera clock (clock camera or camera:F)");
+    c.trial.clock.cost_s = *method_cost;
   }
   validate(c);
   return c;

@@ -59,6 +59,10 @@ SimCamera::SimCamera(const ParamLookup& p, SimCameraTransport& transport) : tran
   SimSettings settings = settingsFromParams(p);
   settings["method"] = "oracle";  // this node renders and judges; the method runs in the servo node
   sim_ = simRunConfigFrom(settings);
+  // The camera clock delays each twist by the method's cost inside the simulator; here the servo node's real
+  // compute and transport are the delay (free mode), or the lock-step waits for each answer.
+  if (sim_.trial.clock.mode == SimClock::Mode::Camera)
+    throw Error("~clock camera is artvs sim's; the simulated camera node takes fixed, wall or fps:F (or ~mode free)");
   const std::string mode = param(p, "mode", "lockstep");
   if (mode != "lockstep" && mode != "free") throw Error("~mode must be lockstep or free");
   c_.lockstep = mode == "lockstep";

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "artvs/core/error.h"
+#include "artvs/engine/machine_precision.h"
 #include "artvs/servoing/classical_method.h"
 
 namespace artvs {
@@ -37,6 +38,18 @@ void applyMethodDefaults(MethodConfig& config, const std::string& alignment) {
 std::string tiledBackboneFor(const MethodConfig& config) {
   if (!config.tiled_backbone.empty()) return config.tiled_backbone;
   return config.backbone == "builtin" ? "builtin-centred" : config.backbone;
+}
+
+bool usesVitEngine(const MethodConfig& config) {
+  if (!isVitMethod(config.method)) return false;
+  return !isBuiltinBackbone(config.backbone) ||
+         (config.method == "artvs" && !isBuiltinBackbone(tiledBackboneFor(config)));
+}
+
+Precision defaultPrecision(const MethodConfig& config) {
+  const bool all_checkpoints = isVitMethod(config.method) && !isBuiltinBackbone(config.backbone) &&
+                               (config.method != "artvs" || !isBuiltinBackbone(tiledBackboneFor(config)));
+  return all_checkpoints ? machinePrecision() : Precision::F32;
 }
 
 void validate(const MethodConfig& config, const MethodMakers& extra) {

@@ -48,6 +48,12 @@ RobustResidual defaultRobustResidual(const std::string& method, const std::strin
 // ART-VS's coarse fallback (VitMethodParams::coarse_fallback_size) when the key is not named: 512 for ART-VS on the
 // built-in backbones, where it wins on the development poster (README, results); 0 (off, the paper) elsewhere.
 int defaultCoarseFallbackSize(const std::string& method, const std::string& backbone);
+// Whether the method runs the ViT engine (a ViT method with a checkpoint backbone): only then does precision matter.
+bool usesVitEngine(const MethodConfig& config);
+// The precision the settings layer (presets, `artvs sim`, `artvs servo`) applies when `precision` is not named: the
+// machine's (machinePrecision) when every backbone of the method is a checkpoint, f32 otherwise (the built-in
+// backbone computes in f32 only and refuses bf16).
+Precision defaultPrecision(const MethodConfig& config);
 // The settings layer's method defaults for config.method on config.backbone, in one place for `artvs sim`, presets,
 // Python, ROS and `artvs servo`: the alignment preset `alignment` (empty: defaultAlignmentPreset), refined tiled
 // matches on the built-in backbones and defaultCoarseFallbackSize. Named keys are applied after it.

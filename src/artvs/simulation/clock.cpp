@@ -1,11 +1,26 @@
 #include "artvs/simulation/clock.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "artvs/core/error.h"
+#include "artvs/core/geometry.h"
 
 namespace artvs {
+
+namespace {
+
+bool parsePositive(const char* text, double& out) {
+  char* end = nullptr;
+  const double f = std::strtod(text, &end);
+  if (end == text || !end || *end != '\0' || !std::isfinite(f) || f <= 0) return false;
+  out = f;
+  return true;
+}
+
+}  // namespace
 
 SimClock SimClock::parse(const std::string& text) {
   SimClock c;
@@ -14,24 +29,83 @@ SimClock SimClock::parse(const std::string& text) {
     c.mode = Mode::Wall;
     return c;
   }
-  if (text.rfind("fps:", 0) == 0) {
-    char* end = nullptr;
-    const double f = std::strtod(text.c_str() + 4, &end);
-    if (end && *end == '\0' && std::isfinite(f) && f > 0) {
-      c.mode = Mode::Fps;
-      c.fps = f;
+  if (text == "camera") {
+    c.mode = Mode::Camera;
+    return c;
+  }
+  for (const auto& [prefix, mode] : {std::pair{"fps:", Mode::Fps}, std::pair{"camera:", Mode::Camera}}) {
+    const std::string p = prefix;
+    if (text.rfind(p, 0) == 0 && parsePositive(text.c_str() + p.size(), c.fps)) {
+      c.mode = mode;
       return c;
     }
   }
-  throw Error("invalid clock '" + text + "' (expected fixed, wall or fps:F with F > 0)");
+  throw Error("invalid clock '" + text + "' (expected fixed, wall, fps:F or camera[:F] with F > 0)");
 }
 
 std::string SimClock::toString() const {
   if (mode == Mode::Fixed) return "fixed";
   if (mode == Mode::Wall) return "wall";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "fps:%g", fps);
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%s:%g", mode == Mode::Fps ? "fps" : "camera", fps);
   return buf;
+}
+
+double SimClock::parseCost(const std::string& text) {
+  if (text == "measured") return -1;
+  char* end = nullptr;
+  const double s = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !std::isfinite(s) || s < 0)
+    throw Error("invalid method cost '" + text + "' (expected measured or seconds >= 0)");
+  return s;
+}
+
+CameraTimeline::CameraTimeline(double fps, const Pose& start) : fps_(fps), pose_(start) {}
+
+int CameraTimeline::nextFrame() const {
+  // The tolerance keeps a frame due exactly at the end of a computation (k / F in floating point) the newest one.
+  const int newest = static_cast<int>(std::floor(free_at_ * fps_ + 1e-9));
+  return std::max(last_frame_ + 1, newest);
+}
+
+void CameraTimeline::advance(double& now, Pose& pose, Twist& active, std::vector<Arrival>& pending, double t) {
+  size_t used = 0;
+  for (; used < pending.size() && pending[used].time <= t; ++used) {
+    if (pending[used].time > now) pose = integrateBodyTwist(pose, active, pending[used].time - now);
+    now = std::max(now, pending[used].time);
+    active = pending[used].command;
+  }
+  pending.erase(pending.begin(), pending.begin() + static_cast<long>(used));
+  if (t > now) pose = integrateBodyTwist(pose, active, t - now);
+  now = std::max(now, t);
+}
+
+CameraTimeline::Slot CameraTimeline::nextSlot() {
+  Slot s;
+  s.frame = nextFrame();
+  s.frame_time = s.frame / fps_;
+  s.start = std::max(free_at_, s.frame_time);
+  advance(now_, pose_, active_, pending_, s.frame_time);
+  s.wMc = pose_;
+  last_frame_ = s.frame;
+  start_ = s.start;
+  return s;
+}
+
+void CameraTimeline::deliver(const Twist& command, double cost) {
+  free_at_ = start_ + cost;
+  pending_.push_back({free_at_, command});
+}
+
+double CameraTimeline::cycleEnd() const { return std::max(free_at_, nextFrame() / fps_); }
+
+Pose CameraTimeline::poseAt(double t) const {
+  double now = now_;
+  Pose pose = pose_;
+  Twist active = active_;
+  std::vector<Arrival> pending = pending_;
+  advance(now, pose, active, pending, t);
+  return pose;
 }
 
 }  // namespace artvs

@@ -1,6 +1,7 @@
 #include "artvs/simulation/trial.h"
 
 #include <cmath>
+#include <optional>
 
 #include "artvs/core/geometry.h"
 #include "artvs/core/timer.h"
@@ -105,7 +106,16 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
   int pose_settled = 0;
   bool diverged = false;
   res.stop_reason = "max_iterations";
+  // Camera clock: the robot moves on while the method computes (alignment, before it, is instantaneous at t = 0).
+  std::optional<CameraTimeline> timeline;
+  if (config.clock.mode == SimClock::Mode::Camera) timeline.emplace(config.clock.fps, wMc);
+  CameraTimeline::Slot slot;
+  int delivered = 0;
   for (int it = 0; it < config.max_iterations; ++it) {
+    if (timeline) {
+      slot = timeline->nextSlot();
+      wMc = slot.wMc;
+    }
     current_renderer.render(wMc, buffers);
     Frame frame{buffers.image, buffers.depth, wMc};
     const double track_before = res.track_s;
@@ -133,15 +143,32 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
       res.stop_reason = "no_matches";
       break;
     }
-    wMc = integrateBodyTwist(wMc, out.command, config.clock.step(compute_s));
+    double arrival = 0;
+    if (timeline) {
+      const double cost = config.clock.cost(compute_s);
+      arrival = slot.start + cost;
+      timeline->deliver(out.command, cost);
+      res.latency_s += arrival - slot.frame_time;
+      ++delivered;
+      res.frames = slot.frame + 1;
+      res.sim_time_s = timeline->cycleEnd();
+      wMc = timeline->poseAt(res.sim_time_s);  // judged when the next computation starts
+    } else {
+      const double dt = config.clock.step(compute_s);
+      wMc = integrateBodyTwist(wMc, out.command, dt);
+      res.sim_time_s += dt;
+    }
     res.et_cm = translationErrorCm(wMc, desired_wMc);
     res.er_deg = rotationErrorDeg(wMc, desired_wMc);
+    if (!judgeConverged(res.et_cm, res.er_deg, res.et0_cm, res.er0_deg)) res.goal_time_s = -1;
+    else if (res.goal_time_s < 0) res.goal_time_s = res.sim_time_s;
     const double mean_px = meanPixelError(step.matches);
     if (config.record_trace) {
-      res.trace.push_back({it, res.et_cm, res.er_deg, out.command, static_cast<int>(step.matches.size()),
-                           step.candidates, static_cast<int>(step.phase), mean_px, compute_s,
-                           countCorrectMatches(features, step.matches, *frame.ground_truth_wMc, desired_wMc,
-                                               current_renderer.camera())});
+      res.trace.push_back(
+          {it, res.et_cm, res.er_deg, out.command, static_cast<int>(step.matches.size()), step.candidates,
+           static_cast<int>(step.phase), mean_px, compute_s,
+           countCorrectMatches(features, step.matches, *frame.ground_truth_wMc, desired_wMc, current_renderer.camera()),
+           timeline ? slot.frame : -1, timeline ? slot.frame_time : 0.0, arrival});
     }
     if (res.et_cm > config.divergence_factor * res.et0_cm) {
       diverged = true;
@@ -167,6 +194,8 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
   // Early stops are judged like every other ending (the reference marks them converged without checking).
   res.converged =
       !diverged && res.stop_reason != "no_matches" && judgeConverged(res.et_cm, res.er_deg, res.et0_cm, res.er0_deg);
+  if (!res.converged) res.goal_time_s = -1;
+  if (delivered > 0) res.latency_s /= delivered;
   return res;
 }
 

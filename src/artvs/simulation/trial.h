@@ -45,6 +45,9 @@ struct IterationTrace {
   double mean_px = 0;
   double compute_s = 0;
   int correct = 0;  // matches within kCorrectMatchPx of their ground-truth counterpart (countCorrectMatches)
+  // Camera clock: the frame the command was computed on, its capture time and the command's arrival time.
+  int frame = -1;
+  double frame_t = 0, arrival_t = 0;
 };
 
 struct TrialResult {
@@ -69,6 +72,13 @@ struct TrialResult {
   double track_s = 0;           // ROI tracking (tracker and re-detection), part of compute_s
   int roi_lost_iterations = 0;  // ROI mode: iterations without a box (zero command)
   int roi_redetections = 0;     // ROI mode: re-detections after a loss
+  // Simulated time (every clock): the trial's end, and the time from which the pose stayed within the success rule
+  // (judgeConverged) until the end, -1 when it did not end converged: time-to-goal as the robot sees it.
+  double sim_time_s = 0;
+  double goal_time_s = -1;
+  // Camera clock: mean age of the frame behind each command when the command arrives, and frames captured.
+  double latency_s = 0;
+  int frames = 0;
   std::vector<IterationTrace> trace;
 };
 

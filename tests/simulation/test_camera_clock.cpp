@@ -1,0 +1,202 @@
+// The camera clock (SIMULATION.md "Time"): frames at F Hz, each command acting from its arrival, a method's cost
+// after the start of its computation, on a camera that moved meanwhile.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "artvs/core/error.h"
+#include "artvs/core/geometry.h"
+#include "artvs/simulation/oracle_method.h"
+#include "artvs/simulation/poses.h"
+#include "artvs/simulation/trial.h"
+
+using namespace artvs;
+
+namespace {
+
+struct World {
+  PosterScene scene = loadPosterScene();
+  CameraIntrinsics camera = simulationCamera();
+  Pose desired_wMc = desiredCameraPose();
+  Renderer renderer{scene, camera};
+  Frame desired() const {
+    auto r = renderer.render(desired_wMc);
+    return Frame{r.image, r.depth, desired_wMc};
+  }
+};
+
+const World& world() {
+  static const World w;
+  return w;
+}
+
+// The oracle, remembering the camera pose of every frame it was shown.
+class RecordingOracle final : public ServoMethod {
+ public:
+  explicit RecordingOracle(const World& w) : oracle_(w.scene, w.camera) {}
+  std::string name() const override { return "recording"; }
+  void setDesired(const Frame& d, uint64_t seed) override { oracle_.setDesired(d, seed); }
+  MethodStep match(const Frame& f) override {
+    seen.push_back(*f.ground_truth_wMc);
+    return oracle_.match(f);
+  }
+  std::vector<Pose> seen;
+
+ private:
+  OracleMethod oracle_;
+};
+
+// A few centimetres and degrees from the goal, where the law works linearly.
+Pose nearGoal() {
+  Pose p = rollAboutOpticalAxis(desiredCameraPose(), 0.1);
+  p.translation() += Eigen::Vector3d(0.03, -0.02, 0.05);
+  return p;
+}
+
+double poseDistance(const Pose& a, const Pose& b) { return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff(); }
+
+Twist someTwist() {
+  Twist v;
+  v << 0.1, -0.05, 0.02, 0.03, -0.01, 0.2;
+  return v;
+}
+
+}  // namespace
+
+TEST(CameraClock, Parsing) {
+  EXPECT_EQ(SimClock::parse("camera").mode, SimClock::Mode::Camera);
+  EXPECT_EQ(SimClock::parse("camera").fps, 15.0);
+  EXPECT_EQ(SimClock::parse("camera").toString(), "camera:15");
+  EXPECT_EQ(SimClock::parse("camera:30").fps, 30.0);
+  EXPECT_EQ(SimClock::parse("camera:29.97").toString(), "camera:29.97");
+  EXPECT_LT(SimClock::parse("camera").cost_s, 0);  // measured unless given
+  EXPECT_THROW(SimClock::parse("camera:"), Error);
+  EXPECT_THROW(SimClock::parse("camera:0"), Error);
+  EXPECT_THROW(SimClock::parse("camera:15x"), Error);
+  EXPECT_LT(SimClock::parseCost("measured"), 0);
+  EXPECT_EQ(SimClock::parseCost("0.72"), 0.72);
+  EXPECT_EQ(SimClock::parseCost("0"), 0.0);
+  EXPECT_THROW(SimClock::parseCost("-1"), Error);
+  EXPECT_THROW(SimClock::parseCost("fast"), Error);
+  SimClock c = SimClock::parse("camera");
+  EXPECT_EQ(c.cost(0.3), 0.3);
+  c.cost_s = 0.72;
+  EXPECT_EQ(c.cost(0.3), 0.72);
+}
+
+// The synchronous loop at the DINOv3-S bf16 cost: each computation runs on the newest frame at the end of the
+// previous one; at a cost shorter than the frame period it waits for the next frame.
+TEST(CameraClock, MethodOfKnownCostSeesTheNewestFrame) {
+  struct Want {
+    int frame;
+    double start;
+  };
+  const auto check = [](double cost, const std::vector<Want>& want) {
+    CameraTimeline t(15.0, Pose::Identity());
+    for (size_t k = 0; k < want.size(); ++k) {
+      const CameraTimeline::Slot s = t.nextSlot();
+      EXPECT_EQ(s.frame, want[k].frame) << "cost " << cost << " iteration " << k;
+      EXPECT_DOUBLE_EQ(s.frame_time, want[k].frame / 15.0);
+      EXPECT_NEAR(s.start, want[k].start, 1e-12) << "cost " << cost << " iteration " << k;
+      t.deliver(Twist::Zero(), cost);
+    }
+  };
+  // 0.72 s = 10.8 frame periods: frames 0, 10 (at 0.667 s, 0.053 s old when its computation starts), 21, 32, 43, 54
+  // (exactly due at 3.6 s: the newest).
+  check(0.72, {{0, 0}, {10, 0.72}, {21, 1.44}, {32, 2.16}, {43, 2.88}, {54, 3.6}, {64, 4.32}});
+  check(0.1, {{0, 0}, {1, 0.1}, {3, 0.2}, {4, 0.3}, {6, 0.4}});  // 1.5 periods
+  check(0.02, {{0, 0}, {1, 1 / 15.0}, {2, 2 / 15.0}});           // waits for each frame
+  check(0.0, {{0, 0}, {1, 1 / 15.0}, {2, 2 / 15.0}});
+}
+
+TEST(CameraClock, CommandActsFromItsArrivalOn) {
+  const Pose start = desiredCameraPose();
+  CameraTimeline t(15.0, start);
+  EXPECT_EQ(t.nextSlot().frame, 0);
+  const Twist u = someTwist();
+  t.deliver(u, 0.5);
+  EXPECT_NEAR(t.cycleEnd(), 0.5, 1e-15);
+  EXPECT_EQ(poseDistance(t.poseAt(0.4), start), 0.0);  // not yet arrived: the robot is at rest
+  EXPECT_EQ(poseDistance(t.poseAt(0.5), start), 0.0);
+  EXPECT_LT(poseDistance(t.poseAt(1.0), integrateBodyTwist(start, u, 0.5)), 1e-12);
+  // The next computation runs on frame 7 (0.467 s), still at rest; its command replaces u at 1.0 s.
+  const CameraTimeline::Slot s = t.nextSlot();
+  EXPECT_EQ(s.frame, 7);
+  EXPECT_EQ(poseDistance(s.wMc, start), 0.0);
+  const Twist w = -2 * u;
+  t.deliver(w, 0.5);
+  const Pose at_arrival = integrateBodyTwist(start, u, 0.5);
+  EXPECT_LT(poseDistance(t.poseAt(1.2), integrateBodyTwist(at_arrival, w, 0.2)), 1e-12);
+  // Frame 15 (1.0 s) sees the camera where u took it; it starts at 1.0 s, when w arrives.
+  const CameraTimeline::Slot s2 = t.nextSlot();
+  EXPECT_EQ(s2.frame, 15);
+  EXPECT_LT(poseDistance(s2.wMc, at_arrival), 1e-12);
+}
+
+// A trial on the camera clock: the oracle at 0.72 s sees frame 10 with the camera still where it started (the first
+// command arrives at 0.72 s), frame 21 with the camera moved by the first command since its arrival; deterministic.
+TEST(CameraClock, TrialFramesAreTheNewestAndCommandsActLate) {
+  const auto& w = world();
+  TrialConfig cfg;
+  cfg.max_iterations = 8;
+  cfg.record_trace = true;
+  cfg.rotation_alignment = false;
+  cfg.clock = SimClock::parse("camera:15");
+  cfg.clock.cost_s = 0.72;
+  RecordingOracle m(w);
+  const Pose start = nearGoal();
+  const TrialResult r = runTrial(m, w.desired(), w.desired_wMc, w.renderer, start, 1, cfg);
+  ASSERT_EQ(r.iterations, 8);
+  ASSERT_EQ(m.seen.size(), 8u);
+  const std::vector<int> frames = {0, 10, 21, 32, 43, 54, 64, 75};
+  for (size_t k = 0; k < frames.size(); ++k) {
+    EXPECT_EQ(r.trace[k].frame, frames[k]);
+    EXPECT_DOUBLE_EQ(r.trace[k].frame_t, frames[k] / 15.0);
+    EXPECT_NEAR(r.trace[k].arrival_t, 0.72 * static_cast<double>(k + 1), 1e-12);
+  }
+  EXPECT_EQ(poseDistance(m.seen[0], start), 0.0);
+  EXPECT_EQ(poseDistance(m.seen[1], start), 0.0);
+  EXPECT_FALSE(r.trace[0].command.isZero());
+  EXPECT_LT(poseDistance(m.seen[2], integrateBodyTwist(start, r.trace[0].command, 1.4 - 0.72)), 1e-12);
+  EXPECT_NEAR(r.sim_time_s, 0.72 * 8, 1e-12);
+  EXPECT_EQ(r.frames, 76);
+  double age = 0;  // arrival minus capture, per command
+  for (const auto& t : r.trace) age += t.arrival_t - t.frame_t;
+  EXPECT_NEAR(r.latency_s, age / 8, 1e-12);
+  RecordingOracle again(w);
+  const TrialResult r2 = runTrial(again, w.desired(), w.desired_wMc, w.renderer, start, 1, cfg);
+  EXPECT_EQ(r2.et_cm, r.et_cm);
+  EXPECT_EQ(r2.er_deg, r.er_deg);
+}
+
+// At zero cost the camera clock is the fixed clock at 1/F: same trajectory (to rounding of the frame times), same
+// ending, and time-to-goal counted in the same simulated seconds.
+TEST(CameraClock, ZeroCostIsTheFixedClock) {
+  const auto& w = world();
+  TrialConfig fixed;
+  fixed.max_iterations = 120;
+  fixed.record_trace = true;
+  fixed.ibvs.gain = 0.5;  // reaches the goal within the 120 iterations
+  TrialConfig camera = fixed;
+  camera.clock = SimClock::parse("camera:15");
+  camera.clock.cost_s = 0;
+  OracleMethod a(w.scene, w.camera), b(w.scene, w.camera);
+  const TrialResult rf = runTrial(a, w.desired(), w.desired_wMc, w.renderer, nearGoal(), 2, fixed);
+  const TrialResult rc = runTrial(b, w.desired(), w.desired_wMc, w.renderer, nearGoal(), 2, camera);
+  ASSERT_EQ(rf.iterations, rc.iterations);
+  EXPECT_EQ(rf.stop_reason, rc.stop_reason);
+  for (size_t k = 0; k < rf.trace.size(); ++k) {
+    EXPECT_NEAR(rf.trace[k].et_cm, rc.trace[k].et_cm, 1e-7) << k;
+    EXPECT_NEAR(rf.trace[k].er_deg, rc.trace[k].er_deg, 1e-7) << k;
+    EXPECT_EQ(rc.trace[k].frame, static_cast<int>(k));
+    EXPECT_EQ(rf.trace[k].frame, -1);  // the other clocks trace no frames
+  }
+  EXPECT_NEAR(rf.sim_time_s, rf.iterations / 15.0, 1e-9);
+  EXPECT_NEAR(rc.sim_time_s, rf.sim_time_s, 1e-9);
+  EXPECT_EQ(rc.latency_s, 0.0);
+  ASSERT_TRUE(rf.converged);
+  EXPECT_GT(rf.goal_time_s, 0);
+  EXPECT_LT(rf.goal_time_s, rf.sim_time_s);
+  EXPECT_NEAR(rc.goal_time_s, rf.goal_time_s, 1e-9);
+}
