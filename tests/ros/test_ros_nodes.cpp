@@ -25,11 +25,13 @@
 #include "artvs/core/geometry.h"
 #include "ros_harness.h"
 #include "ros_io.h"
+#include "trial_record.h"
 
 namespace artvs {
 namespace {
 
 using testing::ChildProcess;
+using testing::expectEndsLike;
 using testing::RosWorld;
 using testing::waitFor;
 
@@ -116,18 +118,6 @@ nlohmann::json runOverRos(RosWorld& world, const std::vector<std::string>& servo
   servo.stop();
   EXPECT_EQ(rc, 0) << "sim camera node did not end in time; logs in " << world.dir();
   return readResult(result);
-}
-
-// A lock-step record against `artvs sim`'s trial: what README promises (iterations within 3, final errors within
-// 10 %, the same alignment angle).
-void expectEndsLike(const nlohmann::json& got, const TrialResult& expected) {
-  EXPECT_EQ(got["converged"].get<bool>(), expected.converged);
-  EXPECT_NEAR(got["iterations"].get<int>(), expected.iterations, 3);
-  EXPECT_NEAR(got["et_cm"].get<double>(), expected.et_cm, 0.1 * expected.et_cm + 1e-6);
-  EXPECT_NEAR(got["er_deg"].get<double>(), expected.er_deg, 0.1 * expected.er_deg + 1e-6);
-  if (expected.ideal_rotation_deg >= 0) {
-    EXPECT_NEAR(got["rotation_deg"].get<double>(), expected.rotation_deg, 1e-6);
-  }
 }
 
 // (a) Lock-step over ROS ends like `artvs sim` on the same pose and clock (fixed, dt = 1/15 s): the alignment roll

@@ -28,6 +28,7 @@
 #include "ros2_convert.h"
 #include "ros2_services.h"
 #include "test_support.h"
+#include "trial_record.h"
 
 namespace artvs {
 namespace {
@@ -675,13 +676,7 @@ void expectLockStepEndsLikeArtvsSim(const std::string& method, int index, int sl
   std::printf("lock-step over DDS, %s pose %d: %d iterations, %.4f cm (artvs sim: %d, %.4f cm), %.1f s\n",
               method.c_str(), index, got["iterations"].get<int>(), got["et_cm"].get<double>(), expected.iterations,
               expected.et_cm, got["wall_s"].get<double>());
-  EXPECT_EQ(got["converged"].get<bool>(), expected.converged);
-  EXPECT_NEAR(got["iterations"].get<int>(), expected.iterations, 3);
-  EXPECT_NEAR(got["et_cm"].get<double>(), expected.et_cm, 0.1 * expected.et_cm + 1e-6);
-  EXPECT_NEAR(got["er_deg"].get<double>(), expected.er_deg, 0.1 * expected.er_deg + 1e-6);
-  if (expected.ideal_rotation_deg >= 0) {
-    EXPECT_NEAR(got["rotation_deg"].get<double>(), expected.rotation_deg, 1e-6);
-  }
+  testing::expectEndsLike(got, expected);
   if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
 }
 

@@ -9,26 +9,14 @@
 #include "artvs/simulation/oracle_method.h"
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/trial.h"
+#include "simulation/poster_world.h"
 
 using namespace artvs;
 
 namespace {
 
-struct World {
-  PosterScene scene = loadPosterScene();
-  CameraIntrinsics camera = simulationCamera();
-  Pose desired_wMc = desiredCameraPose();
-  Renderer renderer{scene, camera};
-  Frame desired() const {
-    auto r = renderer.render(desired_wMc);
-    return Frame{r.image, r.depth, desired_wMc};
-  }
-};
-
-const World& world() {
-  static const World w;
-  return w;
-}
+using World = artvs::testing::PosterWorld;
+const World& world() { return artvs::testing::posterWorld(); }
 
 // Test doubles for the ending rules.
 class SilentMethod final : public ServoMethod {
