@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
   }
   if (!plain.empty()) frames = std::atoi(plain[0].c_str());
   if (plain.size() > 1) method = plain[1];
-  testing::useLoopbackDds(61);
+  testing::useLoopbackDds();
   const auto dir = std::filesystem::temp_directory_path() / ("artvs_bench_ros2_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   dds::Participant peer("artvs_bench");

@@ -175,7 +175,7 @@ TEST(Ros2Args, ParamsFileRemapsAndOverridesAsRos2Does) {
   EXPECT_EQ(node::numbers(a.params, "offset"), (std::vector<double>{0, 1, 2.5}));
   EXPECT_EQ(node::param(a.params, "label", ""), "12");  // quoted: text
   EXPECT_THROW(node::param(a.params, "method", 1.0), Error);
-  testing::useLoopbackDds(1);  // the participant below stays on loopback
+  testing::useLoopbackDds();  // the participant below stays on loopback
   dds::Participant p("artvs_servo_node", a.ns);
   p.remap("color/image_raw", "/camera/color");
   EXPECT_EQ(p.resolve("color/image_raw"), "/camera/color");
@@ -353,8 +353,7 @@ struct Received {
 class Ros2NodeTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    testing::useLoopbackDds(static_cast<int>(
-        std::hash<std::string>{}(::testing::UnitTest::GetInstance()->current_test_info()->name()) % 97));
+    testing::useLoopbackDds();
     dir_ = std::filesystem::temp_directory_path() / ("artvs_ros2_" + std::to_string(getpid()) + "_" +
                                                      ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(dir_);
@@ -617,8 +616,8 @@ TEST_F(Ros2NodeTest, WatchdogZeroesTheTwistWhenTheCameraStops) {
 // 6.2 MB depth) is one burst of fragments that overflows a socket buffer of the kernel's default; best-effort image
 // readers would lose nearly every frame, so the servo node's readers are reliable here (~image_reliability) and
 // take the lost fragments again from the camera's reliable writers.
-void expectLockStepEndsLikeArtvsSim(const std::string& method, int index, int slot) {
-  testing::useLoopbackDds(slot);
+void expectLockStepEndsLikeArtvsSim(const std::string& method, int index) {
+  testing::useLoopbackDds();
   const auto dir = std::filesystem::temp_directory_path() /
                    ("artvs_ros2_lockstep_" + method + std::to_string(index) + "_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
@@ -681,13 +680,13 @@ void expectLockStepEndsLikeArtvsSim(const std::string& method, int index, int sl
 }
 
 TEST(Ros2Slow, LockStepOrbOverDdsEndsLikeArtvsSim) {
-  expectLockStepEndsLikeArtvsSim("orb", 0, 98);
-  expectLockStepEndsLikeArtvsSim("orb", 5, 98);
+  expectLockStepEndsLikeArtvsSim("orb", 0);
+  expectLockStepEndsLikeArtvsSim("orb", 5);
 }
 
 TEST(Ros2Slow, LockStepBuiltinArtvsOverDdsEndsLikeArtvsSim) {
-  expectLockStepEndsLikeArtvsSim("artvs", 0, 99);
-  expectLockStepEndsLikeArtvsSim("artvs", 5, 99);
+  expectLockStepEndsLikeArtvsSim("artvs", 0);
+  expectLockStepEndsLikeArtvsSim("artvs", 5);
 }
 
 // Free-running over DDS, as tests/ros/test_ros_nodes.cpp's FreeRunningOrbConverges over ROS 1: frames at 15 Hz on
@@ -695,7 +694,7 @@ TEST(Ros2Slow, LockStepBuiltinArtvsOverDdsEndsLikeArtvsSim) {
 // of 270 (pose 0) and 90 deg (100), at half size. The MoveIt Servo output runs beside it on the servo node's twists:
 // while servoing its stream keeps its rate with fresh stamps, whatever the servo node's own rate.
 TEST(Ros2Slow, FreeRunningOrbConvergesAndTheMoveitStreamKeepsItsRate) {
-  testing::useLoopbackDds(97);
+  testing::useLoopbackDds();
   dds::Participant peer("artvs_test_robot");
   std::mutex m;
   std::vector<std::pair<double, node::StampNs>> stream;  // receive time (steady s), stamp age (ns)

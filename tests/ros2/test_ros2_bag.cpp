@@ -345,7 +345,7 @@ TEST_F(Ros2Bag, CorruptRecordingsGiveAClearErrorAndANonZeroExit) {
 // live run, bit for bit: the recording carries all that the node computed from.
 TEST_F(Ros2Bag, RecordedLockStepRunReplaysToTheLiveTwists) {
   ARTVS_REQUIRE_WRITERS();
-  testing::useLoopbackDds(71);
+  testing::useLoopbackDds();
   dds::Participant recorder("artvs_test_recorder");
   std::mutex m;
   std::vector<Recorded> recorded;

@@ -26,7 +26,7 @@ TEST(Ros2FastDds, FastDdsPeerFramesGiveTheNodeLayersTwists) {
   if (std::getenv("CI") && std::string(std::getenv("CI")) == "true") FAIL() << "the Fast DDS peer is not built";
   GTEST_SKIP() << "SKIPPED: libfastrtps-dev / fastddsgen not installed (scripts/install-deps.sh installs them)";
 #else
-  testing::useLoopbackDds(23);
+  testing::useLoopbackDds();
   const auto dir = std::filesystem::temp_directory_path() / ("artvs_fastdds_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   // Frames of benchmark pose 5 at a quarter of the benchmark's size, the camera moving a little between them.

@@ -42,7 +42,7 @@ geometry_msgs_msg_dds__TransformStamped_ transformStamped(const char* parent, co
 }
 
 TEST(Ros2MoveitServo, ToolFrameStreamAtItsRateAndZeroOnEveryFault) {
-  testing::useLoopbackDds(11);
+  testing::useLoopbackDds();
   const auto dir = std::filesystem::temp_directory_path() / ("artvs_moveit_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   dds::Participant peer("artvs_test_robot");
@@ -156,7 +156,7 @@ TEST(Ros2MoveitServo, ToolFrameStreamAtItsRateAndZeroOnEveryFault) {
 // names remapped): both programs start on the file, the servo node takes frames on the remapped topics, and the
 // output relays its twist to MoveIt Servo's topic in tool0.
 TEST(Ros2MoveitServo, TheDocsCommandsForTheReferenceRobotRunAsTyped) {
-  testing::useLoopbackDds(12);
+  testing::useLoopbackDds();
   const auto dir = std::filesystem::temp_directory_path() / ("artvs_ur_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const std::string bin = std::string(ARTVS_BINARY_DIR) + "/bin/";

@@ -26,7 +26,7 @@ TEST(Ros2Security, OnlyAuthenticatedParticipantsDriveTheNode) {
     if (std::getenv("CI") && std::string(std::getenv("CI")) == "true") FAIL() << "openssl is missing under CI=true";
     GTEST_SKIP() << "SKIPPED: openssl is not installed";
   }
-  testing::useLoopbackDds(37);
+  testing::useLoopbackDds();
   const auto dir = std::filesystem::temp_directory_path() / ("artvs_sros2_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   const std::string keystore = (dir / "keystore").string();
@@ -131,7 +131,7 @@ TEST(Ros2Security, OnlyAuthenticatedParticipantsDriveTheNode) {
 }
 
 TEST(Ros2Security, EnforceRefusesAnIncompleteKeystore) {
-  testing::useLoopbackDds(38);
+  testing::useLoopbackDds();
   setenv("ROS_SECURITY_ENABLE", "true", 1);
   setenv("ROS_SECURITY_KEYSTORE", "/nonexistent/keystore", 1);
   unsetenv("ROS_SECURITY_STRATEGY");
