@@ -28,7 +28,6 @@
 namespace {
 
 using artvs::testing::median;
-using artvs::testing::percentile;
 
 long rssKb(pid_t pid) {
   std::ifstream f("/proc/" + std::to_string(pid) + "/status");
@@ -130,28 +129,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::lock_guard<std::mutex> lock(mutex);
-  std::vector<double> convert, publish, method_ms, in_callback_other, own;
-  for (const auto& s : states) {
-    convert.push_back(s["convert_ms"].get<double>());
-    publish.push_back(s["publish_ms_prev"].get<double>());
-    method_ms.push_back(s["method_ms"].get<double>());
-    in_callback_other.push_back(s["node_ms"].get<double>() - s["method_ms"].get<double>());
-    own.push_back(in_callback_other.back() + publish.back());
-  }
-  const double lat = median(latency_ms), meth = median(method_ms);
   std::printf("frames %zu (1440x1080 bgr8 + 32FC1 depth), method %s, over DDS (loopback)\n", states.size(),
               method.c_str());
-  std::printf("%-52s %8s %8s\n", "per frame", "median", "p90");
-  std::printf("%-52s %8.3f %8.3f ms\n", "conversion + frame checks", median(convert), percentile(convert, 0.9));
-  std::printf("%-52s %8.3f %8.3f ms\n", "node step without the method", median(in_callback_other),
-              percentile(in_callback_other, 0.9));
-  std::printf("%-52s %8.3f %8.3f ms\n", "publishing twist + state", median(publish), percentile(publish, 0.9));
-  std::printf("%-52s %8.3f %8.3f ms\n", "node's own overhead (step - method + publish)", median(own),
-              percentile(own, 0.9));
-  std::printf("%-52s %8.3f %8.3f ms\n", "method compute (reported separately)", meth, percentile(method_ms, 0.9));
-  std::printf("%-52s %8.3f %8.3f ms\n", "end-to-end: image stamp -> twist received", lat, percentile(latency_ms, 0.9));
-  std::printf("%-52s %8.3f          ms\n", "end-to-end minus method (transport, sync, node)", lat - meth);
-  std::printf("overhead / 0.5 ms target: %.2f\n", median(own) / 0.5);
+  artvs::testing::printNodeOverhead(states, latency_ms, 0.5);
   std::filesystem::remove_all(dir);
   return 0;
 }
