@@ -19,6 +19,7 @@
 #include "artvs/node/servo_node.h"
 #include "cdr.h"
 #include "dds.h"
+#include "job_queue.h"
 #include "ros2_args.h"
 #include "ros2_convert.h"
 #include "ros2_services.h"
@@ -109,11 +110,7 @@ class Ros2ServoNode : public node::ServoNodeOutputs {
   }
 
   ~Ros2ServoNode() override {
-    {
-      std::lock_guard<std::mutex> lock(queue_mutex_);
-      quit_ = true;
-    }
-    queue_cv_.notify_all();
+    jobs_.close();
     if (worker_.joinable()) worker_.join();
   }
 
@@ -139,25 +136,10 @@ class Ros2ServoNode : public node::ServoNodeOutputs {
   std::string rt(const std::string& ros_name) const { return "rt" + p_.resolve(ros_name); }
 
   // Service calls and desired images wait for the method (seconds): never on Cyclone's receive thread.
-  void enqueue(std::function<void()> job) {
-    {
-      std::lock_guard<std::mutex> lock(queue_mutex_);
-      jobs_.push_back(std::move(job));
-    }
-    queue_cv_.notify_one();
-  }
+  void enqueue(ros2::JobQueue::Job job) { jobs_.push(std::move(job)); }
   void serviceLoop() {
-    for (;;) {
-      std::function<void()> job;
-      {
-        std::unique_lock<std::mutex> lock(queue_mutex_);
-        queue_cv_.wait(lock, [this] { return quit_ || !jobs_.empty(); });
-        if (quit_) return;
-        job = std::move(jobs_.front());
-        jobs_.pop_front();
-      }
-      job();
-    }
+    while (!jobs_.closed())
+      for (auto& job : jobs_.take(std::chrono::seconds(1))) job();
   }
 
   dds::Participant p_;
@@ -171,10 +153,7 @@ class Ros2ServoNode : public node::ServoNodeOutputs {
   std::unique_ptr<dds::Reader<CameraInfo>> info_;
   std::unique_ptr<dds::Reader<ros2::String>> command_;
   std::vector<std::unique_ptr<dds::Reader<std_srvs_srv_dds__Trigger_Request_>>> services_;
-  std::mutex queue_mutex_;
-  std::condition_variable queue_cv_;
-  std::deque<std::function<void()>> jobs_;
-  bool quit_ = false;
+  ros2::JobQueue jobs_;
   std::thread worker_;
 };
 

@@ -19,6 +19,7 @@
 #include "artvs/node/servo_core.h"
 #include "artvs/node/sim_camera.h"
 #include "dds.h"
+#include "job_queue.h"
 #include "ros2_args.h"
 #include "ros2_convert.h"
 
@@ -114,13 +115,7 @@ class Ros2SimCamera final : public node::SimCameraTransport {
   bool spinFor(double seconds, const std::function<bool()>& done) override {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
     do {  // one pass at least: a camera behind its rate still reads the servo
-      std::deque<std::function<void()>> jobs;
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        if (jobs_.empty()) cv_.wait_for(lock, std::chrono::milliseconds(1));
-        jobs.swap(jobs_);
-      }
-      for (auto& job : jobs)
+      for (auto& job : jobs_.take(std::chrono::milliseconds(1)))
         if (camera_) job();
       if (done()) return true;
     } while (!g_stop && std::chrono::steady_clock::now() < until);
@@ -132,13 +127,7 @@ class Ros2SimCamera final : public node::SimCameraTransport {
  private:
   std::string rt(const std::string& ros_name) const { return "rt" + p_.resolve(ros_name); }
   // On Cyclone's receive thread: the core is not thread-safe, so the sample waits for spinFor().
-  void enqueue(std::function<void()> job) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      jobs_.push_back(std::move(job));
-    }
-    cv_.notify_one();
-  }
+  void enqueue(ros2::JobQueue::Job job) { jobs_.push(std::move(job)); }
 
   dds::Participant p_;
   node::SimCamera* camera_ = nullptr;
@@ -146,9 +135,7 @@ class Ros2SimCamera final : public node::SimCameraTransport {
   std::unique_ptr<dds::Writer<CameraInfo>> info_;
   std::unique_ptr<dds::Writer<ros2::String>> result_;
   std::unique_ptr<dds::Writer<ros2::TFMessage>> tf_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<std::function<void()>> jobs_;
+  ros2::JobQueue jobs_;
   std::unique_ptr<dds::Reader<ros2::TwistStamped>> twist_;
   std::unique_ptr<dds::Reader<ros2::Float64>> roll_, gripper_;
   std::unique_ptr<dds::Reader<ros2::String>> state_;
