@@ -1,5 +1,7 @@
 #include "artvs/node/node_messages.h"
 
+#include <cstring>
+
 #include <opencv2/imgproc.hpp>
 
 #include "artvs/core/error.h"
@@ -22,10 +24,12 @@ cv::Mat view(const ImageMessage& msg, int type, const char* what) {
                 std::to_string(msg.height) + " rows of " + std::to_string(msg.step));
   if (msg.is_bigendian && CV_ELEM_SIZE1(type) > 1) throw Error(std::string(what) + " is big-endian");
   if (CV_ELEM_SIZE1(type) > 1 &&
-      (reinterpret_cast<uintptr_t>(msg.data) % CV_ELEM_SIZE1(type) != 0 || msg.step % CV_ELEM_SIZE1(type) != 0))
-    return cv::Mat(static_cast<int>(msg.height), static_cast<int>(msg.width), type, const_cast<uint8_t*>(msg.data),
-                   msg.step)
-        .clone();  // unaligned rows: copied once (only the byte layout of a peer could cause it)
+      (reinterpret_cast<uintptr_t>(msg.data) % CV_ELEM_SIZE1(type) != 0 || msg.step % CV_ELEM_SIZE1(type) != 0)) {
+    // Unaligned rows (only a peer's byte layout causes them; cv::Mat cannot view them): copied row by row once.
+    cv::Mat out(static_cast<int>(msg.height), static_cast<int>(msg.width), type);
+    for (int r = 0; r < out.rows; ++r) std::memcpy(out.ptr(r), msg.data + static_cast<size_t>(r) * msg.step, row);
+    return out;
+  }
   return cv::Mat(static_cast<int>(msg.height), static_cast<int>(msg.width), type, const_cast<uint8_t*>(msg.data),
                  msg.step);
 }
