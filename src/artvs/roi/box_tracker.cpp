@@ -8,6 +8,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "artvs/core/error.h"
+#include "artvs/features/point_tracking.h"
 #include "artvs/roi/roi_box.h"
 
 namespace artvs {
@@ -16,13 +17,6 @@ namespace {
 void checkFrame(const cv::Mat& frame, const std::string& tracker) {
   if (frame.empty() || frame.depth() != CV_8U || (frame.channels() != 1 && frame.channels() != 3))
     throw Error(tracker + " tracker: the frame must be a non-empty 8-bit BGR or grey image");
-}
-
-cv::Mat toGrey(const cv::Mat& frame) {
-  if (frame.channels() == 1) return frame;
-  cv::Mat grey;
-  cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
-  return grey;
 }
 
 // OpenCV's trackers (CSRT, KCF from contrib; MIL from video). A fresh instance per init: they keep their model.
@@ -62,7 +56,7 @@ class OpticalFlowBoxTracker : public BoxTracker {
 
   void init(const cv::Mat& frame, const cv::Rect2d& box) override {
     checkFrame(frame, name());
-    grey_ = toGrey(frame).clone();
+    grey_ = trackingGrey(frame).clone();
     box_ = clipBox(box, frame.size());
     seed();
   }
@@ -70,17 +64,13 @@ class OpticalFlowBoxTracker : public BoxTracker {
   std::optional<cv::Rect2d> update(const cv::Mat& frame) override {
     checkFrame(frame, name());
     if (grey_.empty() || points_.size() < static_cast<size_t>(p_.min_points)) return std::nullopt;
-    const cv::Mat grey = toGrey(frame);
+    const cv::Mat grey = trackingGrey(frame);
     if (grey.size() != grey_.size()) throw Error("flow tracker: the frame size changed");
-    std::vector<cv::Point2f> next, back;
-    std::vector<uchar> status, back_status;
-    std::vector<float> err;
-    const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
-    cv::calcOpticalFlowPyrLK(grey_, grey, points_, next, status, err, p_.window, p_.pyramid_levels, stop);
-    cv::calcOpticalFlowPyrLK(grey, grey_, next, back, back_status, err, p_.window, p_.pyramid_levels, stop);
+    std::vector<cv::Point2f> next;
+    const std::vector<uint8_t> keep = trackPoints(grey_, grey, points_, next, trackingParams());
     std::vector<cv::Point2f> from, to;
     for (size_t i = 0; i < points_.size(); ++i)
-      if (status[i] && back_status[i] && cv::norm(back[i] - points_[i]) <= p_.max_fb_error) {
+      if (keep[i]) {
         from.push_back(points_[i]);
         to.push_back(next[i]);
       }
@@ -108,6 +98,14 @@ class OpticalFlowBoxTracker : public BoxTracker {
   }
 
  private:
+  PointTrackingParams trackingParams() const {
+    PointTrackingParams t;
+    t.window = p_.window;
+    t.pyramid_levels = p_.pyramid_levels;
+    t.max_fb_error_px = p_.max_fb_error;
+    return t;
+  }
+
   void seed() {
     cv::Mat mask = cv::Mat::zeros(grey_.size(), CV_8UC1);
     mask(pixelRect(box_, grey_.size())).setTo(255);
