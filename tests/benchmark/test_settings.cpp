@@ -246,9 +246,43 @@ TEST(SimSettings, EveryShippedPresetLoads) {
       EXPECT_EQ(c.roi_tracker, "flow");
       continue;
     }
+    if (e.path().stem() == "artvs-builtin-multirate") {  // issue 45: the camera clock, not a Table I row
+      EXPECT_EQ(c.trial.clock.mode, SimClock::Mode::Camera);
+      EXPECT_EQ(c.trial.clock.cost_s, 0.72);
+      EXPECT_EQ(c.trial.loop, TrialConfig::Loop::MultiRate);
+      EXPECT_EQ(c.trial.ibvs.gain, 2.0);
+      EXPECT_EQ(c.trial.ibvs.ema_alpha, 0.4);
+      continue;
+    }
     EXPECT_EQ(c.trial.clock.mode, SimClock::Mode::Fps) << e.path();  // Table I rows run at the paper's FPS
+    EXPECT_EQ(c.trial.loop, TrialConfig::Loop::Synchronous) << e.path();
+    EXPECT_FALSE(c.method.vit.tile_schedule) << e.path();  // the paper's all-tiles pass
   }
   EXPECT_GE(n, 19);
+}
+
+// Issue 45's keys: the multi-rate loop needs the camera clock, the smoothing weight lies in (0, 1].
+TEST(SimSettings, MultiRateLoopAndSmoothingKeys) {
+  SimRunConfig c = simRunConfigFrom({{"clock", "camera:15"},
+                                     {"loop", "multirate"},
+                                     {"ema_alpha", "0.4"},
+                                     {"tile_schedule", "true"},
+                                     {"track_min_points", "8"},
+                                     {"track_fb_error", "0.5"},
+                                     {"method_cost", "0.72"}});
+  EXPECT_EQ(c.trial.loop, TrialConfig::Loop::MultiRate);
+  EXPECT_EQ(c.trial.ibvs.ema_alpha, 0.4);
+  EXPECT_TRUE(c.method.vit.tile_schedule);
+  EXPECT_EQ(c.trial.tracking.min_points, 8);
+  EXPECT_EQ(c.trial.tracking.lk.max_fb_error_px, 0.5);
+  EXPECT_EQ(simRunConfigFrom({{"clock", "camera"}, {"loop", "sync"}}).trial.loop, TrialConfig::Loop::Synchronous);
+  EXPECT_THROW(simRunConfigFrom({{"loop", "multirate"}}), Error);  // the fixed clock
+  EXPECT_THROW(simRunConfigFrom({{"clock", "camera"}, {"loop", "fast"}}), Error);
+  EXPECT_THROW(simRunConfigFrom({{"ema_alpha", "0"}}), Error);
+  EXPECT_THROW(simRunConfigFrom({{"ema_alpha", "1.5"}}), Error);
+  EXPECT_THROW(simRunConfigFrom({{"clock", "camera"}, {"loop", "multirate"}, {"track_min_points", "0"}}), Error);
+  EXPECT_THROW(simRunConfigFrom({{"clock", "camera"}, {"loop", "multirate"}, {"scene", "cluttered"}, {"roi", "true"}}),
+               Error);
 }
 
 TEST(MethodFactory, TiledBackboneIsForArtVsOnly) {

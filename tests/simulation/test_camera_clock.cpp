@@ -188,3 +188,95 @@ TEST(CameraClock, ZeroCostIsTheFixedClock) {
   EXPECT_LT(rf.goal_time_s, rf.sim_time_s);
   EXPECT_NEAR(rc.goal_time_s, rf.goal_time_s, 1e-9);
 }
+
+// The multi-rate schedule: the method back to back on the newest frame, each result taken on the first frame at or
+// after its arrival; the law on every frame in between.
+TEST(MultiRateClock, MethodOfKnownCostComputesOnTheNewestFrame) {
+  struct Want {
+    int taken_at;  // the frame the result is taken on
+    int frame;     // the frame it was computed on
+    double start;
+  };
+  const auto check = [](double cost, int frames, const std::vector<Want>& want) {
+    RefreshSchedule s(15.0);
+    std::vector<Want> got;
+    for (int j = 0; j < frames; ++j) {
+      for (int pass = 0; pass < 2; ++pass) {  // a zero cost is taken on the frame it started on
+        if (const auto r = s.resultAt(j)) {
+          got.push_back({j, r->frame, r->start});
+          s.taken();
+        }
+        if (pass == 0 && s.startAt(j)) s.setCost(cost);
+      }
+    }
+    ASSERT_EQ(got.size(), want.size()) << "cost " << cost;
+    for (size_t k = 0; k < want.size(); ++k) {
+      EXPECT_EQ(got[k].taken_at, want[k].taken_at) << "cost " << cost << " result " << k;
+      EXPECT_EQ(got[k].frame, want[k].frame) << "cost " << cost << " result " << k;
+      EXPECT_NEAR(got[k].start, want[k].start, 1e-12) << "cost " << cost << " result " << k;
+    }
+  };
+  // 0.72 s: computed on frames 0, 10, 21, 32 (as the synchronous loop), each taken on the frame after its arrival
+  // (0.72 s lies between frames 10 and 11), the law running on all 45 frames.
+  check(0.72, 45, {{11, 0, 0}, {22, 10, 0.72}, {33, 21, 1.44}, {44, 32, 2.16}});
+  check(0.0, 3, {{0, 0, 0}, {1, 1, 1 / 15.0}, {2, 2, 2 / 15.0}});  // the zero-cost loop at F
+  // 1.5 periods: 0.1 s falls between frames 1 and 2, 0.2 s is frame 3 exactly.
+  check(0.1, 7, {{2, 0, 0}, {3, 1, 0.1}, {5, 3, 0.2}, {6, 4, 0.3}});
+}
+
+// A multi-rate trial with the oracle at the DINOv3-S bf16 cost and the robot's gain: the law runs on every frame
+// with tracked points, refreshes come from older frames, and it converges where the synchronous loop at the same
+// cost and gain does not; deterministic.
+TEST(MultiRateClock, TrialRunsTheLawOnEveryFrameAndConvergesAtTheRobotsGain) {
+  const auto& w = world();
+  TrialConfig cfg;
+  cfg.max_iterations = 600;
+  cfg.record_trace = true;
+  cfg.rotation_alignment = false;
+  cfg.ibvs.gain = 2.0;
+  cfg.ibvs.ema_alpha = 0.4;
+  cfg.clock = SimClock::parse("camera:15");
+  cfg.clock.cost_s = 0.72;
+  TrialConfig multi = cfg;
+  multi.loop = TrialConfig::Loop::MultiRate;
+  Pose start = rollAboutOpticalAxis(desiredCameraPose(), 0.2);
+  start.translation() += Eigen::Vector3d(0.06, -0.04, 0.1);
+  OracleMethod a(w.scene, w.camera), b(w.scene, w.camera);
+  const TrialResult sync = runTrial(a, w.desired(), w.desired_wMc, w.renderer, start, 3, cfg);
+  const TrialResult mr = runTrial(b, w.desired(), w.desired_wMc, w.renderer, start, 3, multi);
+  EXPECT_FALSE(sync.converged) << sync.stop_reason;  // 2.0 x 0.72 s > 1: the delayed loop is unstable
+  ASSERT_TRUE(mr.converged) << mr.stop_reason;
+  EXPECT_LT(mr.et_cm, 0.1);
+  ASSERT_GT(mr.iterations, 30);
+  EXPECT_EQ(mr.frames, mr.iterations);
+  EXPECT_GT(mr.refreshes, 1);
+  EXPECT_EQ(mr.refresh_failures, 0);
+  EXPECT_NEAR(mr.sim_time_s, mr.iterations / 15.0, 1e-12);
+  // Frame by frame: no command before the first refresh (taken on frame 11), refreshes from older frames after it.
+  for (const IterationTrace& t : mr.trace) {
+    EXPECT_EQ(t.frame, t.iteration);
+    if (t.frame < 11) {
+      EXPECT_EQ(t.source_frame, -1);
+      EXPECT_TRUE(t.command.isZero());
+    } else {
+      EXPECT_GE(t.source_frame, 0);
+      EXPECT_LT(t.source_frame, t.frame);
+      EXPECT_LE(t.frame - t.source_frame, 11 + 11);  // at most two computations old
+    }
+  }
+  EXPECT_GT(mr.refresh_age_s, 0.72);  // the refresh's frame is older than one cost when it is taken
+  EXPECT_LT(mr.refresh_age_s, 2 * 0.72 + 2 / 15.0);
+  OracleMethod c(w.scene, w.camera);
+  const TrialResult again = runTrial(c, w.desired(), w.desired_wMc, w.renderer, start, 3, multi);
+  EXPECT_EQ(again.iterations, mr.iterations);
+  EXPECT_EQ(again.et_cm, mr.et_cm);
+  EXPECT_EQ(again.er_deg, mr.er_deg);
+}
+
+TEST(MultiRateClock, NeedsTheCameraClock) {
+  const auto& w = world();
+  TrialConfig cfg;
+  cfg.loop = TrialConfig::Loop::MultiRate;
+  OracleMethod m(w.scene, w.camera);
+  EXPECT_THROW(runTrial(m, w.desired(), w.desired_wMc, w.renderer, desiredCameraPose(), 1, cfg), Error);
+}

@@ -42,6 +42,14 @@ void validate(const SimRunConfig& c) {
     parseTrackerKind(c.roi_tracker);
     if (c.roi_detector != "builtin") throw Error("--roi-detector must be builtin, got '" + c.roi_detector + "'");
   }
+  if (c.trial.loop == TrialConfig::Loop::MultiRate) {
+    if (c.trial.clock.mode != SimClock::Mode::Camera)
+      throw Error("--loop multirate needs the camera clock (--clock camera or camera:F)");
+    if (c.method.vit.roi) throw Error("--loop multirate does not run the ROI mode yet");
+    if (c.trial.tracking.min_points < 1) throw Error("--track-min-points must be at least 1");
+    if (!(c.trial.tracking.lk.max_fb_error_px > 0)) throw Error("--track-fb-error must be positive");
+  }
+  if (!(c.trial.ibvs.ema_alpha > 0 && c.trial.ibvs.ema_alpha <= 1)) throw Error("--ema-alpha must lie in (0, 1]");
   // The oracle is the simulator's own; checked here without its scene (validate does not build anything).
   validate(c.method, simulationMethods(PosterScene{}, CameraIntrinsics{}));
 }
@@ -84,7 +92,16 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
     j["goal_time_s"] = r.goal_time_s;
     j["latency_s"] = r.latency_s;
     j["frames"] = r.frames;
+    if (c.trial.loop == TrialConfig::Loop::MultiRate) {  // absent: the synchronous loop (every older record)
+      j["loop"] = "multirate";
+      j["refreshes"] = r.refreshes;
+      j["refresh_failures"] = r.refresh_failures;
+      j["refresh_age_s"] = r.refresh_age_s;
+      j["tracked_points"] = r.tracked_points;
+      j["carry_s"] = r.carry_s;
+    }
   }
+  if (c.trial.ibvs.ema_alpha != IbvsParams{}.ema_alpha) j["ema_alpha"] = c.trial.ibvs.ema_alpha;  // absent: 0.8
   if (c.trial.ibvs.robust) j["robust_control"] = true;  // absent: the paper's plain law (every older record)
   if (c.trial.ibvs.robust && c.trial.ibvs.robust_residual != RobustResidual::Error)
     j["robust_residual"] = robustResidualName(c.trial.ibvs.robust_residual);  // absent: error, as before
@@ -137,6 +154,11 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
       j["precision"] = precisionName(c.method.backbone_options.precision);
     if (c.method.method == "artvs") j["tiled_backbone"] = tiledBackboneFor(c.method);
     j["tau"] = c.method.vit.tau;
+    if (c.method.vit.tile_schedule) {  // absent: every tile every pass (every older record)
+      j["tile_schedule"] = true;
+      j["tiled_steps"] = r.tiled_steps;
+      j["mean_tiles"] = r.tiled_steps > 0 ? static_cast<double>(r.tiles_computed) / r.tiled_steps : 0.0;
+    }
     j["align_score"] = alignmentScoreName(c.method.vit.align_score);
     j["align_refine"] = c.method.vit.align_refine;
     j["align_spacing"] = c.method.vit.align_spacing;
@@ -169,13 +191,13 @@ void writeTrace(const std::string& dir, const TrialResult& r) {
   // The camera clock adds when each command was computed and when it acted (the other clocks' traces as before).
   const bool camera = !r.trace.empty() && r.trace.front().frame >= 0;
   out << "iteration,et_cm,er_deg,vx,vy,vz,wx,wy,wz,matches,candidates,phase,mean_px,compute_s,correct"
-      << (camera ? ",frame,frame_t,arrival_t\n" : "\n");
+      << (camera ? ",frame,frame_t,arrival_t,source_frame\n" : "\n");
   for (const auto& t : r.trace) {
     out << t.iteration << ',' << t.et_cm << ',' << t.er_deg;
     for (int i = 0; i < 6; ++i) out << ',' << t.command[i];
     out << ',' << t.matches << ',' << t.candidates << ',' << t.phase << ',' << t.mean_px << ',' << t.compute_s << ','
         << t.correct;
-    if (camera) out << ',' << t.frame << ',' << t.frame_t << ',' << t.arrival_t;
+    if (camera) out << ',' << t.frame << ',' << t.frame_t << ',' << t.arrival_t << ',' << t.source_frame;
     out << '\n';
   }
 }

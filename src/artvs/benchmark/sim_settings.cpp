@@ -44,8 +44,14 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
        "computation starts, on a camera that moved meanwhile)"},
       {"method_cost",
        "camera clock: seconds from a computation's start to its result, or measured (its compute time; default)"},
-      {"max_iterations", "iteration cap"},
+      {"loop",
+       "camera clock: sync (the law once per method result) | multirate (the method back to back on the newest "
+       "frame, its matches carried to every frame by point tracking, the law on every frame; docs/camera-rate.md)"},
+      {"track_min_points", "multirate: fewer tracked points drop the set until the next refresh"},
+      {"track_fb_error", "multirate: forward-backward error (px) beyond which a tracked point is dropped"},
+      {"max_iterations", "iteration cap (multirate: frames)"},
       {"gain", "IBVS gain lambda"},
+      {"ema_alpha", "IBVS command smoothing: weight of the new velocity (1: none; the robot's launch file: 0.4)"},
       {"robust_control",
        "IBVS with Tukey weights on the points' errors, outliers lose their pull (true/false; false: the paper; "
        "default true for artvs on the built-in backbones)"},
@@ -64,6 +70,9 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
        "coarse_fallback_after iterations (0: off, the paper; default 512 for artvs on the built-in backbones)"},
       {"coarse_fallback_after", "ART-VS: coarse iterations at the native input before the fallback starts"},
       {"tau", "ART-VS phase switch threshold"},
+      {"tile_schedule",
+       "ART-VS tiled phase: compute only the tiles that fed the last kept matches plus a rotating share, a full pass "
+       "when the kept set degrades (true/false; false: every tile, the paper)"},
       {"grid", "ART-VS tile grid n (0: from the image size)"},
       {"size", "single-pass input WxH or S of ViT-VS and of the ART-VS coarse phase (default: backbone native)"},
       {"binning", "3x3 descriptor binning (true/false)"},
@@ -208,11 +217,19 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "method_cost") method_cost = SimClock::parseCost(v);
     else if (key == "max_iterations") c.trial.max_iterations = static_cast<int>(toInt(key, v));
     else if (key == "gain") c.trial.ibvs.gain = toDouble(key, v);
+    else if (key == "ema_alpha") c.trial.ibvs.ema_alpha = toDouble(key, v);
+    else if (key == "loop") {
+      if (v == "sync") c.trial.loop = TrialConfig::Loop::Synchronous;
+      else if (v == "multirate") c.trial.loop = TrialConfig::Loop::MultiRate;
+      else throw Error("setting 'loop': expected sync or multirate, got '" + v + "'");
+    } else if (key == "track_min_points") c.trial.tracking.min_points = static_cast<int>(toInt(key, v));
+    else if (key == "track_fb_error") c.trial.tracking.lk.max_fb_error_px = toDouble(key, v);
     else if (key == "robust_control") c.trial.ibvs.robust = toBool(key, v);
     else if (key == "robust_residual") c.trial.ibvs.robust_residual = robustResidualFromName(v);
     else if (key == "matches") c.method.vit.matches = c.method.classical.matches = static_cast<int>(toInt(key, v));
     else if (key == "ratio") c.method.classical.ratio = toDouble(key, v);
     else if (key == "tau") c.method.vit.tau = toDouble(key, v);
+    else if (key == "tile_schedule") c.method.vit.tile_schedule = toBool(key, v);
     else if (key == "grid") c.method.vit.grid = static_cast<int>(toInt(key, v));
     else if (key == "align_matches") c.method.vit.align_matches = static_cast<int>(toInt(key, v));
     else if (key == "min_matches") c.method.vit.min_matches = static_cast<int>(toInt(key, v));

@@ -56,11 +56,16 @@ std::vector<cv::Mat> cutTiles(const cv::Mat& image, const TileGrid& grid) {
 
 int tileQuota(int k, int tiles) { return std::max(4, tiles > 0 ? k / tiles : k); }
 
-std::vector<TiledPatchMatch> selectTiledMatches(const std::vector<PatchMatches>& per_tile, int k, Rng& rng, int quota) {
+std::vector<TiledPatchMatch> selectTiledMatches(const std::vector<PatchMatches>& per_tile, int k, Rng& rng, int quota,
+                                                bool per_tile_streams) {
   if (quota <= 0) quota = tileQuota(k, static_cast<int>(per_tile.size()));
   std::vector<TiledPatchMatch> pool;
-  for (size_t t = 0; t < per_tile.size(); ++t)
-    for (const PatchMatch& m : sampleMatches(per_tile[t], quota, rng)) pool.push_back({static_cast<int>(t), m});
+  const uint64_t base = per_tile_streams ? rng.next() : 0;
+  for (size_t t = 0; t < per_tile.size(); ++t) {
+    Rng own = Rng::forStream(base, t);
+    for (const PatchMatch& m : sampleMatches(per_tile[t], quota, per_tile_streams ? own : rng))
+      pool.push_back({static_cast<int>(t), m});
+  }
   std::stable_sort(pool.begin(), pool.end(),
                    [](const TiledPatchMatch& a, const TiledPatchMatch& b) { return a.match.cosine > b.match.cosine; });
   if (pool.size() > static_cast<size_t>(std::max(k, 0))) pool.resize(static_cast<size_t>(std::max(k, 0)));
@@ -76,8 +81,12 @@ TiledMatching matchTiles(const std::vector<FeatureGrid>& desired, const std::vec
   TiledMatching out;
   std::vector<PatchMatches> per_tile(n);
   const int side = current_grid.tile_size / patch_size;
+  if (!options.active.empty() && options.active.size() != n)
+    throw Error("tiling: the tile schedule does not match the tile count");
+  const auto active = [&](size_t t) { return options.active.empty() || options.active[t]; };
   for (size_t t = 0; t < n; ++t)
-    if (desired[t].cols != side || current[t].cols != side || desired[t].rows != side || current[t].rows != side)
+    if (active(t) &&
+        (desired[t].cols != side || current[t].cols != side || desired[t].rows != side || current[t].rows != side))
       throw Error("tiling: a tile's feature grid is not (S / patch size) patches square");
   if (!options.desired_keep.empty() && options.desired_keep.size() != n)
     throw Error("tiling: the patch masks do not match the tile count");
@@ -85,11 +94,12 @@ TiledMatching matchTiles(const std::vector<FeatureGrid>& desired, const std::vec
   // Tiles are independent (each matches only its counterpart): one per thread at a time.
 #pragma omp parallel for schedule(dynamic, 1)
   for (size_t t = 0; t < n; ++t) {
+    if (!active(t)) continue;
     Eigen::MatrixXf similarity = patchSimilarity(desired[t], current[t], binning);
     per_tile[t] = bestBuddies(similarity, options.desired_keep.empty() ? keep_all : options.desired_keep[t]);
   }
   for (const PatchMatches& m : per_tile) out.candidates += static_cast<int>(m.size());
-  for (const TiledPatchMatch& m : selectTiledMatches(per_tile, k, rng, options.quota)) {
+  for (const TiledPatchMatch& m : selectTiledMatches(per_tile, k, rng, options.quota, !options.active.empty())) {
     const auto c = toCorrespondences({m.match}, desired_grid.patchGeometry(m.tile, patch_size),
                                      current_grid.patchGeometry(m.tile, patch_size), m.tile);
     out.matches.push_back(c.front());

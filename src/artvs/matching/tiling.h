@@ -47,9 +47,11 @@ struct TiledPatchMatch {
 
 // Each tile's best buddies subsampled to at most tileQuota(k, tiles) (uniformly, without replacement), pooled, and
 // the k with the highest cosine kept, best first (stable: equal cosines keep tile order). quota > 0 replaces
-// tileQuota (the ROI mode).
+// tileQuota (the ROI mode). per_tile_streams: each tile samples from its own stream (one draw of `rng`, then
+// Rng::forStream per tile), so that a tile's sample does not depend on which other tiles were matched (tile
+// scheduling); off: one stream through the tiles in order (the paper presets, every older record).
 std::vector<TiledPatchMatch> selectTiledMatches(const std::vector<PatchMatches>& per_tile, int k, Rng& rng,
-                                                int quota = 0);
+                                                int quota = 0, bool per_tile_streams = false);
 
 struct TiledMatching {
   Correspondences matches;  // at most k, best first, Correspondence::tile set
@@ -61,6 +63,9 @@ struct TileMatchOptions {
   int quota = 0;  // per-tile K_t; 0: tileQuota
   // Per tile, one entry per desired patch: false suppresses it (the target mask's background); empty: keep all.
   std::vector<std::vector<bool>> desired_keep;
+  // Tile scheduling (tile_schedule.h): only the tiles marked here are matched, the others' feature grids are not
+  // read (they may be empty), and every tile samples from its own stream; empty: every tile, one stream.
+  std::vector<bool> active;
 };
 
 // Desired tile t matched only against current tile t (binning inside each tile), then selectTiledMatches and

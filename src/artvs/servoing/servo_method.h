@@ -42,6 +42,7 @@ struct MethodStep {
   double detect_s = 0;           // time in the backbone or feature detector
   double match_s = 0;            // time in matching and sampling
   bool coarse_fallback = false;  // ART-VS: this coarse step ran at the fallback input (coarse_fallback_size)
+  int tiles = 0;                 // ART-VS tiled phase: tiles encoded in this step (all of them unless scheduled)
 };
 
 const char* phaseName(Phase phase);  // "coarse", "tiled"

@@ -10,6 +10,7 @@
 #include "artvs/core/random.h"
 #include "artvs/features/dense_descriptors.h"
 #include "artvs/matching/geometric_filter.h"
+#include "artvs/matching/tile_schedule.h"
 #include "artvs/matching/tiling.h"
 #include "artvs/servoing/rotation_alignment.h"
 #include "artvs/servoing/servo_method.h"
@@ -60,6 +61,9 @@ struct VitMethodParams {
   int coarse_fallback_size = 0;
   int coarse_fallback_after = 200;
   Phase phase = Phase::Coarse;  // ART-VS: the phase a run starts in (tiled: offline steps, a restart near the goal)
+  // ART-VS tiled phase, OURS (tile_schedule.h): compute only the tiles that fed the last kept set plus a rotating
+  // share, with a full pass when the kept set degrades; off: every tile every pass (the paper).
+  bool tile_schedule = false;
 };
 
 // The checks every ViT method applies (the ones that need no backbone); an Error naming the key.
@@ -156,6 +160,7 @@ class ArtVsMethod : public ServoMethod {
   FeatureGrid desired_coarse_;
   TileGrid desired_tiles_;
   std::vector<FeatureGrid> desired_tile_features_;  // cached at the first tiled iteration
+  std::optional<TileScheduler> scheduler_;          // tile_schedule: made at the first tiled iteration
   Phase phase_ = Phase::Coarse;
   std::optional<double> e0_;
   // The coarse fallback (coarse_fallback_size): its input and desired grid (encoded when it starts), whether it has

@@ -60,15 +60,7 @@ double SimClock::parseCost(const std::string& text) {
   return s;
 }
 
-CameraTimeline::CameraTimeline(double fps, const Pose& start) : fps_(fps), pose_(start) {}
-
-int CameraTimeline::nextFrame() const {
-  // The tolerance keeps a frame due exactly at the end of a computation (k / F in floating point) the newest one.
-  const int newest = static_cast<int>(std::floor(free_at_ * fps_ + 1e-9));
-  return std::max(last_frame_ + 1, newest);
-}
-
-void CameraTimeline::advance(double& now, Pose& pose, Twist& active, std::vector<Arrival>& pending, double t) {
+void RobotMotion::advance(double& now, Pose& pose, Twist& active, std::vector<Arrival>& pending, double t) {
   size_t used = 0;
   for (; used < pending.size() && pending[used].time <= t; ++used) {
     if (pending[used].time > now) pose = integrateBodyTwist(pose, active, pending[used].time - now);
@@ -80,13 +72,36 @@ void CameraTimeline::advance(double& now, Pose& pose, Twist& active, std::vector
   now = std::max(now, t);
 }
 
+void RobotMotion::command(double time, const Twist& command) { pending_.push_back({time, command}); }
+
+const Pose& RobotMotion::moveTo(double t) {
+  advance(now_, pose_, active_, pending_, t);
+  return pose_;
+}
+
+Pose RobotMotion::poseAt(double t) const {
+  double now = now_;
+  Pose pose = pose_;
+  Twist active = active_;
+  std::vector<Arrival> pending = pending_;
+  advance(now, pose, active, pending, t);
+  return pose;
+}
+
+CameraTimeline::CameraTimeline(double fps, const Pose& start) : fps_(fps), robot_(start) {}
+
+int CameraTimeline::nextFrame() const {
+  // The tolerance keeps a frame due exactly at the end of a computation (k / F in floating point) the newest one.
+  const int newest = static_cast<int>(std::floor(free_at_ * fps_ + 1e-9));
+  return std::max(last_frame_ + 1, newest);
+}
+
 CameraTimeline::Slot CameraTimeline::nextSlot() {
   Slot s;
   s.frame = nextFrame();
   s.frame_time = s.frame / fps_;
   s.start = std::max(free_at_, s.frame_time);
-  advance(now_, pose_, active_, pending_, s.frame_time);
-  s.wMc = pose_;
+  s.wMc = robot_.moveTo(s.frame_time);
   last_frame_ = s.frame;
   start_ = s.start;
   return s;
@@ -94,18 +109,40 @@ CameraTimeline::Slot CameraTimeline::nextSlot() {
 
 void CameraTimeline::deliver(const Twist& command, double cost) {
   free_at_ = start_ + cost;
-  pending_.push_back({free_at_, command});
+  robot_.command(free_at_, command);
 }
 
 double CameraTimeline::cycleEnd() const { return std::max(free_at_, nextFrame() / fps_); }
 
-Pose CameraTimeline::poseAt(double t) const {
-  double now = now_;
-  Pose pose = pose_;
-  Twist active = active_;
-  std::vector<Arrival> pending = pending_;
-  advance(now, pose, active, pending, t);
-  return pose;
+std::optional<RefreshSchedule::Computation> RefreshSchedule::resultAt(int j) const {
+  if (busy_ && busy_->arrival <= j / fps_ + 1e-9) return busy_;
+  return std::nullopt;
+}
+
+std::optional<RefreshSchedule::Computation> RefreshSchedule::startAt(int j) {
+  if (busy_) return std::nullopt;
+  // The newest frame when the method became free (the tolerance as in CameraTimeline::nextFrame).
+  const int newest = std::min(j, static_cast<int>(std::floor(free_at_ * fps_ + 1e-9)));
+  Computation c;
+  if (newest > last_frame_) {
+    c.frame = newest;
+    c.start = std::max(free_at_, newest / fps_);
+  } else if (j > last_frame_) {
+    c.frame = j;
+    c.start = j / fps_;
+  } else {
+    return std::nullopt;  // frame j was computed on already: wait for the next one
+  }
+  c.arrival = INFINITY;
+  last_frame_ = c.frame;
+  busy_ = c;
+  return c;
+}
+
+void RefreshSchedule::setCost(double cost) {
+  if (!busy_) throw Error("RefreshSchedule: no computation to cost");
+  busy_->arrival = busy_->start + cost;
+  free_at_ = busy_->arrival;
 }
 
 }  // namespace artvs

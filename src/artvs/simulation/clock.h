@@ -2,6 +2,7 @@
 // How simulated time advances per servo iteration (SIMULATION.md "Time"): a fixed step (default 1/15 s), the
 // measured compute time of the iteration (the wall-clock behaviour of the Gazebo reference), 1/F for a given F, or
 // the camera clock: frames at F Hz, each result acting only once its cost has elapsed (CameraTimeline).
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,32 @@ struct SimClock {
   double cost(double compute_s) const { return cost_s >= 0 ? cost_s : compute_s; }
 };
 
+// The robot of the camera clock: it executes each command from the time it arrives until the next one arrives
+// (zero before the first), so that a result acts on a camera that moved since the frame it was computed on.
+class RobotMotion {
+ public:
+  explicit RobotMotion(const Pose& start) : pose_(start) {}
+  // `command` acts from `time` on (times in arrival order, none before the robot's present).
+  void command(double time, const Twist& command);
+  // Moves the robot to time t >= its present (commands arrived by t executed) and returns its pose.
+  const Pose& moveTo(double t);
+  // The camera at time t >= the present under the commands given so far, the robot left where it is.
+  Pose poseAt(double t) const;
+  double now() const { return now_; }
+
+ private:
+  struct Arrival {
+    double time;
+    Twist command;
+  };
+  static void advance(double& now, Pose& pose, Twist& active, std::vector<Arrival>& pending, double t);
+
+  double now_ = 0;  // the time of pose_
+  Pose pose_;
+  Twist active_ = Twist::Zero();
+  std::vector<Arrival> pending_;  // given, not yet arrived at now_, in time order
+};
+
 // The camera clock's timeline (a synchronous loop, as a robot runs it): frame j is captured at j / F; a
 // computation starts on the newest frame when the previous one has ended (waiting for the next frame when that one
 // was used already), its result arrives `cost` seconds after the start, and the robot executes each command from
@@ -49,24 +76,46 @@ class CameraTimeline {
   // When the next computation starts: the end of the current cycle, where a trial judges its pose.
   double cycleEnd() const;
   // The camera at time t >= the last capture time, under the commands delivered so far.
-  Pose poseAt(double t) const;
+  Pose poseAt(double t) const { return robot_.poseAt(t); }
 
  private:
-  struct Arrival {
-    double time;
-    Twist command;
-  };
   int nextFrame() const;
-  static void advance(double& now, Pose& pose, Twist& active, std::vector<Arrival>& pending, double t);
 
   double fps_;
-  double now_ = 0;  // the time of pose_
-  Pose pose_;
-  Twist active_ = Twist::Zero();
-  std::vector<Arrival> pending_;  // delivered, not yet arrived at now_, in time order
+  RobotMotion robot_;
   int last_frame_ = -1;
   double start_ = 0;    // of the current computation
   double free_at_ = 0;  // when the last computation ended
 };
 
+// The multi-rate loop's method schedule on the camera clock (docs/camera-rate.md): the law runs on every frame j
+// (captured at j / F); the method computes back to back, each computation on the newest frame when it starts (the
+// next frame when that one was computed on already), its result taken on the first frame captured at or after
+// start + cost. With cost 0 every frame is computed on and taken at once: the zero-cost loop at F.
+class RefreshSchedule {
+ public:
+  explicit RefreshSchedule(double fps) : fps_(fps) {}
+
+  struct Computation {
+    int frame = -1;      // the frame it runs on
+    double start = 0;    // when it starts (>= the frame's capture time)
+    double arrival = 0;  // start + cost
+  };
+  // At frame j (frames in order, from 0): the computation whose result is taken on frame j, if any.
+  std::optional<Computation> resultAt(int j) const;
+  // At frame j, after resultAt's result was taken: the computation that starts by frame j, if the method is free
+  // (on frame j - 1 when it became free before frame j was captured and that frame is new to it). Its cost is
+  // given next (setCost), once known: a measured cost is the computation's own time.
+  std::optional<Computation> startAt(int j);
+  void setCost(double cost);
+  // Called once the result of resultAt(j) has been taken.
+  void taken() { busy_.reset(); }
+  bool busy() const { return busy_.has_value(); }
+
+ private:
+  double fps_;
+  std::optional<Computation> busy_;
+  double free_at_ = 0;
+  int last_frame_ = -1;
+};
 }  // namespace artvs

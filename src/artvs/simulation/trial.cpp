@@ -3,6 +3,7 @@
 #include <cmath>
 #include <optional>
 
+#include "artvs/core/error.h"
 #include "artvs/core/geometry.h"
 #include "artvs/core/timer.h"
 
@@ -62,6 +63,144 @@ bool alignmentRight(double residual_roll_deg, double spacing_deg) {
   return std::abs(residual_roll_deg) <= spacing_deg / 2 + 1e-9;
 }
 
+namespace {
+
+// The result of a trial that ended after its loop: early stops are judged like every other ending (the reference
+// marks them converged without checking).
+void judgeEnd(TrialResult& res, const Pose& wMc, const Pose& desired_wMc, bool diverged) {
+  if (res.iterations == 0) {
+    res.et_cm = translationErrorCm(wMc, desired_wMc);
+    res.er_deg = rotationErrorDeg(wMc, desired_wMc);
+  }
+  res.converged =
+      !diverged && res.stop_reason != "no_matches" && judgeConverged(res.et_cm, res.er_deg, res.et0_cm, res.er0_deg);
+  if (!res.converged) res.goal_time_s = -1;
+}
+
+// The pose after one more step of the loop: errors, time-to-goal. true when the trial diverged.
+bool judgeStep(TrialResult& res, const Pose& wMc, const Pose& desired_wMc, const TrialConfig& config) {
+  res.et_cm = translationErrorCm(wMc, desired_wMc);
+  res.er_deg = rotationErrorDeg(wMc, desired_wMc);
+  if (!judgeConverged(res.et_cm, res.er_deg, res.et0_cm, res.er0_deg)) res.goal_time_s = -1;
+  else if (res.goal_time_s < 0) res.goal_time_s = res.sim_time_s;
+  return res.et_cm > config.divergence_factor * res.et0_cm;
+}
+
+// The multi-rate loop (docs/camera-rate.md; RefreshSchedule, MatchTracker): frames at F Hz, the method back to back
+// on the newest frame, its matches carried to every frame, the law on every frame. The law's own cost (tracking
+// and control, about 2 ms: bench_match_tracking) is taken as zero, so that a given method cost replays exactly.
+void runMultiRate(TrialResult& res, ServoMethod& method, const Pose& desired_wMc, const FrameRenderer& current_renderer,
+                  Pose wMc, const TrialConfig& config) {
+  IbvsController control(current_renderer.camera(), config.ibvs);
+  MatchTracker tracker(config.tracking);
+  RefreshSchedule schedule(config.clock.fps);
+  RobotMotion robot(wMc);
+  ConvergenceMonitor monitor(config.stopRules());
+  RenderedFrame buffers;
+  Frame previous;        // frame j - 1: a computation may start on it
+  MethodStep in_flight;  // the result of the computation the schedule holds
+  int pose_settled = 0, commands = 0;
+  bool diverged = false;
+  res.stop_reason = "max_iterations";
+  const double fps = config.clock.fps;
+  // Runs the method on `frame` for the computation that starts now; its cost is given or its compute time.
+  auto compute = [&](const Frame& frame) {
+    Stopwatch sw;
+    in_flight = method.match(frame);
+    const double method_s = sw.seconds();
+    res.compute_s += method_s;
+    res.detect_s += in_flight.detect_s;
+    res.match_s += method_s - in_flight.detect_s;
+    schedule.setCost(config.clock.cost(method_s));
+    if (in_flight.phase == Phase::Tiled && res.switch_iteration < 0) res.switch_iteration = res.iterations;
+    if (in_flight.phase == Phase::Tiled) ++res.tiled_steps, res.tiles_computed += in_flight.tiles;
+    if (in_flight.coarse_fallback && res.fallback_iteration < 0) res.fallback_iteration = res.iterations;
+  };
+  // Takes the result due at frame j; false when the method failed too often in a row.
+  auto take = [&](int j) {
+    const auto due = schedule.resultAt(j);
+    if (!due) return true;
+    schedule.taken();
+    ++res.refreshes;
+    Stopwatch sw;
+    const int kept = tracker.refresh(due->frame, in_flight.matches);
+    res.carry_s += sw.seconds();
+    const bool ok = kept >= config.tracking.min_points && kept >= config.ibvs.min_points;
+    if (!ok) ++res.refresh_failures;
+    return !monitor.tooManyFailures(ok);
+  };
+  for (int j = 0; j < config.max_iterations; ++j) {
+    const double t = j / fps;
+    wMc = robot.moveTo(t);
+    current_renderer.render(wMc, buffers);
+    Frame frame{buffers.image, buffers.depth, wMc};
+    Stopwatch sw;
+    tracker.addFrame(j, frame.image);
+    res.carry_s += sw.seconds();
+    bool alive = take(j);
+    if (alive) {
+      if (const auto c = schedule.startAt(j)) {
+        compute(c->frame == j ? frame : previous);
+        tracker.keepFrom(c->frame);
+        alive = take(j);  // a cost of zero: the result acts on this frame
+      }
+    }
+    if (!alive) {
+      res.stop_reason = "no_matches";
+      break;
+    }
+    sw.restart();
+    const PointFeatures features = control.features(tracker.matches(), frame.depth);
+    const IbvsOutput out = control.update(features);
+    const double control_s = sw.seconds();
+    res.control_s += control_s;
+    res.compute_s += control_s;
+    robot.command(t, out.command);
+    res.iterations = j + 1;
+    res.frames = j + 1;
+    if (!out.valid) ++res.skipped_iterations;
+    if (tracker.sourceFrame() >= 0) {
+      res.refresh_age_s += t - static_cast<double>(tracker.sourceFrame()) / fps;
+      res.tracked_points += static_cast<double>(tracker.matches().size());
+      ++commands;
+    }
+    res.sim_time_s = (j + 1) / fps;
+    wMc = robot.poseAt(res.sim_time_s);  // judged at the next frame
+    diverged = judgeStep(res, wMc, desired_wMc, config);
+    const double mean_px = meanPixelError(tracker.matches());
+    if (config.record_trace) {
+      res.trace.push_back({j, res.et_cm, res.er_deg, out.command, static_cast<int>(tracker.matches().size()),
+                           in_flight.candidates, static_cast<int>(in_flight.phase), mean_px, control_s,
+                           countCorrectMatches(features, tracker.matches(), *frame.ground_truth_wMc, desired_wMc,
+                                               current_renderer.camera()),
+                           j, t, t, static_cast<int>(tracker.sourceFrame())});
+    }
+    if (diverged) {
+      res.stop_reason = "diverged";
+      break;
+    }
+    pose_settled = (res.et_cm < 0.1 && res.er_deg < 0.1) ? pose_settled + 1 : 0;
+    if (j + 1 >= config.early_stop_after && pose_settled >= config.pose_settled_iterations) {
+      res.stop_reason = "converged_pose";
+      break;
+    }
+    // The law's stop rules, per frame; a frame without points (between a lost set and the next refresh) is not a
+    // failure here: failures are the method's (take).
+    if (const auto settled = monitor.settled(j + 1, out.valid, mean_px, out.command)) {
+      res.stop_reason = *settled;
+      break;
+    }
+    previous = Frame{frame.image.clone(), frame.depth.clone(), frame.ground_truth_wMc};
+  }
+  if (commands > 0) {
+    res.refresh_age_s /= commands;
+    res.tracked_points /= commands;
+  }
+  judgeEnd(res, wMc, desired_wMc, diverged);
+}
+
+}  // namespace
+
 TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc,
                      const FrameRenderer& current_renderer, const Pose& initial_wMc, uint64_t seed,
                      const TrialConfig& config, RoiTracking* roi) {
@@ -100,6 +239,12 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     res.align_s = sw.seconds();
   }
 
+  if (config.loop == TrialConfig::Loop::MultiRate) {
+    if (config.clock.mode != SimClock::Mode::Camera) throw Error("the multi-rate loop needs the camera clock");
+    if (roi) throw Error("the multi-rate loop does not run the ROI mode yet");
+    runMultiRate(res, method, desired_wMc, current_renderer, wMc, config);
+    return res;
+  }
   // One set of image and depth buffers for the whole trial: the renderer overwrites them every iteration.
   RenderedFrame buffers;
   ConvergenceMonitor monitor(config.stopRules());
@@ -136,6 +281,7 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     res.control_s += control_s;
     res.iterations = it + 1;
     if (step.phase == Phase::Tiled && res.switch_iteration < 0) res.switch_iteration = it;
+    if (step.phase == Phase::Tiled) ++res.tiled_steps, res.tiles_computed += step.tiles;
     if (step.coarse_fallback && res.fallback_iteration < 0) res.fallback_iteration = it;
 
     if (!out.valid) ++res.skipped_iterations;
@@ -158,19 +304,16 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
       wMc = integrateBodyTwist(wMc, out.command, dt);
       res.sim_time_s += dt;
     }
-    res.et_cm = translationErrorCm(wMc, desired_wMc);
-    res.er_deg = rotationErrorDeg(wMc, desired_wMc);
-    if (!judgeConverged(res.et_cm, res.er_deg, res.et0_cm, res.er0_deg)) res.goal_time_s = -1;
-    else if (res.goal_time_s < 0) res.goal_time_s = res.sim_time_s;
+    const bool far = judgeStep(res, wMc, desired_wMc, config);
     const double mean_px = meanPixelError(step.matches);
     if (config.record_trace) {
       res.trace.push_back(
           {it, res.et_cm, res.er_deg, out.command, static_cast<int>(step.matches.size()), step.candidates,
            static_cast<int>(step.phase), mean_px, compute_s,
            countCorrectMatches(features, step.matches, *frame.ground_truth_wMc, desired_wMc, current_renderer.camera()),
-           timeline ? slot.frame : -1, timeline ? slot.frame_time : 0.0, arrival});
+           timeline ? slot.frame : -1, timeline ? slot.frame_time : 0.0, arrival, -1});
     }
-    if (res.et_cm > config.divergence_factor * res.et0_cm) {
+    if (far) {
       diverged = true;
       res.stop_reason = "diverged";
       break;
@@ -187,14 +330,7 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     }
   }
   if (roi) res.roi_redetections = roi->redetections();
-  if (res.iterations == 0) {
-    res.et_cm = translationErrorCm(wMc, desired_wMc);
-    res.er_deg = rotationErrorDeg(wMc, desired_wMc);
-  }
-  // Early stops are judged like every other ending (the reference marks them converged without checking).
-  res.converged =
-      !diverged && res.stop_reason != "no_matches" && judgeConverged(res.et_cm, res.er_deg, res.et0_cm, res.er0_deg);
-  if (!res.converged) res.goal_time_s = -1;
+  judgeEnd(res, wMc, desired_wMc, diverged);
   if (delivered > 0) res.latency_s /= delivered;
   return res;
 }

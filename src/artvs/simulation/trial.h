@@ -9,6 +9,7 @@
 #include "artvs/roi/roi_tracking.h"
 #include "artvs/servoing/convergence.h"
 #include "artvs/servoing/ibvs.h"
+#include "artvs/servoing/match_tracking.h"
 #include "artvs/servoing/servo_method.h"
 #include "artvs/simulation/clock.h"
 #include "artvs/simulation/renderer.h"
@@ -18,6 +19,12 @@ namespace artvs {
 struct TrialConfig {
   int max_iterations = 1500;
   SimClock clock;
+  // Synchronous: the law runs once per method result (today's loop, as a robot that waits for the method runs it).
+  // MultiRate (camera clock only; docs/camera-rate.md): the method computes back to back on the newest frame, its
+  // matches are carried to every frame by point tracking, and the law runs on every frame.
+  enum class Loop { Synchronous, MultiRate };
+  Loop loop = Loop::Synchronous;
+  MatchTrackingParams tracking;  // MultiRate
   IbvsParams ibvs;
   bool rotation_alignment = true;  // used when the method offers it
   bool record_trace = false;
@@ -48,6 +55,8 @@ struct IterationTrace {
   // Camera clock: the frame the command was computed on, its capture time and the command's arrival time.
   int frame = -1;
   double frame_t = 0, arrival_t = 0;
+  // Multi-rate loop: the frame of the refresh behind this command (-1: none yet).
+  int source_frame = -1;
 };
 
 struct TrialResult {
@@ -66,7 +75,8 @@ struct TrialResult {
   int switch_iteration = -1;     // first tiled iteration, -1 if never
   int fallback_iteration = -1;   // ART-VS: first coarse iteration at coarse_fallback_size, -1 if never
   int skipped_iterations = 0;    // iterations with a zero command (too few matches)
-  double compute_s = 0;          // method + control time over all iterations (rendering excluded)
+  int tiled_steps = 0, tiles_computed = 0;  // ART-VS: method steps in the tiled phase, tiles encoded in them
+  double compute_s = 0;                     // method + control time over all iterations (rendering excluded)
   double detect_s = 0, match_s = 0, control_s = 0;
   double align_s = 0;
   double track_s = 0;           // ROI tracking (tracker and re-detection), part of compute_s
@@ -79,14 +89,19 @@ struct TrialResult {
   // Camera clock: mean age of the frame behind each command when the command arrives, and frames captured.
   double latency_s = 0;
   int frames = 0;
+  // Multi-rate loop: method results taken, of them those that did not replace the tracked set (too few points),
+  // the mean age of the refresh behind each command (from its frame's capture), the mean number of tracked points
+  // the law ran on, and the tracking time (part of compute_s).
+  int refreshes = 0, refresh_failures = 0;
+  double refresh_age_s = 0, tracked_points = 0, carry_s = 0;
   std::vector<IterationTrace> trace;
 };
 
-// Runs one trial. `desired` is the goal frame (rendered from the clean texture at the desired pose) and
-// `current_renderer` renders the (possibly perturbed) scene. The method is set up here with `seed`.
-// `roi`: the ROI mode's tracking (the method's params say roi, the desired frame carries the target box): it gives
-// every current frame its box, detecting afresh after the alignment roll; a frame without one is a skipped
-// iteration (zero command). Its time counts as compute time.
+// Runs one trial (config.loop picks the synchronous or the multi-rate loop). `desired` is the goal frame (rendered from
+// the clean texture at the desired pose) and `current_renderer` renders the (possibly perturbed) scene. The method is
+// set up here with `seed`. `roi`: the ROI mode's tracking (the method's params say roi, the desired frame carries the
+// target box): it gives every current frame its box, detecting afresh after the alignment roll; a frame without one is
+// a skipped iteration (zero command). Its time counts as compute time.
 TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc,
                      const FrameRenderer& current_renderer, const Pose& initial_wMc, uint64_t seed,
                      const TrialConfig& config, RoiTracking* roi = nullptr);

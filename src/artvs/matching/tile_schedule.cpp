@@ -1,0 +1,48 @@
+#include "artvs/matching/tile_schedule.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "artvs/core/error.h"
+
+namespace artvs {
+
+TileScheduler::TileScheduler(int tiles, const TileScheduleParams& params)
+    : tiles_(tiles), params_(params), feeders_(static_cast<size_t>(std::max(tiles, 0)), false) {
+  if (tiles < 1) throw Error("tile schedule: no tiles");
+  if (!(params.share >= 0 && params.share <= 1)) throw Error("tile schedule: share must lie in [0, 1]");
+  if (params.full_every < 1) throw Error("tile schedule: full_every must be at least 1");
+}
+
+std::vector<bool> TileScheduler::next() {
+  last_full_ = full_due_ || since_full_ + 1 >= params_.full_every;
+  if (last_full_) return std::vector<bool>(static_cast<size_t>(tiles_), true);
+  std::vector<bool> active = feeders_;
+  // The share: the next tiles in round-robin order that are not feeders already.
+  const int share = static_cast<int>(std::ceil(params_.share * tiles_));
+  for (int added = 0, looked = 0; added < share && looked < tiles_; ++looked) {
+    const size_t t = static_cast<size_t>(cursor_);
+    cursor_ = (cursor_ + 1) % tiles_;
+    if (!active[t]) active[t] = true, ++added;
+  }
+  return active;
+}
+
+void TileScheduler::observe(const Correspondences& kept, int k) {
+  std::fill(feeders_.begin(), feeders_.end(), false);
+  double cosine = 0;
+  for (const Correspondence& m : kept) {
+    if (m.tile >= 0 && m.tile < tiles_) feeders_[static_cast<size_t>(m.tile)] = true;
+    cosine += m.score;
+  }
+  cosine = kept.empty() ? 0 : cosine / static_cast<double>(kept.size());
+  if (last_full_) {
+    full_cosine_ = cosine;
+    since_full_ = 0;
+  } else {
+    ++since_full_;
+  }
+  full_due_ = static_cast<int>(kept.size()) < k || cosine < full_cosine_ - params_.cosine_drop;
+}
+
+}  // namespace artvs
