@@ -4,6 +4,8 @@
 //   coarse   ART-VS coarse phase: one 256 x 256 pass, global best buddies
 //   tiled    ART-VS tiled phase: 36 tiles of 256 x 256 in one batch, tile-local best buddies
 //   full     ViT-VS single pass at the full 1440 x 1072 (90 x 67 patches)
+//   tiled-scheduled  the tiled phase with tile_schedule (tile_schedule.h): after a full pass, the tiles that fed
+//            its kept matches plus a rotating share, a full pass every 10th (10 timed iterations: one cycle)
 // Each case runs in its own child process so that its peak resident memory is its own; all in one run.
 // Usage: bench_servo_cost [--coarse-fraction F] [--iterations N] [--precision f32|bf16] [--model dinov3|cradio]
 //   F: share of ART-VS iterations spent in the coarse phase (from `artvs report`'s switch iteration / iterations).
@@ -34,6 +36,7 @@ struct CaseResult {
   double peak_mb = 0;
   double workspace_mb = 0;  // scratch the method and its backbone keep between iterations
   int iterations = 0;
+  double tiles = 0;  // tiles encoded per iteration
 };
 
 bool g_radio = false;  // --model cradio
@@ -59,7 +62,8 @@ CaseResult runCase(const std::string& name, int iterations, Precision precision)
     p.size = {1440, 1072};
     method = std::make_unique<VitVsMethod>(backbone, p);
   } else {
-    if (name == "tiled") p.phase = Phase::Tiled;
+    if (name == "tiled" || name == "tiled-scheduled") p.phase = Phase::Tiled;
+    p.tile_schedule = name == "tiled-scheduled";
     method = std::make_unique<ArtVsMethod>(backbone, p);
   }
   method->setDesired(Frame{d.image, d.depth, std::nullopt}, 1);
@@ -76,11 +80,13 @@ CaseResult runCase(const std::string& name, int iterations, Precision precision)
     r.control_s += sw.seconds();
     r.backbone_s += step.detect_s;
     r.matching_s += total - step.detect_s;
+    r.tiles += step.tiles;
   }
   r.iterations = iterations;
   r.backbone_s /= iterations;
   r.matching_s /= iterations;
   r.control_s /= iterations;
+  r.tiles /= iterations;
   r.peak_mb = static_cast<double>(peakResidentBytes()) / (1024.0 * 1024.0);
   r.workspace_mb = static_cast<double>(method->workspaceBytes()) / (1024.0 * 1024.0);
   return r;
@@ -133,14 +139,14 @@ int main(int argc, char** argv) {
   }
   std::printf("%s random weights, %s, %d timed iterations per case (after one warm-up)\n",
               g_radio ? "C-RADIOv3-B/16" : "DINOv3-S/16", precision == Precision::F32 ? "f32" : "bf16", iterations);
-  const char* names[] = {"coarse", "tiled", "full"};
-  CaseResult r[3];
-  for (int k = 0; k < 3; ++k) r[k] = isolated(names[k], k == 0 ? 5 * iterations : iterations, precision);
+  const char* names[] = {"coarse", "tiled", "full", "tiled-scheduled"};
+  CaseResult r[4];
+  for (int k = 0; k < 4; ++k) r[k] = isolated(names[k], k == 0 ? 5 * iterations : k == 3 ? 10 : iterations, precision);
   std::printf(
       "| case | backbone [ms] | matching [ms] | control [ms] | total [ms] | FPS | peak RSS [MB] | workspace [MB] |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
-  double total[3];
-  for (int k = 0; k < 3; ++k) {
+  double total[4];
+  for (int k = 0; k < 4; ++k) {
     total[k] = r[k].backbone_s + r[k].matching_s + r[k].control_s;
     std::printf("| %s | %.1f | %.1f | %.2f | %.1f | %.2f | %.0f | %.1f |\n", names[k], 1e3 * r[k].backbone_s,
                 1e3 * r[k].matching_s, 1e3 * r[k].control_s, 1e3 * total[k], 1.0 / total[k], r[k].peak_mb,
@@ -153,6 +159,8 @@ int main(int argc, char** argv) {
               total[2] / art);
   std::printf("peak memory ratio ART-VS (tiled) / full-resolution: %.2f (paper, VRAM: 0.73)\n",
               std::max(r[0].peak_mb, r[1].peak_mb) / r[2].peak_mb);
+  std::printf("tile-scheduled tiled iteration: %.1f tiles of %.0f, %.2fx cheaper than the all-tiles pass\n", r[3].tiles,
+              r[1].tiles, total[1] / total[3]);
   if (g_radio)  // Table I: ART-VS AM-Radio-6x6 used 2778 MB of GPU memory (unperturbed row)
     std::printf("ART-VS peak memory against the paper's 2778 MB (AM-Radio-6x6, GPU): %.2f\n",
                 std::max(r[0].peak_mb, r[1].peak_mb) / 2778.0);
