@@ -14,7 +14,8 @@ cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_
   -DARTVS_BUILD_FUZZ=ON -DARTVS_BUILD_TESTS=OFF -DARTVS_BUILD_BENCH=OFF >/dev/null
 EXTRA_TARGETS=(fuzz_detector_answer)
 # The ROS 2 targets exist where Cyclone DDS is installed (fuzz/CMakeLists.txt).
-if cmake --build "$BUILD" --target help | grep -q '^fuzz_ros2_cdr:'; then
+# grep without -q reads the whole list: an early exit would kill cmake with SIGPIPE and, under pipefail, fail the test.
+if cmake --build "$BUILD" --target help | grep '^fuzz_ros2_cdr:' >/dev/null; then
   EXTRA_TARGETS+=(fuzz_ros2_cdr fuzz_mcap fuzz_db3)
 else
   echo "run-fuzz: no Cyclone DDS: the ROS 2 fuzz targets are not built"

@@ -437,7 +437,17 @@ TEST(ReplaySlow, CommittedTrialsGiveTheirRecords) {
       {"results/vit/vitvs.builtin-rectified.clean.fixed.s5.jsonl",
        "--method vitvs --backbone builtin --label vitvs-builtin-rectified-fixed --clock fixed "
        "--poster ../shared/benchmark/hollywood/poster.png",
-       330, true}};
+       330, true},
+      // Issue 45 on the camera clock at the DINOv3-S cost and the robot's gains: the multi-rate loop, replayed from
+      // its preset, and the synchronous loop beside it; their simulated times are compared too.
+      {"results/camera_rate/artvs.builtin.multirate.g2.clean.s5.jsonl",
+       "--config configs/artvs-builtin-multirate.yaml --label artvs-builtin-multirate-g2 "
+       "--poster ../shared/benchmark/hollywood/poster.png",
+       5, true},
+      {"results/camera_rate/artvs.builtin.sync.g2.clean.s5.jsonl",
+       "--method artvs --backbone builtin --label artvs-builtin-sync-g2 --clock camera:15 --method-cost 0.72 "
+       "--loop sync --gain 2.0 --ema-alpha 0.4 --poster ../shared/benchmark/hollywood/poster.png",
+       5, true}};
   for (const Case& c : cases) {
     if (c.needs_shared) {
       ARTVS_REQUIRE_SHARED(poster, "benchmark/hollywood/poster.png");
@@ -460,7 +470,10 @@ TEST(ReplaySlow, CommittedTrialsGiveTheirRecords) {
     ASSERT_TRUE(std::getline(replay_in, line));
     const nlohmann::json replay = nlohmann::json::parse(line);
     for (const auto& [key, value] : committed.items()) {
-      if (key.ends_with("_s") || key == "peak_rss_mb") continue;
+      // Times are the machine's, except the simulated ones of a camera clock with a given method cost.
+      const bool given_cost = committed.contains("method_cost") && committed["method_cost"].is_number();
+      const bool simulated = key == "sim_time_s" || key == "goal_time_s" || key == "refresh_age_s";
+      if ((key.ends_with("_s") && !(given_cost && simulated)) || key == "peak_rss_mb") continue;
       ASSERT_TRUE(replay.contains(key)) << key;
       expectSameRecordValue(replay[key], value, c.record_file + " trial " + std::to_string(c.index) + " " + key);
     }
