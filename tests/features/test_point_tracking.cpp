@@ -5,24 +5,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include "artvs/core/error.h"
-#include "artvs/core/random.h"
 #include "artvs/features/point_tracking.h"
+#include "common/random_texture.h"
 
 namespace artvs {
 namespace {
 
-// A smooth random texture (blurred noise: LK needs gradients at every scale it tracks on).
-cv::Mat texture(cv::Size size, uint64_t seed) {
-  cv::Mat noise(size, CV_32F);
-  Rng rng(seed);
-  for (int r = 0; r < size.height; ++r)
-    for (int c = 0; c < size.width; ++c) noise.at<float>(r, c) = static_cast<float>(rng.uniform01());
-  cv::Mat smooth, out;
-  cv::GaussianBlur(noise, smooth, cv::Size(0, 0), 2.0);
-  cv::normalize(smooth, smooth, 0, 255, cv::NORM_MINMAX);
-  smooth.convertTo(out, CV_8U);
-  return out;
-}
+cv::Mat texture(cv::Size size, uint64_t seed) { return testing::randomTexture(size, seed); }
 
 std::vector<cv::Point2f> grid(cv::Size size, int n, float margin) {
   std::vector<cv::Point2f> p;
@@ -46,7 +35,7 @@ TEST(PointTracking, CarriesPointsUnderAKnownHomography) {
   cv::warpPerspective(a, b, cv::Mat(h), a.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
   const auto points = grid(a.size(), 7, 40);
   std::vector<cv::Point2f> tracked;
-  const auto keep = trackPoints(a, b, points, tracked);
+  const auto keep = trackPoints(buildTrackingPyramid(a), buildTrackingPyramid(b), points, tracked);
   ASSERT_EQ(keep.size(), points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     ASSERT_TRUE(keep[i]) << i;
@@ -63,7 +52,7 @@ TEST(PointTracking, DropsPointsThatLeaveTheImageOrChange) {
   texture({60, 60}, 99).copyTo(b(cv::Rect(130, 90, 60, 60)));
   const std::vector<cv::Point2f> points = {{40, 40}, {315, 120}, {148, 120}, {250, 200}};
   std::vector<cv::Point2f> tracked;
-  const auto keep = trackPoints(a, b, points, tracked);
+  const auto keep = trackPoints(buildTrackingPyramid(a), buildTrackingPyramid(b), points, tracked);
   EXPECT_TRUE(keep[0]);
   EXPECT_FALSE(keep[1]);  // would land at x = 327, outside
   EXPECT_FALSE(keep[2]);  // its neighbourhood is new
@@ -75,10 +64,12 @@ TEST(PointTracking, DropsPointsThatLeaveTheImageOrChange) {
 TEST(PointTracking, BadImagesAreErrors) {
   const cv::Mat a = texture({64, 48}, 1);
   std::vector<cv::Point2f> out;
-  EXPECT_THROW(trackPoints(a, cv::Mat(), {{1, 1}}, out), Error);
-  EXPECT_THROW(trackPoints(a, texture({48, 64}, 1), {{1, 1}}, out), Error);
+  const TrackingPyramid p = buildTrackingPyramid(a);
+  EXPECT_THROW(buildTrackingPyramid(cv::Mat()), Error);
+  EXPECT_THROW(trackPoints(p, TrackingPyramid(), {{1, 1}}, out), Error);
+  EXPECT_THROW(trackPoints(p, buildTrackingPyramid(texture({48, 64}, 1)), {{1, 1}}, out), Error);
   EXPECT_THROW(trackingGrey(cv::Mat(4, 4, CV_32F)), Error);
-  EXPECT_TRUE(trackPoints(a, a, {}, out).empty());
+  EXPECT_TRUE(trackPoints(p, p, {}, out).empty());
 }
 
 }  // namespace

@@ -86,7 +86,6 @@ int count(const std::vector<bool>& v) { return static_cast<int>(std::count(v.beg
 
 TEST(TileSchedule, SchedulesFeedersAndARotatingShareWithFullPassesWhenTheSetDegrades) {
   TileScheduleParams p;
-  p.enabled = true;
   p.full_every = 4;
   TileScheduler s(36, p);
   EXPECT_EQ(count(s.next()), 36);  // the first pass is full

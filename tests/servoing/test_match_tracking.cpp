@@ -5,22 +5,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include "artvs/core/error.h"
-#include "artvs/core/random.h"
 #include "artvs/servoing/match_tracking.h"
+#include "common/random_texture.h"
 
 namespace artvs {
 namespace {
 
-cv::Mat texture(cv::Size size, uint64_t seed) {
-  cv::Mat noise(size, CV_32F), out;
-  Rng rng(seed);
-  for (int r = 0; r < size.height; ++r)
-    for (int c = 0; c < size.width; ++c) noise.at<float>(r, c) = static_cast<float>(rng.uniform01());
-  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 2.0);
-  cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
-  noise.convertTo(out, CV_8U);
-  return out;
-}
+cv::Mat texture(cv::Size size, uint64_t seed) { return testing::randomTexture(size, seed); }
 
 // Frame k of a scene sliding by (3, -2) px per frame.
 cv::Mat frameAt(const cv::Mat& scene, int k) {
@@ -77,7 +68,7 @@ TEST(MatchTracking, FullResolutionTrackingIsAsExact) {
   expectOnFrame(t.matches(), 3, 0.05);
   MatchTrackingParams bad;
   bad.scale = 0;
-  EXPECT_THROW(MatchTracker(bad).addFrame(0, scene), Error);
+  EXPECT_THROW(MatchTracker{bad}, Error);
 }
 
 TEST(MatchTracking, ARefreshFromAnOlderFrameIsBroughtForward) {

@@ -22,7 +22,9 @@ TrackingPyramid buildTrackingPyramid(const cv::Mat& grey, const PointTrackingPar
   if (grey.empty() || grey.type() != CV_8UC1) throw Error("point tracking: expected a non-empty 8-bit grey image");
   TrackingPyramid p;
   p.size = grey.size();
-  cv::buildOpticalFlowPyramid(grey, p.levels, params.window, params.pyramid_levels, true);
+  // Never a view of `grey` (tryReuseInputImage off): the pyramid outlives the caller's buffer.
+  cv::buildOpticalFlowPyramid(grey, p.levels, params.window, params.pyramid_levels, true, cv::BORDER_REFLECT_101,
+                              cv::BORDER_CONSTANT, false);
   return p;
 }
 
@@ -50,14 +52,6 @@ std::vector<uint8_t> trackPoints(const TrackingPyramid& from, const TrackingPyra
               p.y <= bottom;
   }
   return keep;
-}
-
-std::vector<uint8_t> trackPoints(const cv::Mat& from, const cv::Mat& to, const std::vector<cv::Point2f>& points,
-                                 std::vector<cv::Point2f>& tracked, const PointTrackingParams& params) {
-  if (from.empty() || to.empty() || from.type() != CV_8UC1 || to.type() != CV_8UC1)
-    throw Error("point tracking: expected two non-empty 8-bit grey images");
-  if (from.size() != to.size()) throw Error("point tracking: the images differ in size");
-  return trackPoints(buildTrackingPyramid(from, params), buildTrackingPyramid(to, params), points, tracked, params);
 }
 
 }  // namespace artvs

@@ -22,6 +22,7 @@ cv::Mat trackingGrey(const cv::Mat& image);
 
 // An image's LK pyramid with its derivatives (cv::buildOpticalFlowPyramid), built once per camera frame and used by
 // every tracking to or from that frame: the pyramid and the Scharr derivatives are most of the cost, not the points.
+// It holds its own copy of the pixels.
 struct TrackingPyramid {
   std::vector<cv::Mat> levels;
   cv::Size size;
@@ -29,15 +30,11 @@ struct TrackingPyramid {
 };
 TrackingPyramid buildTrackingPyramid(const cv::Mat& grey, const PointTrackingParams& params = {});
 
-// trackPoints on pyramids built with the same params.
+// Tracks `points` from the image of pyramid `from` to that of `to` (both built with `params`, same size). tracked[i]
+// is where point i landed and the returned keep[i] says whether it passed: both directions converged, the
+// forward-backward check, and inside the image. Error when a pyramid is empty or the sizes differ.
 std::vector<uint8_t> trackPoints(const TrackingPyramid& from, const TrackingPyramid& to,
                                  const std::vector<cv::Point2f>& points, std::vector<cv::Point2f>& tracked,
                                  const PointTrackingParams& params = {});
-
-// Tracks `points` from image `from` to image `to` (8-bit grey, same size). tracked[i] is where point i landed and
-// the returned keep[i] says whether it passed: both directions converged, the forward-backward check, and inside
-// `to`. Error when the images are empty or differ in size.
-std::vector<uint8_t> trackPoints(const cv::Mat& from, const cv::Mat& to, const std::vector<cv::Point2f>& points,
-                                 std::vector<cv::Point2f>& tracked, const PointTrackingParams& params = {});
 
 }  // namespace artvs

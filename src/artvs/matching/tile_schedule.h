@@ -11,7 +11,6 @@
 namespace artvs {
 
 struct TileScheduleParams {
-  bool enabled = false;
   double share = 1.0 / 6;     // of all tiles, added per pass in round-robin order (6 of 36)
   int full_every = 10;        // passes
   double cosine_drop = 0.05;  // mean cosine of the kept set below the last full pass's by more: full pass
@@ -26,7 +25,6 @@ class TileScheduler {
   // The pass's kept matches (Correspondence::tile and score set) out of k wanted.
   void observe(const Correspondences& kept, int k);
   bool lastWasFull() const { return last_full_; }
-  int tiles() const { return tiles_; }
 
  private:
   int tiles_;

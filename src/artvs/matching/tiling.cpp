@@ -3,6 +3,7 @@
 #include "artvs/core/image_resize.h"
 
 #include <algorithm>
+#include <optional>
 
 #include <opencv2/imgproc.hpp>
 
@@ -62,8 +63,10 @@ std::vector<TiledPatchMatch> selectTiledMatches(const std::vector<PatchMatches>&
   std::vector<TiledPatchMatch> pool;
   const uint64_t base = per_tile_streams ? rng.next() : 0;
   for (size_t t = 0; t < per_tile.size(); ++t) {
-    Rng own = Rng::forStream(base, t);
-    for (const PatchMatch& m : sampleMatches(per_tile[t], quota, per_tile_streams ? own : rng))
+    if (per_tile[t].empty()) continue;  // an unscheduled tile, or one without best buddies: nothing to draw
+    std::optional<Rng> own;
+    if (per_tile_streams) own.emplace(Rng::forStream(base, t));
+    for (const PatchMatch& m : sampleMatches(per_tile[t], quota, own ? *own : rng))
       pool.push_back({static_cast<int>(t), m});
   }
   std::stable_sort(pool.begin(), pool.end(),

@@ -57,6 +57,7 @@ class OpticalFlowBoxTracker : public BoxTracker {
   void init(const cv::Mat& frame, const cv::Rect2d& box) override {
     checkFrame(frame, name());
     grey_ = trackingGrey(frame).clone();
+    pyramid_ = buildTrackingPyramid(grey_, trackingParams());
     box_ = clipBox(box, frame.size());
     seed();
   }
@@ -66,8 +67,10 @@ class OpticalFlowBoxTracker : public BoxTracker {
     if (grey_.empty() || points_.size() < static_cast<size_t>(p_.min_points)) return std::nullopt;
     const cv::Mat grey = trackingGrey(frame);
     if (grey.size() != grey_.size()) throw Error("flow tracker: the frame size changed");
+    // Each frame's pyramid is built once: it is the next update's starting one.
+    TrackingPyramid pyramid = buildTrackingPyramid(grey, trackingParams());
     std::vector<cv::Point2f> next;
-    const std::vector<uint8_t> keep = trackPoints(grey_, grey, points_, next, trackingParams());
+    const std::vector<uint8_t> keep = trackPoints(pyramid_, pyramid, points_, next, trackingParams());
     std::vector<cv::Point2f> from, to;
     for (size_t i = 0; i < points_.size(); ++i)
       if (keep[i]) {
@@ -75,6 +78,7 @@ class OpticalFlowBoxTracker : public BoxTracker {
         to.push_back(next[i]);
       }
     grey_ = grey.clone();
+    pyramid_ = std::move(pyramid);
     if (from.size() < static_cast<size_t>(p_.min_points)) return lose();
     std::vector<uchar> inlier;
     const cv::Mat m = cv::estimateAffinePartial2D(from, to, inlier, cv::RANSAC, p_.ransac_threshold);
@@ -119,7 +123,8 @@ class OpticalFlowBoxTracker : public BoxTracker {
   }
 
   OpticalFlowParams p_;
-  cv::Mat grey_;
+  cv::Mat grey_;             // for seeding new corners
+  TrackingPyramid pyramid_;  // of grey_
   cv::Rect2d box_;
   std::vector<cv::Point2f> points_;
 };

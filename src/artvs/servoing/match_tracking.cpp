@@ -8,6 +8,10 @@
 
 namespace artvs {
 
+MatchTracker::MatchTracker(const MatchTrackingParams& params) : params_(params) {
+  if (!(params_.scale > 0 && params_.scale <= 1)) throw Error("match tracking: scale must lie in (0, 1]");
+}
+
 void MatchTracker::reset() {
   frames_.clear();
   size_ = {};
@@ -38,7 +42,6 @@ Correspondences MatchTracker::carry(const Correspondences& matches, const Tracki
 }
 
 void MatchTracker::addFrame(int64_t id, const cv::Mat& image) {
-  if (!(params_.scale > 0 && params_.scale <= 1)) throw Error("match tracking: scale must lie in (0, 1]");
   const cv::Mat grey = trackingGrey(image);
   if (!frames_.empty()) {
     if (id <= frames_.back().id)
@@ -48,8 +51,8 @@ void MatchTracker::addFrame(int64_t id, const cv::Mat& image) {
   size_ = grey.size();
   cv::Mat scaled;
   if (params_.scale < 1) cv::resize(grey, scaled, cv::Size(), params_.scale, params_.scale, cv::INTER_AREA);
-  else scaled = grey.data == image.data ? grey.clone() : grey;  // the caller's buffer may hold the next frame
-  Held held{id, buildTrackingPyramid(scaled, params_.lk)};
+  else scaled = grey;
+  Held held{id, buildTrackingPyramid(scaled, params_.lk)};  // owns its pixels: the caller's buffer may be reused
   if (!frames_.empty() && !matches_.empty()) {
     const size_t before = matches_.size();
     matches_ = carry(matches_, frames_.back().pyramid, held.pyramid);

@@ -38,7 +38,8 @@ struct MatchTrackingParams {
 
 class MatchTracker {
  public:
-  explicit MatchTracker(const MatchTrackingParams& params = {}) : params_(params) {}
+  // Error when scale is outside (0, 1].
+  explicit MatchTracker(const MatchTrackingParams& params = {});
 
   void reset();
   // The newest camera frame (8-bit grey or BGR; ids increase): the tracked set is carried to it from the previous
@@ -52,7 +53,6 @@ class MatchTracker {
 
   const Correspondences& matches() const { return matches_; }  // on the newest frame; empty when lost
   int64_t sourceFrame() const { return source_; }              // the refresh behind matches(), -1: none
-  int64_t newestFrame() const { return frames_.empty() ? -1 : frames_.back().id; }
   int droppedSinceRefresh() const { return dropped_; }
   size_t heldFrames() const { return frames_.size(); }
 

@@ -405,20 +405,19 @@ MethodStep ArtVsMethod::matchTiled(const Frame& current) {
   TileGrid current_tiles = desired_tiles_;
   current_tiles.image = view.image.size();
   std::vector<cv::Mat> cut = cutTiles(view.image, current_tiles);
-  TileMatchOptions options = tile_options_;
   std::vector<FeatureGrid> tiles;
   if (params_.tile_schedule) {
     // Only the scheduled tiles go through the backbone; the others stay empty grids that matching skips.
-    if (!scheduler_) scheduler_.emplace(current_tiles.count(), TileScheduleParams{true});
-    options.active = scheduler_->next();
+    if (!scheduler_) scheduler_.emplace(current_tiles.count(), TileScheduleParams{});
+    tile_options_.active = scheduler_->next();
     std::vector<cv::Mat> wanted;
     for (size_t t = 0; t < cut.size(); ++t)
-      if (options.active[t]) wanted.push_back(cut[t]);
+      if (tile_options_.active[t]) wanted.push_back(cut[t]);
     std::vector<FeatureGrid> computed =
         tiled_backbone_->extract(wanted, {current_tiles.tile_size, current_tiles.tile_size});
     tiles.resize(cut.size());
     for (size_t t = 0, k = 0; t < cut.size(); ++t)
-      if (options.active[t]) tiles[t] = std::move(computed[k++]);
+      if (tile_options_.active[t]) tiles[t] = std::move(computed[k++]);
     step.tiles = static_cast<int>(wanted.size());
   } else {
     tiles = tiled_backbone_->extract(cut, {current_tiles.tile_size, current_tiles.tile_size});
@@ -427,7 +426,7 @@ MethodStep ArtVsMethod::matchTiled(const Frame& current) {
   step.detect_s = clock.seconds();
   clock.restart();
   TiledMatching m = matchTiles(desired_tile_features_, tiles, desired_tiles_, current_tiles,
-                               tiled_backbone_->patchSize(), params_.matches, params_.binning, rng_, options);
+                               tiled_backbone_->patchSize(), params_.matches, params_.binning, rng_, tile_options_);
   if (scheduler_) scheduler_->observe(m.matches, params_.matches);
   step.candidates = m.candidates;
   shiftToImage(m.matches, target_, view);

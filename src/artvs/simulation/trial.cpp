@@ -96,8 +96,10 @@ void runMultiRate(TrialResult& res, ServoMethod& method, const Pose& desired_wMc
   RefreshSchedule schedule(config.clock.fps);
   RobotMotion robot(wMc);
   ConvergenceMonitor monitor(config.stopRules());
-  RenderedFrame buffers;
-  Frame previous;        // frame j - 1: a computation may start on it
+  // Two sets of buffers, alternating: frame j - 1 stays intact while frame j is rendered (a computation may start
+  // on it), without a copy per frame.
+  RenderedFrame buffers[2];
+  Frame previous;        // frame j - 1, in the other buffers
   MethodStep in_flight;  // the result of the computation the schedule holds
   int pose_settled = 0, commands = 0;
   bool diverged = false;
@@ -132,8 +134,9 @@ void runMultiRate(TrialResult& res, ServoMethod& method, const Pose& desired_wMc
   for (int j = 0; j < config.max_iterations; ++j) {
     const double t = j / fps;
     wMc = robot.moveTo(t);
-    current_renderer.render(wMc, buffers);
-    Frame frame{buffers.image, buffers.depth, wMc};
+    RenderedFrame& rendered = buffers[j % 2];
+    current_renderer.render(wMc, rendered);
+    Frame frame{rendered.image, rendered.depth, wMc};
     Stopwatch sw;
     tracker.addFrame(j, frame.image);
     res.carry_s += sw.seconds();
@@ -190,7 +193,7 @@ void runMultiRate(TrialResult& res, ServoMethod& method, const Pose& desired_wMc
       res.stop_reason = *settled;
       break;
     }
-    previous = Frame{frame.image.clone(), frame.depth.clone(), frame.ground_truth_wMc};
+    previous = frame;
   }
   if (commands > 0) {
     res.refresh_age_s /= commands;
