@@ -45,6 +45,7 @@ class FakeServo final : public SimCameraTransport {
   std::vector<std::string> results, warnings;
   std::deque<std::function<void()>> inbox;
   bool deadline_first = false;
+  int lose_desired = 0;  // this many desired images never reach the servo (no state answers them)
 
   void publishFrame(const ImageMessage& colour, const ImageMessage& depth, const CameraInfoMessage& info,
                     const Pose& world_from_camera, const std::string& world_frame) override {
@@ -53,6 +54,7 @@ class FakeServo final : public SimCameraTransport {
   }
   void publishDesired(const ImageMessage& image) override {
     desired.push_back(image);
+    if (lose_desired > 0 && lose_desired--) return;  // lost on the way, as a latched sample can be
     inbox.push_back([this] { camera->onState(R"({"has_desired": true, "state": "idle"})"); });
   }
   void publishResult(const std::string& json) override { results.push_back(json); }
@@ -217,6 +219,28 @@ TEST(SimCamera, UnansweredFrameIsSentAgainAfterResendAfter) {
   EXPECT_LT(answered, 0.25) << "an answered frame is followed at once";
   EXPECT_EQ(r["frames"], 2);
   EXPECT_EQ(r["stop_reason"], "max_frames");
+}
+
+// A desired image the servo never got is sent again after ~resend_after, the same image, until a state says the
+// servo holds one; only then does the first frame leave.
+TEST(SimCamera, LostDesiredImageIsSentAgainUntilTheServoHoldsOne) {
+  FakeServo servo;
+  servo.lose_desired = 2;
+  servo.answer = [](FakeServo& s, const SentFrame& f, size_t n) {
+    s.reply(f.colour.header.stamp_ns, {{"iteration", static_cast<int>(n) + 1}}, Twist::Zero());
+  };
+  const auto started = Clock::now();
+  const nlohmann::json r = runTrial(servo, {{"scale", 0.25}, {"max_frames", 1}, {"resend_after", 0.1}});
+  ASSERT_EQ(servo.desired.size(), 3u);
+  for (const ImageMessage& d : servo.desired) {
+    EXPECT_EQ(d.header.stamp_ns, servo.desired[0].header.stamp_ns);
+    EXPECT_EQ(d.data, servo.desired[0].data);  // the kept message itself
+    EXPECT_EQ(d.size, servo.desired[0].size);
+  }
+  ASSERT_EQ(servo.frames.size(), 1u);
+  EXPECT_GE(std::chrono::duration<double>(servo.frames[0].sent - started).count(), 0.2);
+  EXPECT_TRUE(servo.warnings.empty()) << servo.warnings.front();
+  EXPECT_EQ(r["frames"], 1);
 }
 
 // No answer at all: resent until ~start_timeout, then the trial ends as servo_timeout, not converged.

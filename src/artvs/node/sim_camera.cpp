@@ -79,6 +79,7 @@ SimCamera::SimCamera(const ParamLookup& p, SimCameraTransport& transport) : tran
   c_.frame_id = param(p, "frame_id", c_.frame_id);
   c_.world_frame = param(p, "world_frame", c_.world_frame);
   if (!(c_.rate > 0) || !(c_.scale > 0) || c_.scale > 4) throw Error("~rate must be > 0, ~scale in (0, 4]");
+  if (!(c_.resend_after > 0) || !(c_.start_timeout >= 0)) throw Error("~resend_after must be > 0, ~start_timeout >= 0");
   trials_ = std::make_unique<SimTrials>(sim_, scaled(simulationCamera(), c_.scale));
   index_ = sim_.indices.empty() ? 0 : sim_.indices.front();
   setup_ = trials_->setup(index_);
@@ -97,7 +98,8 @@ SimCamera::SimCamera(const ParamLookup& p, SimCameraTransport& transport) : tran
   initial_ = wMc_;
   et0_ = translationErrorCm(wMc_, trials_->desiredPose());
   er0_ = rotationErrorDeg(wMc_, trials_->desiredPose());
-  transport_.publishDesired(imageMessage(trials_->desired().image, Header{transport_.now(), c_.frame_id}));
+  desired_ = imageMessage(trials_->desired().image, Header{transport_.now(), c_.frame_id});
+  transport_.publishDesired(desired_);
 }
 
 int SimCamera::run() {
@@ -140,7 +142,17 @@ void SimCamera::onGripper() {
 
 void SimCamera::waitForServo() {
   // The servo node must hold the desired image before the first frame, or a recorded run would not replay.
-  if (!transport_.spinFor(c_.start_timeout, [&] { return servo_ready_ && transport_.servoSubscribed(); })) {
+  // A latched (transient-local) sample can still be lost when it is published while the servo's subscription is
+  // being connected (seen once in CI with ROS 1: the servo node never got it), so it is sent again every
+  // resend_after seconds until the servo node says it holds one. Before the first frame that only replaces the
+  // desired view by the same image.
+  const auto ready = [&] { return servo_ready_ && transport_.servoSubscribed(); };
+  bool is_ready = false;
+  for (double waited = 0; !is_ready && waited < c_.start_timeout; waited += c_.resend_after) {
+    is_ready = transport_.spinFor(std::min(c_.resend_after, c_.start_timeout - waited), ready);
+    if (!is_ready && !servo_ready_) transport_.publishDesired(desired_);
+  }
+  if (!is_ready) {
     char line[96];
     std::snprintf(line, sizeof line, "no servo node ready after %.0f s; publishing anyway", c_.start_timeout);
     transport_.log(LogLevel::Warn, line);

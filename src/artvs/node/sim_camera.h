@@ -54,7 +54,7 @@ struct SimCameraConfig {
   bool judge = true;  // false: a plain camera that runs until max_frames, whatever the servo does
   int max_frames = 5000;
   double command_timeout = 0.5;  // free mode: an older twist is not executed any more
-  double resend_after = 2.0;     // lockstep: a frame without answer is sent again after this
+  double resend_after = 2.0;     // a frame without answer (lockstep) or an unacknowledged desired image is sent again
   double start_timeout = 60;     // waiting for the servo node / its answer, overall
   std::string result_path, frame_id = "camera_color_optical_frame", world_frame = "world";
 };
@@ -97,6 +97,7 @@ class SimCamera {
   Pose wMc_, initial_;
   double et0_ = 0, er0_ = 0;
   RenderedFrame last_frame_;
+  ImageMessage desired_;  // kept to send again until the servo node holds it
   TwistMessage last_twist_;
   double last_twist_wall_ = 0, wall_start_ = 0;  // steady-clock seconds
   double moved_until_ = 0;                       // free mode: the camera pose holds the motion until this time
