@@ -352,13 +352,14 @@ TEST(Cli, CRadioCheckpointFolderServesAsBackbone) {
   EXPECT_NE(bad.code, 0);
 }
 
-// The committed records replay: trials of results/ (ORB unperturbed and perturbed on the default poster, ART-VS with
-// the built-in backbone on the Hollywood poster, through both phases, with the paper's alignment and with the issue
-// 25 defaults, on the default poster with the robust law, the coarse fallback and the model residual, and the
-// session-28 Hollywood rows of ART-VS and the single pass with today's defaults) run again
-// alone give the same record. Timings and peak memory are the machine's; floating-point fields agree to 1e-9 relative
-// (the records were made on an AVX-512 machine, whose fused operations differ in the last bits), everything else
-// exactly.
+// The committed records replay, run again alone: trials of results/ (ORB unperturbed and perturbed on the default
+// poster; the Table I rows of ART-VS and the single pass on Hollywood with today's defaults; issue 45's camera-clock
+// rows) and, from rows superseded since (one record each in tests/benchmark/data/replay; the whole rows are in git
+// history, docs/results.md names the commit), ART-VS with the paper's alignment, with the issue-25 defaults, and on
+// the default poster with the robust law, the coarse fallback and the model residual, each with the keys of the
+// defaults that came after it named. Timings and peak memory are the machine's; floating-point fields agree to 1e-6
+// relative (the records were made on an AVX-512 machine, whose fused operations differ in the last bits), everything
+// else exactly.
 namespace {
 
 // A replayed record value against the committed one: equal, floats (in arrays and objects too) to 1e-6 relative.
@@ -393,48 +394,48 @@ TEST(ReplaySlow, CommittedTrialsGiveTheirRecords) {
     bool needs_shared;
   };
   const std::vector<Case> cases = {
-      {"results/classical/orb.solvay.s5.jsonl", "--config configs/orb.yaml --poster " + solvay, 235, false},
-      {"results/classical/orb-perturbed.solvay.s5.jsonl", "--config configs/orb-perturbed.yaml --poster " + solvay, 300,
+      {"results/default-poster/orb.s5.jsonl", "--config configs/orb.yaml --poster " + solvay, 235, false},
+      {"results/default-poster/orb-perturbed.s5.jsonl", "--config configs/orb-perturbed.yaml --poster " + solvay, 300,
        false},
-      {"results/vit/artvs.builtin-tiledcentred.clean.fixed.s5.jsonl",
+      {"tests/benchmark/data/replay/artvs.builtin-tiledcentred.clean.fixed.s5.jsonl",
        "--method artvs --backbone builtin --tiled-backbone builtin-centred --label artvs-builtin-tiledcentred-fixed "
        "--poster ../shared/benchmark/hollywood/poster.png --clock fixed --alignment paper --refine-matches false "
        "--robust-control false",
        440, true},
       // The built-in defaults of issue 25 (fine alignment, refined tiled matches) with the plain law, named as its
       // campaign names them.
-      {"results/vit/artvs.builtin-fine-refined.clean.fixed.s5.jsonl",
+      {"tests/benchmark/data/replay/artvs.builtin-fine-refined.clean.fixed.s5.jsonl",
        "--method artvs --backbone builtin --tiled-backbone builtin-centred --label artvs-builtin-fine-refined-fixed "
        "--poster ../shared/benchmark/hollywood/poster.png --clock fixed --alignment fine --refine-matches true "
        "--robust-control false",
        200, true},
       // The robust law (issue 25): a record written with the key named, replayed without it (the default), with the
       // keys of the defaults that came after it named.
-      {"results/vit/artvs.builtin-robust.solvay.perturbed.s25.jsonl",
+      {"tests/benchmark/data/replay/artvs.builtin-robust.solvay.perturbed.s25.jsonl",
        "--method artvs --backbone builtin --label artvs-builtin-robust --clock fixed --perturb --alignment fine "
        "--coarse-fallback-size 0 --robust-residual error --poster " +
            solvay,
        0, false},
       // The coarse fallback (issue 25), a trial whose native pass failed at iteration 21: replayed without its key.
-      {"results/vit/artvs.builtin-fallback512.solvay.perturbed.sel.jsonl",
+      {"tests/benchmark/data/replay/artvs.builtin-fallback512.solvay.perturbed.sel.jsonl",
        "--method artvs --backbone builtin --label artvs-builtin-fallback512 --clock fixed --perturb --alignment fine "
        "--robust-residual error --poster " +
            solvay,
        40, false},
       // The model residual of the robust law (issue 25, session 28), replayed without its key (the default): the
       // trial whose error-norm weights settle 44 cm from the goal converges.
-      {"results/vit/artvs.builtin-s25-robust-model.solvay.clean.sel.jsonl",
+      {"tests/benchmark/data/replay/artvs.builtin-s25-robust-model.solvay.clean.sel.jsonl",
        "--method artvs --backbone builtin --label artvs-builtin-s25-robust-model --clock fixed --alignment fine "
        "--coarse-fallback-size 0 --max-iterations 700 --poster " +
            solvay,
        50, false},
       // The headline rows of issue 25 on Hollywood, written with the session-28 defaults named, replayed with none of
       // them: ART-VS perturbed and the single pass beside it.
-      {"results/vit/artvs.builtin-model.perturbed.fixed.s5.jsonl",
+      {"results/table1/artvs-perturbed.s5.jsonl",
        "--method artvs --backbone builtin --label artvs-builtin-model-fixed --clock fixed --perturb --overflow wrap "
        "--poster ../shared/benchmark/hollywood/poster.png",
        355, true},
-      {"results/vit/vitvs.builtin-rectified.clean.fixed.s5.jsonl",
+      {"results/table1/vitvs.s5.jsonl",
        "--method vitvs --backbone builtin --label vitvs-builtin-rectified-fixed --clock fixed "
        "--poster ../shared/benchmark/hollywood/poster.png",
        330, true},

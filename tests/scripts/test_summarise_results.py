@@ -20,13 +20,14 @@ class SummariseResults(unittest.TestCase):
     def setUp(self):
         self.dir = tempfile.TemporaryDirectory()
         self.addCleanup(self.dir.cleanup)
-        os.makedirs(self.results("classical"))
+        os.makedirs(self.results("table1"))
+        os.makedirs(self.results("default-poster"))
 
     def results(self, *parts):
         return os.path.join(self.dir.name, "results", *parts)
 
-    def put(self, name, text):
-        with open(self.results("classical", name), "w", encoding="utf-8") as f:
+    def put(self, name, text, folder="table1"):
+        with open(self.results(folder, name), "w", encoding="utf-8") as f:
             f.write(text)
 
     def summarise(self):
@@ -39,33 +40,33 @@ class SummariseResults(unittest.TestCase):
 
     def test_tables_partial_rows_and_figure_come_from_the_files_present(self):
         # Stride 10 names 50 poses: all there. Stride 5 names 100: three there, so the row is partial.
-        self.put("orb.hollywood.s10.jsonl", jsonl(record(i, "orb", i % 100 != 0, 0.2) for i in range(0, 500, 10)))
+        self.put("orb.s10.jsonl", jsonl(record(i, "orb", i % 100 != 0, 0.2) for i in range(0, 500, 10)))
         solvay = "/usr/share/visp-images-data/ViSP-images/Solvay/s.png"
-        self.put("sift.solvay.s5.jsonl", jsonl(record(i, "sift", True, 0.05, poster=solvay) for i in (0, 5, 10)))
+        self.put("sift.s5.jsonl", jsonl(record(i, "sift", True, 0.05, poster=solvay) for i in (0, 5, 10)), "default-poster")
         done = self.summarise()
         self.assertEqual(done.returncode, 0, done.stderr)
         text = self.summary()
-        hollywood = text.index("## Classical baselines, Hollywood poster")
-        solvay_at = text.index("## Classical baselines, default poster (Solvay)")
+        hollywood = text.index("## Table I, Hollywood poster")
+        solvay_at = text.index("## The default poster (Solvay)")
         lo, hi = wilson(45, 50)
         self.assertIn(f"| orb | no | 50 | 90.0 ({lo:.1f}-{hi:.1f}) |", text[hollywood:solvay_at])
         self.assertIn("| sift | no | 3 | 100.0", text[solvay_at:])
-        self.assertIn("- Partial row: `results/classical/sift.solvay.s5.jsonl` holds 3 of the 100 poses", text)
-        self.assertNotIn("orb.hollywood.s10.jsonl` holds", text)
-        self.assertNotIn("## ART-VS", text)  # no ViT files, no ViT tables
-        self.assertIn("![Classical baselines", text)
-        with open(self.results("plots", "classical.png"), "rb") as f:
+        self.assertIn("- Partial row: `results/default-poster/sift.s5.jsonl` holds 3 of the 100 poses", text)
+        self.assertNotIn("orb.s10.jsonl` holds", text)
+        self.assertNotIn("## ROI mode", text)  # no ROI files, no ROI tables
+        self.assertIn("![Table I rows", text)
+        with open(self.results("plots", "table1.png"), "rb") as f:
             self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
         self.assertIn("## For comparison: the paper's Table I", text)
 
     def test_a_bad_file_is_an_error_and_keeps_the_last_summary(self):
-        self.put("orb.hollywood.s10.jsonl", jsonl([record(0, "orb", True, 0.2)]))
+        self.put("orb.s10.jsonl", jsonl([record(0, "orb", True, 0.2)]))
         self.assertEqual(self.summarise().returncode, 0)
         before = self.summary()
-        self.put("orb.hollywood.s10.jsonl", jsonl([record(0, "orb", True, 0.2)]) + "{oops\n")
+        self.put("orb.s10.jsonl", jsonl([record(0, "orb", True, 0.2)]) + "{oops\n")
         done = self.summarise()
         self.assertNotEqual(done.returncode, 0)
-        self.assertIn("orb.hollywood.s10.jsonl:2", done.stderr)
+        self.assertIn("orb.s10.jsonl:2", done.stderr)
         self.assertEqual(self.summary(), before)
 
 
