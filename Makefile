@@ -40,7 +40,7 @@ asan: deps
 	@test -f build-asan/build.ninja || cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DARTVS_SANITIZE=ON -DARTVS_BUILD_BENCH=OFF
 	@cmake --build build-asan -j $(JOBS)
-	@cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS) -E "Slow\.|^Install\.|^Campaign\.|^Ros\.|^Ros2(Node|Args|MoveitServo|FastDds|Security)\."
+	@cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS) -E "Slow\.|^Install\.|^Campaign\.|^Docs\.|^Ros\.|^Ros2(Node|Args|MoveitServo|FastDds|Security)\."
 
 # Layout (.clang-format) and static analysis (cppcheck) of the library and the CLI; CI runs it first. Findings are
 # fixed, or suppressed inline with the reason beside them.

@@ -4,7 +4,7 @@
 #   artvs sim --config configs/artvs-builtin-roi.yaml --robust-control false --coarse-fallback-size 0 \
 #     --alignment fine --stride 5 --out results/roi/artvs.builtin.roi-flow.cluttered.s5.jsonl
 # and the full-image row beside it with --roi false --label artvs-builtin-full. Without those keys the built-in
-# defaults steer: the robust law (its development rows: results/campaigns/issue26-roi-robust-dev.jobs), the coarse
+# defaults steer: the robust law (its development rows: results/campaigns/roi.jobs), the coarse
 # fallback to 512 and the alignment at 1024, rescored (its depth rectification leaves ROI crops as they are).
 label: artvs-builtin-roi-flow
 method: artvs

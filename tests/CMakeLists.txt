@@ -67,6 +67,16 @@ foreach(t test_benchmark test_roi)
   endif()
 endforeach()
 
+# `artvs report --html` in Debian's headless Chromium, started and stopped by PID (common/child_process); skipped,
+# visibly, where chromium is missing, unless CI=true.
+add_executable(test_browser browser/test_report_browser.cpp common/child_process.cpp)
+target_compile_options(test_browser PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
+target_compile_definitions(test_browser PRIVATE ARTVS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_include_directories(test_browser PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(test_browser PRIVATE nlohmann_json::nlohmann_json ${OpenCV_LIBS} GTest::gtest GTest::gtest_main)
+add_dependencies(test_browser artvs_cli)
+gtest_discover_tests(test_browser DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+
 # The figure and summary scripts (scripts/plot-results.py, summarise-results.sh) under Debian's Python, which
 # has python3-matplotlib; a pyenv or virtualenv python3 on PATH would not.
 find_program(ARTVS_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -94,7 +104,12 @@ if(ARTVS_DEBIAN_PYTHON)
                        SKIP_REGULAR_EXPRESSION "SKIPPED: ")
 endif()
 
-# The installed package: cmake --install into a fresh prefix, a user's project built against it (README snippet).
+# The README's "Ways in" commands, as typed, against this build.
+add_test(NAME Docs.ReadmeCommandsRunAsTyped
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_readme_commands.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(Docs.ReadmeCommandsRunAsTyped PROPERTIES TIMEOUT 600)
+
+# The installed package: cmake --install into a fresh prefix, a user's project built against it (docs/library.md snippet).
 add_test(NAME Install.ConsumerProjectBuildsAgainstTheInstalledPackage
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(Install.ConsumerProjectBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 600)

@@ -1,5 +1,6 @@
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -71,6 +72,22 @@ TEST(SimSettings, EveryKeyIsApplied) {
   EXPECT_EQ(c.method.backbone_options.pos_interp, PosInterp::Official);
   EXPECT_EQ(c.method.vit.align_score, AlignmentScore::AllBestBuddies);
   EXPECT_EQ(c.method.backbone_options.threads, 1);
+}
+
+// docs/options.md is the one page that lists every option: each settings key has its row there (as the first cell,
+// in backquotes), and the page names no key the settings layer does not know.
+TEST(SimSettings, OptionsPageNamesEveryKey) {
+  std::ifstream in(std::filesystem::path(ARTVS_SOURCE_DIR) / "docs" / "options.md");
+  ASSERT_TRUE(in) << "docs/options.md missing";
+  std::set<std::string> rows;
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("| `", 0) == 0) rows.insert(line.substr(3, line.find('`', 3) - 3));
+  std::set<std::string> keys;
+  for (const auto& [key, help] : simSettingKeys()) {
+    keys.insert(key);
+    EXPECT_TRUE(rows.count(key)) << "docs/options.md has no row for '" << key << "'";
+  }
+  for (const std::string& row : rows) EXPECT_TRUE(keys.count(row)) << "docs/options.md names unknown key '" << row << "'";
 }
 
 TEST(SimSettings, BadValuesAreErrors) {

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The installed package works for a user's project: `cmake --install` into a fresh prefix, then configure, build
-# and run tests/install/consumer (find_package(artvs), artvs::artvs), and check that the README's C++ snippet is
+# and run tests/install/consumer (find_package(artvs), artvs::artvs), and check that docs/library.md's C++ snippet is
 # that program. Usage: test_install.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1 src=$2
@@ -40,11 +40,11 @@ if [ -n "$module" ]; then
 elif [ -d "$build/python" ] && find "$build/python" -name 'artvs*.so' | grep -q .; then
   echo "FAIL: the Python module was built but not installed"; exit 1
 fi
-# The README shows this program (between its cpp fence after the marker line).
+# docs/library.md shows this program (between its cpp fence after the marker line).
 awk '/<!-- snippet: tests\/install\/consumer\/main.cpp -->/{f=1; next} f && /^```cpp/{g=1; next} g && /^```/{exit} g' \
-  "$src/README.md" >"$work/readme_snippet.cpp"
+  "$src/docs/library.md" >"$work/readme_snippet.cpp"
 if ! diff -u "$src/tests/install/consumer/main.cpp" "$work/readme_snippet.cpp"; then
-  echo "FAIL: README's C++ snippet differs from tests/install/consumer/main.cpp"
+  echo "FAIL: docs/library.md's C++ snippet differs from tests/install/consumer/main.cpp"
   exit 1
 fi
 echo "install test passed"

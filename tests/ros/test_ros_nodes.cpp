@@ -157,7 +157,7 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-// README's simulated loop as typed: `roslaunch artvs sim_loop.launch method:=orb index:=5` with build/ros on
+// docs/ros.md's quick-start loop as typed: `roslaunch artvs sim_loop.launch method:=orb index:=5` with build/ros on
 // ROS_PACKAGE_PATH ends like `artvs sim --index 5 --method orb`. The record is read from the camera node's latched
 // ~trial_result, so the command needs no argument of the test's.
 TEST(RosSlow, ReadmeSimLoopLaunchEndsLikeArtvsSim) {
@@ -177,7 +177,7 @@ TEST(RosSlow, ReadmeSimLoopLaunchEndsLikeArtvsSim) {
   expectEndsLike(got, expected);
 }
 
-// README's commands as typed: `rosservice call /artvs_servo_node/start` (and `capture_desired`) answer success,
+// docs/ros.md's quick-start commands as typed: `rosservice call /artvs_servo_node/start` (and `capture_desired`) answer success,
 // and `rostopic echo -n 1 /artvs_servo_node/cmd_vel` prints the twist the running servo sends.
 TEST(Ros, ReadmeServiceCallAndTopicEcho) {
   requireRos();

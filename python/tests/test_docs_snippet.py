@@ -1,22 +1,22 @@
-"""The README's Python snippet runs as written (the fenced block after its marker comment)."""
+"""docs/python.md's snippet runs as written (the fenced block after its marker comment)."""
 import re
 
 from conftest import SOURCE_DIR
 
-MARKER = "<!-- python-snippet: executed by python/tests/test_readme.py -->"
+MARKER = "<!-- python-snippet: executed by python/tests/test_docs_snippet.py -->"
 
 
-def readme_snippet():
-    text = (SOURCE_DIR / "README.md").read_text()
-    assert MARKER in text, "README.md lost its Python snippet marker"
+def docs_snippet():
+    text = (SOURCE_DIR / "docs" / "python.md").read_text()
+    assert MARKER in text, "docs/python.md lost its Python snippet marker"
     found = re.search(r"```python\n(.*?)\n```", text[text.index(MARKER):], re.S)
     assert found, "no ```python block after the marker"
     return found.group(1)
 
 
-def test_readme_snippet_runs(capsys):
+def test_docs_snippet_runs(capsys):
     scope = {}
-    exec(compile(readme_snippet(), "README.md (Python snippet)", "exec"), scope)
+    exec(compile(docs_snippet(), "docs/python.md (snippet)", "exec"), scope)
     assert scope["grid"].shape[:2] == (16, 16) and scope["grid"].dtype.name == "float32"
     assert scope["step"].phase == "coarse" and len(scope["step"].matches) > 0
     assert scope["out"].valid and scope["out"].command.shape == (6,)
