@@ -17,7 +17,7 @@ option(ARTVS_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(ARTVS_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d flann calib3d video tracking)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d flann calib3d video tracking videoio)
 find_package(dnnl REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -64,8 +64,8 @@ endfunction()
 configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/artvs/version.h @ONLY)
 
 # Dependencies point one way: core <- engine <- backbone; core <- features <- matching <- roi; backbone, roi <- servoing
-# <- simulation <- benchmark <- apps; servoing <- live (the robot-side loop) <- ros. engine is the OpenCV-free ViT
-# numerics; backbone puts images in front of it.
+# <- simulation <- benchmark <- apps; servoing <- live (the robot-side loop) <- ros; live <- benchmark (the match
+# overlay in the video of a run). engine is the OpenCV-free ViT numerics; backbone puts images in front of it.
 add_subdirectory(src/artvs/core)
 add_subdirectory(src/artvs/engine)
 add_subdirectory(src/artvs/backbone)

@@ -10,6 +10,7 @@ PACKAGES=(
   libvisp-dev visp-images-data  # ocl-icd: the Debian oneDNN CMake package requires OpenCL
   python3-matplotlib  # figures (scripts/plot-results.py)
   clang-format cppcheck  # make lint
+  chromium  # the HTML report's test opens it headless (tests/browser)
   slurm-wlm munge  # cluster campaigns (scripts/campaign.py); the test starts a private single-node Slurm
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module artvs (python/) and its tests
   # ROS 1 from Debian (ros/): the nodes, their tests' private rosmaster, rosbag, and the command-line tools the docs

@@ -31,6 +31,7 @@ nlohmann::json simPlan(const SimRunConfig& c) {
   j["perturbed"] = c.perturb;
   j["clock"] = c.trial.clock.toString();
   j["out"] = c.out_path;
+  if (!c.video_path.empty()) j["video"] = c.video_path;
   j["shard"] = {c.shard_index, c.shard_count};
   j["selected"] = selected;
   if (c.resume) j["remaining"] = trialsNotYetRecorded(selected, c.out_path, label, c.seed, recordedPoster(c));
@@ -45,6 +46,7 @@ void addSimCommand(CLI::App& app) {
   auto flags = std::make_shared<std::vector<std::pair<std::string, CLI::Option*>>>();
   auto values = std::make_shared<std::map<std::string, std::string>>();
   auto indices = std::make_shared<std::vector<int>>();
+  auto video = std::make_shared<std::string>();
   cmd->add_option("--config", *preset, "YAML preset (configs/*.yaml); flags override it")->check(CLI::ExistingFile);
   for (const auto& [key, help] : simSettingKeys()) {
     std::string flag = "--" + key;
@@ -57,6 +59,10 @@ void addSimCommand(CLI::App& app) {
     }
     flags->emplace_back(key, cmd->add_option(flag, (*values)[key], help));
   }
+  // Not a setting: a preset or a ROS node has no use for it (the nodes run their own loop).
+  cmd->add_option("--video", *video,
+                  "write a video (.mp4) of the one selected trial: desired | current with the matches | the "
+                  "error curve so far, one frame per iteration");
   auto switches = std::make_shared<std::array<bool, 5>>();  // perturb, no-binning, quiet, resume, dry-run
   cmd->add_flag("--perturb", (*switches)[0], "perturb the current images' texture");
   cmd->add_flag("--no-binning", (*switches)[1], "disable the 3x3 descriptor binning");
@@ -65,7 +71,7 @@ void addSimCommand(CLI::App& app) {
   cmd->add_flag("--dry-run", (*switches)[4],
                 "check the options, poster and backbone, print the trials the run selects (JSON) and exit");
   // The callback owns every shared_ptr that CLI11 writes into (flags included), so they outlive parsing.
-  cmd->callback([preset, flags, values, indices, switches] {
+  cmd->callback([preset, flags, values, indices, video, switches] {
     SimSettings s;
     if (!preset->empty()) s = loadSimSettingsYaml(*preset);
     for (const auto& [key, opt] : *flags)
@@ -74,10 +80,9 @@ void addSimCommand(CLI::App& app) {
     if ((*switches)[1]) s["binning"] = "false";
     if ((*switches)[3]) s["resume"] = "true";
     SimRunConfig config = simRunConfigFrom(s);
-    if (!indices->empty()) {
-      config.indices = *indices;
-      validate(config);
-    }
+    if (!indices->empty()) config.indices = *indices;
+    config.video_path = *video;
+    if (!indices->empty() || !video->empty()) validate(config);
     config.progress = !(*switches)[2];
     announcePrecision(config.method, s.count("precision") > 0);
     if ((*switches)[4]) {

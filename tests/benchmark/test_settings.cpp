@@ -87,7 +87,8 @@ TEST(SimSettings, OptionsPageNamesEveryKey) {
     keys.insert(key);
     EXPECT_TRUE(rows.count(key)) << "docs/options.md has no row for '" << key << "'";
   }
-  for (const std::string& row : rows) EXPECT_TRUE(keys.count(row)) << "docs/options.md names unknown key '" << row << "'";
+  for (const std::string& row : rows)
+    EXPECT_TRUE(keys.count(row)) << "docs/options.md names unknown key '" << row << "'";
 }
 
 TEST(SimSettings, BadValuesAreErrors) {

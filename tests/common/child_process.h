@@ -20,8 +20,9 @@ int freeLoopbackPort();
 
 class ChildProcess {
  public:
-  // argv[0] is the program path; output goes to log_path (appended).
-  ChildProcess(const std::vector<std::string>& argv, const std::string& log_path);
+  // argv[0] is the program path; output goes to log_path (appended), standard output to stdout_path instead
+  // where one is given (a program whose output is data, as chromium --dump-dom).
+  ChildProcess(const std::vector<std::string>& argv, const std::string& log_path, const std::string& stdout_path = "");
   ~ChildProcess() { stop(); }
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;

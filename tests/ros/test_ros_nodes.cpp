@@ -177,8 +177,8 @@ TEST(RosSlow, ReadmeSimLoopLaunchEndsLikeArtvsSim) {
   expectEndsLike(got, expected);
 }
 
-// docs/ros.md's quick-start commands as typed: `rosservice call /artvs_servo_node/start` (and `capture_desired`) answer success,
-// and `rostopic echo -n 1 /artvs_servo_node/cmd_vel` prints the twist the running servo sends.
+// docs/ros.md's quick-start commands as typed: `rosservice call /artvs_servo_node/start` (and `capture_desired`) answer
+// success, and `rostopic echo -n 1 /artvs_servo_node/cmd_vel` prints the twist the running servo sends.
 TEST(Ros, ReadmeServiceCallAndTopicEcho) {
   requireRos();
   requireTool("/usr/bin/rosservice");

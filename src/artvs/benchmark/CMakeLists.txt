@@ -1,1 +1,1 @@
-artvs_module(benchmark DEPS artvs_simulation LIBS yaml-cpp)
+artvs_module(benchmark DEPS artvs_simulation artvs_live LIBS yaml-cpp)

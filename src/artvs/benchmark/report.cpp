@@ -185,27 +185,45 @@ std::string meanStdCell(double mean, double std_dev) {
 
 }  // namespace
 
+const std::vector<std::string>& reportColumns() {
+  static const std::vector<std::string> columns = {
+      "Method",     "Perturbed",  "Trials", "Converged [%] (95% CI)", "Position [cm]", "Orientation [deg]",
+      "Iterations", "Switch it.", "FPS",    "Peak RSS [MB]",          "Aligned"};
+  return columns;
+}
+
+std::vector<std::string> reportCells(const ReportRow& r, const std::vector<ReportRow>& rows) {
+  auto format = [](const char* fmt, auto... args) {
+    char b[128];
+    std::snprintf(b, sizeof b, fmt, args...);
+    return std::string(b);
+  };
+  const std::string sw = r.switched ? format("%.0f (%d)", r.switch_mean, r.switched) : "-";
+  const std::string aligned =
+      r.alignment_judged ? std::to_string(r.aligned) + "/" + std::to_string(r.alignment_judged) : "-";
+  return {methodCell(r, rows),
+          r.perturbed ? "yes" : "no",
+          std::to_string(r.trials),
+          format("%.1f (%.1f-%.1f)", r.rate, r.rate_lo, r.rate_hi),
+          meanStdCell(r.et_mean, r.et_std),
+          meanStdCell(r.er_mean, r.er_std),
+          format("%.0f", r.iterations_mean),
+          sw,
+          format("%.1f", r.effective_fps),
+          format("%.0f", r.peak_rss_mb),
+          aligned};
+}
+
 std::string reportMarkdown(const std::vector<ReportRow>& rows) {
   std::ostringstream s;
-  s << "| Method | Perturbed | Trials | Converged [%] (95% CI) | Position [cm] | Orientation [deg] | Iterations | "
-       "Switch it. | FPS | Peak RSS [MB] | Aligned |\n";
-  s << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  char buf[512];
-  for (const auto& r : rows) {
-    std::string sw = "-";
-    if (r.switched) {
-      char b[64];
-      std::snprintf(b, sizeof b, "%.0f (%d)", r.switch_mean, r.switched);
-      sw = b;
-    }
-    const std::string aligned =
-        r.alignment_judged ? std::to_string(r.aligned) + "/" + std::to_string(r.alignment_judged) : "-";
-    std::snprintf(buf, sizeof buf, "| %s | %s | %d | %.1f (%.1f-%.1f) | %s | %s | %.0f | %s | %.1f | %.0f | %s |\n",
-                  methodCell(r, rows).c_str(), r.perturbed ? "yes" : "no", r.trials, r.rate, r.rate_lo, r.rate_hi,
-                  meanStdCell(r.et_mean, r.et_std).c_str(), meanStdCell(r.er_mean, r.er_std).c_str(), r.iterations_mean,
-                  sw.c_str(), r.effective_fps, r.peak_rss_mb, aligned.c_str());
-    s << buf;
-  }
+  auto line = [&s](const std::vector<std::string>& cells) {
+    for (const auto& c : cells) s << "| " << c << ' ';
+    s << "|\n";
+  };
+  line(reportColumns());
+  for (size_t i = 0; i < reportColumns().size(); ++i) s << "|---";
+  s << "|\n";
+  for (const auto& r : rows) line(reportCells(r, rows));
   return s.str();
 }
 

@@ -37,7 +37,11 @@ std::vector<nlohmann::json> readTrialRecords(const std::vector<std::string>& pat
 // the same trial index on another poster or clock is another experiment, not a repeat.
 std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records);
 
-// The Method cell names the label, plus the poster and/or clock where rows of that label differ in them.
+// Table I's column headers and one row's cells, as every format shows them (Markdown, HTML). The Method cell names
+// the label, plus the poster and/or clock where rows of that label differ in them.
+const std::vector<std::string>& reportColumns();
+std::vector<std::string> reportCells(const ReportRow& row, const std::vector<ReportRow>& rows);
+
 std::string reportMarkdown(const std::vector<ReportRow>& rows);
 std::string reportCsv(const std::vector<ReportRow>& rows);
 nlohmann::json reportJson(const std::vector<ReportRow>& rows);

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "artvs/benchmark/report.h"
+#include "artvs/benchmark/run_video.h"
 #include "artvs/core/error.h"
 #include "artvs/core/memory.h"
 #include "artvs/core/random.h"
@@ -50,6 +51,10 @@ void validate(const SimRunConfig& c) {
     if (!(c.trial.tracking.lk.max_fb_error_px > 0)) throw Error("--track-fb-error must be positive");
   }
   if (!(c.trial.ibvs.ema_alpha > 0 && c.trial.ibvs.ema_alpha <= 1)) throw Error("--ema-alpha must lie in (0, 1]");
+  // One video shows one run: several trials in one file would read as one long run.
+  if (!c.video_path.empty() && selectTrialIndices(c).size() != 1)
+    throw Error("--video records one trial: select exactly one (--index I); this run selects " +
+                std::to_string(selectTrialIndices(c).size()));
   // The oracle is the simulator's own; checked here without its scene (validate does not build anything).
   validate(c.method, simulationMethods(PosterScene{}, CameraIntrinsics{}));
 }
@@ -278,7 +283,7 @@ uint64_t SimTrials::clutterSeed(int index) const {
   return Rng::forStream(config_.seed, 1000000 + static_cast<uint64_t>(index)).next();
 }
 
-TrialResult SimTrials::runCluttered(int index) const {
+TrialResult SimTrials::runCluttered(int index, const IterationObserver& observe) const {
   if (index < 0 || index >= static_cast<int>(poses_.size()))
     throw Error("trial index " + std::to_string(index) + " outside [0, trials)");
   const uint64_t seed = clutterSeed(index);
@@ -301,16 +306,17 @@ TrialResult SimTrials::runCluttered(int index) const {
   const std::unique_ptr<ServoMethod> method = factory_.make();
   TrialResult r =
       runTrial(*method, desired, desired_wMc_, moved ? *moved : renderer, poses_[static_cast<size_t>(index)].wMc,
-               methodSeed(config_.seed, index), config_.trial, tracking.get());
+               methodSeed(config_.seed, index), config_.trial, tracking.get(), observe);
   r.index = index;
   return r;
 }
 
-TrialResult SimTrials::run(int index) const {
-  if (cluttered()) return runCluttered(index);
+TrialResult SimTrials::run(int index, const IterationObserver& observe) const {
+  if (cluttered()) return runCluttered(index, observe);
   const Setup s = setup(index);
   const std::unique_ptr<ServoMethod> method = factory_.make();
-  TrialResult r = runTrial(*method, desired_, desired_wMc_, *s.renderer, s.initial_wMc, s.method_seed, config_.trial);
+  TrialResult r = runTrial(*method, desired_, desired_wMc_, *s.renderer, s.initial_wMc, s.method_seed, config_.trial,
+                           nullptr, observe);
   r.index = index;
   r.perturbed = config_.perturb;
   return r;
@@ -333,7 +339,14 @@ SimRunSummary runSimulation(const SimRunConfig& config) {
       std::fprintf(stderr, "resume: %zu of %zu trials already in %s\n", selected - indices.size(), selected,
                    config.out_path.c_str());
   }
+  if (!config.video_path.empty() && indices.empty())
+    throw Error("--video: the selected trial is already in " + config.out_path + " (--resume): nothing to record");
   const SimTrials trials(config);
+  // Opened before the trial runs, so that an unwritable path or a missing codec fails at once.
+  std::optional<RunVideoWriter> video;
+  if (!config.video_path.empty())
+    video.emplace(config.video_path, cv::Size(trials.camera().width, trials.camera().height),
+                  with_label.label + ", trial " + std::to_string(indices.front()));
 
   std::ofstream file;
   std::ostream* out = &std::cout;
@@ -349,7 +362,7 @@ SimRunSummary runSimulation(const SimRunConfig& config) {
   Stopwatch total;
   for (size_t k = 0; k < indices.size(); ++k) {
     const int index = indices[k];
-    const TrialResult r = trials.run(index);
+    const TrialResult r = video ? trials.run(index, [&](const IterationView& v) { video->add(v); }) : trials.run(index);
     *out << trials.record(r).dump() << '\n';
     out->flush();
     if (!config.trace_dir.empty()) writeTrace(config.trace_dir, r);
@@ -369,6 +382,9 @@ SimRunSummary runSimulation(const SimRunConfig& config) {
     }
   }
   if (config.progress && tty) std::fprintf(stderr, "\n");
+  if (video && config.progress)
+    std::fprintf(stderr, "video: %d frames of %dx%d -> %s\n", video->frames(), video->frameSize().width,
+                 video->frameSize().height, config.video_path.c_str());
   return summary;
 }
 

@@ -46,6 +46,8 @@ struct SimRunConfig {
   std::string out_path;   // JSONL file; empty: standard output
   bool resume = false;    // skip the trials out_path already holds (same label, seed and poster)
   std::string trace_dir;  // non-empty: one CSV trace per trial there
+  // Non-empty: a video of the run there (run_video.h); the run must select exactly one trial.
+  std::string video_path;
   bool progress = true;
 };
 
@@ -76,7 +78,8 @@ class SimTrials {
   explicit SimTrials(const SimRunConfig& config, const CameraIntrinsics& camera = simulationCamera());
   SimTrials(const SimTrials&) = delete;  // the renderer and the oracle refer to the scene held here
   SimTrials& operator=(const SimTrials&) = delete;
-  TrialResult run(int index) const;  // index and perturbed filled in
+  // Index and perturbed filled in; `observe` sees every iteration (runTrial).
+  TrialResult run(int index, const IterationObserver& observe = {}) const;
   // What run(index) servoes on, for a caller that runs the loop itself (the ROS camera node): the renderer of the
   // trial's (perturbed) texture, its initial pose and the method's seed.
   struct Setup {
@@ -96,7 +99,7 @@ class SimTrials {
   const SimRunConfig& config() const { return config_; }
 
  private:
-  TrialResult runCluttered(int index) const;
+  TrialResult runCluttered(int index, const IterationObserver& observe) const;
 
   SimRunConfig config_;  // label filled in
   std::vector<InitialPose> poses_;

@@ -89,8 +89,9 @@ bool judgeStep(TrialResult& res, const Pose& wMc, const Pose& desired_wMc, const
 // The multi-rate loop (docs/camera-rate.md; RefreshSchedule, MatchTracker): frames at F Hz, the method back to back
 // on the newest frame, its matches carried to every frame, the law on every frame. The law's own cost (tracking
 // and control, about 2 ms: bench_match_tracking) is taken as zero, so that a given method cost replays exactly.
-void runMultiRate(TrialResult& res, ServoMethod& method, const Pose& desired_wMc, const FrameRenderer& current_renderer,
-                  Pose wMc, const TrialConfig& config) {
+void runMultiRate(TrialResult& res, ServoMethod& method, const Frame& desired, const Pose& desired_wMc,
+                  const FrameRenderer& current_renderer, Pose wMc, const TrialConfig& config,
+                  const IterationObserver& observe) {
   IbvsController control(current_renderer.camera(), config.ibvs);
   MatchTracker tracker(config.tracking);
   RefreshSchedule schedule(config.clock.fps);
@@ -171,12 +172,14 @@ void runMultiRate(TrialResult& res, ServoMethod& method, const Pose& desired_wMc
     wMc = robot.poseAt(res.sim_time_s);  // judged at the next frame
     diverged = judgeStep(res, wMc, desired_wMc, config);
     const double mean_px = meanPixelError(tracker.matches());
-    if (config.record_trace) {
+    if (config.record_trace || observe) {
       res.trace.push_back({j, res.et_cm, res.er_deg, out.command, static_cast<int>(tracker.matches().size()),
                            in_flight.candidates, static_cast<int>(in_flight.phase), mean_px, control_s,
                            countCorrectMatches(features, tracker.matches(), *frame.ground_truth_wMc, desired_wMc,
                                                current_renderer.camera()),
                            j, t, t, static_cast<int>(tracker.sourceFrame())});
+      if (observe) observe({desired.image, frame.image, tracker.matches(), res.trace.back()});
+      if (!config.record_trace) res.trace.pop_back();  // the row was for the observer only
     }
     if (diverged) {
       res.stop_reason = "diverged";
@@ -206,7 +209,7 @@ void runMultiRate(TrialResult& res, ServoMethod& method, const Pose& desired_wMc
 
 TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc,
                      const FrameRenderer& current_renderer, const Pose& initial_wMc, uint64_t seed,
-                     const TrialConfig& config, RoiTracking* roi) {
+                     const TrialConfig& config, RoiTracking* roi, const IterationObserver& observe) {
   TrialResult res;
   res.method = method.name();
   res.et0_cm = translationErrorCm(initial_wMc, desired_wMc);
@@ -245,7 +248,7 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
   if (config.loop == TrialConfig::Loop::MultiRate) {
     if (config.clock.mode != SimClock::Mode::Camera) throw Error("the multi-rate loop needs the camera clock");
     if (roi) throw Error("the multi-rate loop does not run the ROI mode yet");
-    runMultiRate(res, method, desired_wMc, current_renderer, wMc, config);
+    runMultiRate(res, method, desired, desired_wMc, current_renderer, wMc, config, observe);
     return res;
   }
   // One set of image and depth buffers for the whole trial: the renderer overwrites them every iteration.
@@ -309,12 +312,14 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     }
     const bool far = judgeStep(res, wMc, desired_wMc, config);
     const double mean_px = meanPixelError(step.matches);
-    if (config.record_trace) {
+    if (config.record_trace || observe) {
       res.trace.push_back(
           {it, res.et_cm, res.er_deg, out.command, static_cast<int>(step.matches.size()), step.candidates,
            static_cast<int>(step.phase), mean_px, compute_s,
            countCorrectMatches(features, step.matches, *frame.ground_truth_wMc, desired_wMc, current_renderer.camera()),
            timeline ? slot.frame : -1, timeline ? slot.frame_time : 0.0, arrival, -1});
+      if (observe) observe({desired.image, frame.image, step.matches, res.trace.back()});
+      if (!config.record_trace) res.trace.pop_back();  // the row was for the observer only
     }
     if (far) {
       diverged = true;

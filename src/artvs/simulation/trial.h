@@ -2,6 +2,7 @@
 // One simulated servoing trial (SIMULATION.md "Time" and "Ending a trial and judging it"): render -> method ->
 // IBVS law -> integrate the camera pose -> judge, until convergence, divergence or the iteration cap.
 // A trial is a value: build it, run it, discard it; nothing carries over to the next one.
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,6 +60,17 @@ struct IterationTrace {
   int source_frame = -1;
 };
 
+// What one iteration saw, for an observer that draws it (the video of a run, benchmark/run_video.h): the goal image,
+// the current image the method ran on, the matches the law ran on (the multi-rate loop: the tracked ones) and the
+// iteration's trace row. Valid during the call only.
+struct IterationView {
+  const cv::Mat& desired;
+  const cv::Mat& current;
+  const Correspondences& matches;
+  const IterationTrace& trace;
+};
+using IterationObserver = std::function<void(const IterationView&)>;
+
 struct TrialResult {
   int index = 0;
   std::string method;
@@ -101,10 +113,11 @@ struct TrialResult {
 // the clean texture at the desired pose) and `current_renderer` renders the (possibly perturbed) scene. The method is
 // set up here with `seed`. `roi`: the ROI mode's tracking (the method's params say roi, the desired frame carries the
 // target box): it gives every current frame its box, detecting afresh after the alignment roll; a frame without one is
-// a skipped iteration (zero command). Its time counts as compute time.
+// a skipped iteration (zero command). Its time counts as compute time. `observe`, when set, sees every iteration
+// after its step (outside the compute time).
 TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desired_wMc,
                      const FrameRenderer& current_renderer, const Pose& initial_wMc, uint64_t seed,
-                     const TrialConfig& config, RoiTracking* roi = nullptr);
+                     const TrialConfig& config, RoiTracking* roi = nullptr, const IterationObserver& observe = {});
 
 // The ground truth for rotation alignment: the a in {0, 90, 180, 270} for which the camera rolled by -a about
 // its optical axis is closest (geodesic rotation error) to the desired pose.
