@@ -20,29 +20,13 @@
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/renderer.h"
 #include "artvs/simulation/scene.h"
+#include "common/run_artvs.h"
 #include "common/test_support.h"
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string output;
-};
-
-// `cwd`: the folder to run in (empty: this one); `timeout_s` bounds the run.
-CliRun runArtvs(const std::string& args, const std::string& cwd = "", int timeout_s = 120) {
-  const std::string cmd = (cwd.empty() ? "" : "cd '" + cwd + "' && ") + "timeout " + std::to_string(timeout_s) + " " +
-                          std::string(ARTVS_BINARY_DIR) + "/bin/artvs " + args + " 2>&1";
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using artvs::test::CliRun;
+using artvs::test::runArtvs;
 
 std::string tempFile(const std::string& name, const std::string& text) {
   const auto dir = std::filesystem::temp_directory_path() / "artvs_cli_test";

@@ -15,6 +15,7 @@
 
 #include "artvs/benchmark/report.h"
 #include "artvs/benchmark/report_html.h"
+#include "common/run_artvs.h"
 #include "common/test_support.h"
 
 using namespace artvs;
@@ -50,23 +51,8 @@ struct TempDir {
 const char* kTraceHeader =
     "iteration,et_cm,er_deg,vx,vy,vz,wx,wy,wz,matches,candidates,phase,mean_px,compute_s,correct\n";
 
-struct CliRun {
-  int code = -1;
-  std::string output;
-};
-
-CliRun runArtvs(const std::string& args) {
-  const std::string cmd = "timeout 120 " + std::string(ARTVS_BINARY_DIR) + "/bin/artvs " + args + " 2>&1";
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using artvs::test::CliRun;
+using artvs::test::runArtvs;
 
 }  // namespace
 

@@ -19,29 +19,15 @@
 
 #include "artvs/benchmark/run_video.h"
 #include "artvs/benchmark/sim_runner.h"
+#include "common/run_artvs.h"
 
 using namespace artvs;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string output;
-};
-
-CliRun runArtvs(const std::string& args) {
-  const std::string cmd = "timeout 120 " + std::string(ARTVS_BINARY_DIR) + "/bin/artvs " + args + " 2>&1";
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using artvs::test::CliRun;
+using artvs::test::runArtvs;
 
 // A fresh folder of its own (the optimised and the sanitizer build may run these tests at the same time), removed
 // however the test ends.

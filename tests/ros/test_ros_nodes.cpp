@@ -317,14 +317,17 @@ TEST(Ros, WatchdogZeroesTheTwistWhenTheCameraStops) {
 }
 
 // ~stop while the method computes: the zero twist leaves at once (it does not wait for the method to return), and
-// the command being computed is never sent after it. Built-in ART-VS at 1440 x 1080 computes for tens of ms a
-// frame in its tiled phase; a stop that waited for it would land, on average, half a computation late.
+// the command being computed is never sent after it. Built-in ART-VS at 1440 x 1080 in its tiled phase on a 16 x 16
+// grid computes for about 0.7 s a frame; a stop that waited for it would land, on average, half a computation late.
+// A long step keeps the bound (0.3 of it) well above the scheduler's delays on a loaded machine: with the default
+// grid (0.14 s a step) CI once saw three of five stops delayed 78-130 ms beside the slow ROS 2 tests.
 TEST(Ros, StopAnswersWithAZeroTwistWhileTheMethodComputes) {
   requireRos();
   RosWorld world("stop");
   Inbox<geometry_msgs::TwistStamped> twists(world.nh(), "/artvs_servo_node/cmd_vel");
   Inbox<std_msgs::String> states(world.nh(), "/artvs_servo_node/state");
-  world.start("artvs_servo_node", {"_method:=artvs", "_phase:=tiled", "_rotation_alignment:=false", "_timeout:=2.0"});
+  world.start("artvs_servo_node",
+              {"_method:=artvs", "_phase:=tiled", "_grid:=16", "_rotation_alignment:=false", "_timeout:=2.0"});
   world.start("artvs_sim_camera_node", concat({"_index:=0", "_mode:=free", "_rate:=15", "_judge:=false"}, kSimRemaps));
   ros::ServiceClient start = world.nh().serviceClient<std_srvs::Trigger>("/artvs_servo_node/start");
   ros::ServiceClient stop = world.nh().serviceClient<std_srvs::Trigger>("/artvs_servo_node/stop");
