@@ -16,6 +16,7 @@
 #include "artvs/benchmark/report.h"
 #include "artvs/benchmark/report_html.h"
 #include "common/run_artvs.h"
+#include "common/temp_dir.h"
 #include "common/test_support.h"
 
 using namespace artvs;
@@ -34,19 +35,7 @@ nlohmann::json record(int index, const std::string& label, bool converged) {
           {"iterations", 100}, {"et_cm", 0.5},   {"er_deg", 0.25},     {"compute_s", 2.0}};
 }
 
-// A fresh folder of its own (the optimised and the sanitizer build may run these tests at the same time), removed
-// however the test ends.
-struct TempDir {
-  explicit TempDir(const std::string& name) {
-    std::string tmpl = (fs::temp_directory_path() / ("artvs_report_html_" + name + "_XXXXXX")).string();
-    if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed for " + tmpl);
-    path = tmpl;
-  }
-  ~TempDir() { fs::remove_all(path); }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  fs::path path;
-};
+using artvs::test::TempDir;
 
 const char* kTraceHeader =
     "iteration,et_cm,er_deg,vx,vy,vz,wx,wy,wz,matches,candidates,phase,mean_px,compute_s,correct\n";

@@ -20,6 +20,7 @@
 #include "artvs/benchmark/run_video.h"
 #include "artvs/benchmark/sim_runner.h"
 #include "common/run_artvs.h"
+#include "common/temp_dir.h"
 
 using namespace artvs;
 namespace fs = std::filesystem;
@@ -29,19 +30,7 @@ namespace {
 using artvs::test::CliRun;
 using artvs::test::runArtvs;
 
-// A fresh folder of its own (the optimised and the sanitizer build may run these tests at the same time), removed
-// however the test ends.
-struct TempDir {
-  explicit TempDir(const std::string& name) {
-    std::string tmpl = (fs::temp_directory_path() / ("artvs_" + name + "_XXXXXX")).string();
-    if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed for " + tmpl);
-    path = tmpl;
-  }
-  ~TempDir() { fs::remove_all(path); }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  fs::path path;
-};
+using artvs::test::TempDir;
 
 double meanAbsDiff(const cv::Mat& a, const cv::Mat& b) {
   cv::Mat d;
