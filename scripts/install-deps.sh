@@ -26,6 +26,9 @@ PACKAGES=(
 )
 # Optional: Debian's PyTorch for the speed comparison script (scripts/compare-torch.py).
 if [ "${ARTVS_WITH_TORCH:-0}" = "1" ]; then PACKAGES+=(python3-torch python3-numpy); fi
+# Optional: the photographs of the unseen-scene rows (results/unseen/*-images.txt): opencv-doc's sample images to
+# develop on, python3-skimage's to report on.
+if [ "${ARTVS_WITH_SCENE_IMAGES:-0}" = "1" ]; then PACKAGES+=(opencv-doc python3-skimage); fi
 # Node.js for the ROS 2 CDR reference codec (tests/ros2/cdr_reference), from Debian only where none is on PATH:
 # a machine's own Node.js (e.g. a nodesource "nodejs" with its bundled npm) must not be replaced by Debian's 18.
 command -v node >/dev/null || PACKAGES+=(nodejs)
