@@ -1,5 +1,7 @@
 #include "artvs/live/live_servo.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <exception>
 
@@ -28,11 +30,20 @@ LiveServo::LiveServo(std::unique_ptr<ServoMethod> method, const LiveServoConfig&
   if (config.max_iterations < 1) throw Error("max_iterations must be >= 1");
   if (!(config.roll_speed > 0) || !(config.nominal_period > 0))
     throw Error("roll_speed and nominal_period must be > 0");
+  if (config.loop == LiveLoop::MultiRate) {
+    if (!(config.max_feature_age_s > 0)) throw Error("max_feature_age must be > 0");
+    tracker_.emplace(config.tracking);  // checks the tracking parameters
+  }
+  report_.multirate = config.loop == LiveLoop::MultiRate;
 }
 
 bool LiveServo::running() const {
   return pending_start_ || report_.state == LiveState::Aligning || report_.state == LiveState::Servoing ||
          report_.state == LiveState::Grasping;
+}
+
+bool LiveServo::computing() const {
+  return in_flight_.valid() && in_flight_.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
 }
 
 void LiveServo::setDesired(const Frame& desired) {
@@ -56,11 +67,13 @@ void LiveServo::stop(const std::string& reason) {
 }
 
 void LiveServo::reset() {
+  // A computation in flight may go on (the method is not interruptible); the next run waits for it and drops it.
   pending_start_ = false;
   grasp_.reset();
   control_.reset();
   monitor_.reset();
   report_ = LiveReport{};
+  report_.multirate = config_.loop == LiveLoop::MultiRate;
   ramp_pending_ = true;
   have_last_t_ = false;
   last_dt_ = last_wz_ = roll_done_ = roll_target_ = 0;
@@ -95,7 +108,8 @@ LiveOutput LiveServo::step(const Frame& frame, const CameraIntrinsics& camera, d
     if (pending_start_) return beginRun(frame, camera);
     switch (report_.state) {
       case LiveState::Aligning: return roll();
-      case LiveState::Servoing: return servo(frame, camera, t);
+      case LiveState::Servoing:
+        return config_.loop == LiveLoop::MultiRate ? servoMultiRate(frame, camera, t) : servo(frame, camera, t);
       case LiveState::Grasping: return grasp(t);
       default: return zero("");
     }
@@ -122,6 +136,17 @@ std::optional<Frame> LiveServo::withRoi(const Frame& frame, std::string& why) {
 
 LiveOutput LiveServo::beginRun(const Frame& frame_in, const CameraIntrinsics& camera) {
   pending_start_ = false;
+  if (config_.loop == LiveLoop::MultiRate) {
+    if (roi_) {
+      stop("multirate_roi_unsupported");
+      return zero("the multi-rate loop does not run the ROI mode yet");
+    }
+    drain();  // the last run's computation, if any: the method is this thread's again
+    tracker_->reset();
+    frame_times_.clear();
+    frame_id_ = 0;
+    in_flight_frame_ = -1;
+  }
   // Eye-in-hand: the desired image came from this camera, so both frames carry its intrinsics unless they have their
   // own (the depth-rectified alignment needs them).
   Frame frame = frame_in;
@@ -182,7 +207,7 @@ LiveOutput LiveServo::roll() {
   return out;
 }
 
-LiveOutput LiveServo::servo(const Frame& frame, const CameraIntrinsics& camera, double t) {
+void LiveServo::controlFor(const CameraIntrinsics& camera, double t) {
   if (!control_ || camera.fx != camera_.fx || camera.fy != camera_.fy || camera.cx != camera_.cx ||
       camera.cy != camera_.cy || camera.width != camera_.width || camera.height != camera_.height) {
     control_.emplace(camera, config_.ibvs);
@@ -192,17 +217,97 @@ LiveOutput LiveServo::servo(const Frame& frame, const CameraIntrinsics& camera, 
     filter_.restartRamp(t);
     ramp_pending_ = false;
   }
+}
+
+LiveOutput LiveServo::servo(const Frame& frame, const CameraIntrinsics& camera, double t) {
+  controlFor(camera, t);
   Stopwatch sw;
   std::string roi_fault;
   const std::optional<Frame> tracked = withRoi(frame, roi_fault);
   MethodStep step = tracked ? method_->match(*tracked) : MethodStep{};
-  const PointFeatures features = control_->features(step.matches, frame.depth);
-  const IbvsOutput law = control_->update(features);
-  report_.method_s = sw.seconds();
-  report_.iteration += 1;
   report_.phase = step.phase;
-  report_.matches = static_cast<int>(step.matches.size());
-  report_.mean_px = meanPixelError(step.matches);
+  LiveOutput out = command(frame, t, step.matches, tracked.has_value(), roi_fault, true, false);
+  report_.method_s = sw.seconds();
+  out.report.method_s = report_.method_s;
+  out.matches = std::move(step.matches);
+  return out;
+}
+
+void LiveServo::drain() {
+  if (!in_flight_.valid()) return;
+  try {
+    in_flight_.get();
+  } catch (const std::exception&) {  // a failed computation of a run that is over: nothing to report
+  }
+}
+
+void LiveServo::launch(const Frame& frame, int64_t id) {
+  // The worker's own copy: the caller may reuse the frame's buffers for the next frame.
+  Frame copy = frame;
+  copy.image = frame.image.clone();
+  if (!frame.depth.empty()) copy.depth = frame.depth.clone();
+  in_flight_frame_ = id;
+  tracker_->keepFrom(id);
+  in_flight_ = std::async(std::launch::async, [this, copy = std::move(copy)] {
+    Stopwatch sw;
+    Refresh r;
+    r.step = method_->match(copy);
+    r.compute_s = sw.seconds();
+    return r;
+  });
+}
+
+LiveOutput LiveServo::servoMultiRate(const Frame& frame, const CameraIntrinsics& camera, double t) {
+  controlFor(camera, t);
+  const int64_t id = ++frame_id_;
+  tracker_->addFrame(id, frame.image);
+  frame_times_.emplace_back(id, t);
+  // The computation in flight, when it has ended: its matches are brought forward to this frame.
+  bool refreshed = false, refresh_failed = false;
+  if (in_flight_.valid() && in_flight_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+    refreshed = true;
+    Refresh r = in_flight_.get();  // a method error propagates: a zero command with its reason (step)
+    ++report_.refreshes;
+    report_.method_s = r.compute_s;
+    report_.phase = r.step.phase;
+    const int kept = tracker_->refresh(in_flight_frame_, r.step.matches);
+    refresh_failed = kept < std::max(config_.tracking.min_points, config_.ibvs.min_points);
+  }
+  if (!in_flight_.valid()) launch(frame, id);  // back to back, on the newest frame
+  const int64_t oldest =
+      tracker_->sourceFrame() >= 0 ? std::min(tracker_->sourceFrame(), in_flight_frame_) : in_flight_frame_;
+  while (!frame_times_.empty() && frame_times_.front().first < oldest) frame_times_.pop_front();
+
+  report_.feature_age_s = -1;
+  std::string why;
+  if (tracker_->sourceFrame() >= 0) {
+    for (const auto& [fid, ft] : frame_times_)
+      if (fid == tracker_->sourceFrame()) report_.feature_age_s = t - ft;
+    if (report_.feature_age_s > config_.max_feature_age_s) why = "stale_features";
+  } else if (report_.refreshes == 0) {
+    why = "waiting_for_features";  // the first computation has not ended yet
+  }
+  if (!why.empty()) {
+    // A zero command, not a failure of the method: the no-matches stop counts the refreshes that failed only.
+    if (refreshed && monitor_.tooManyFailures(!refresh_failed)) stop("no_matches");
+    report_.iteration += 1;
+    report_.matches = 0;
+    LiveOutput out = zero(why);
+    return out;
+  }
+  const Correspondences matches = tracker_->matches();
+  LiveOutput out = command(frame, t, matches, true, "", refreshed, refresh_failed);
+  out.matches = matches;
+  return out;
+}
+
+LiveOutput LiveServo::command(const Frame& frame, double t, const Correspondences& matches, bool tracked,
+                              const std::string& roi_fault, bool counts, bool failed) {
+  const PointFeatures features = control_->features(matches, frame.depth);
+  const IbvsOutput law = control_->update(features);
+  report_.iteration += 1;
+  report_.matches = static_cast<int>(matches.size());
+  report_.mean_px = meanPixelError(matches);
 
   LiveOutput out;
   std::string why;
@@ -214,7 +319,10 @@ LiveOutput LiveServo::servo(const Frame& frame, const CameraIntrinsics& camera, 
     why = law.reason.empty() ? "too_few_points" : law.reason;
   }
   report_.fault = why;
-  if (monitor_.tooManyFailures(tracked && law.valid && why.empty())) {
+  // Synchronous: every frame is a method result, and one without a valid command is a failure. Multi-rate: only
+  // the refreshes count, and a refresh fails when too few of its points survive being brought forward.
+  const bool failure = config_.loop == LiveLoop::MultiRate ? failed : !(tracked && law.valid && why.empty());
+  if (counts && monitor_.tooManyFailures(!failure)) {
     stop("no_matches");
     out.command.setZero();
   } else if (const auto settled = monitor_.settled(report_.iteration, law.valid, report_.mean_px, law.command)) {
@@ -223,7 +331,7 @@ LiveOutput LiveServo::servo(const Frame& frame, const CameraIntrinsics& camera, 
     report_.stop_reason = *settled;
     if (config_.grasp.enabled) {
       std::vector<Eigen::Vector2d> points;
-      for (const Correspondence& m : step.matches) points.push_back(m.current);
+      for (const Correspondence& m : matches) points.push_back(m.current);
       try {
         grasp_.emplace(config_.grasp, medianDepthAt(frame.depth, points));
         report_.state = LiveState::Grasping;
@@ -235,7 +343,6 @@ LiveOutput LiveServo::servo(const Frame& frame, const CameraIntrinsics& camera, 
   } else if (report_.iteration >= config_.max_iterations) {
     stop("max_iterations");
   }
-  out.matches = std::move(step.matches);
   out.report = report_;
   return out;
 }

@@ -3,18 +3,29 @@
 // around them: rotation alignment executed as a commanded roll, stop rules without ground truth, the safety filter
 // on every command, faults that end in a zero twist with a reason, and the grasp after convergence. Middleware-free:
 // the ROS node (ros/) feeds it frames and publishes what it returns; a ROS 2 node would do the same.
+#include <cstdint>
+#include <deque>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "artvs/live/grasp.h"
 #include "artvs/live/twist_safety.h"
 #include "artvs/roi/roi_tracking.h"
 #include "artvs/servoing/convergence.h"
 #include "artvs/servoing/ibvs.h"
+#include "artvs/servoing/match_tracking.h"
 #include "artvs/servoing/servo_method.h"
 
 namespace artvs {
+
+// Synchronous: the method runs on each frame it is given and the command waits for it (a 0.7-1.3 s tiled iteration
+// on a CPU: the loop runs at 1-2 Hz on frames one computation old). MultiRate (docs/camera-rate.md): the method runs
+// on a worker thread, back to back on the newest frame; MatchTracker carries its matches to every frame and the law
+// runs on every frame, as the simulator's multi-rate loop does.
+enum class LiveLoop { Synchronous, MultiRate };
 
 struct LiveServoConfig {
   IbvsParams ibvs;
@@ -30,6 +41,11 @@ struct LiveServoConfig {
   double nominal_period = 1.0 / 15;  // s between frames assumed before two frames have been seen
   GraspConfig grasp;
   uint64_t seed = 0;  // the method's sampling generator, per run
+  LiveLoop loop = LiveLoop::Synchronous;
+  MatchTrackingParams tracking;  // MultiRate: the point carrier
+  // MultiRate: a command from features older than this (seconds from the frame their refresh was computed on to
+  // now) is refused ("stale_features"): carried points drift, and a stalled method must not steer on old ones.
+  double max_feature_age_s = 5.0;
 };
 
 enum class LiveState { Idle, Aligning, Servoing, Converged, Grasping, Done, Stopped };
@@ -55,6 +71,12 @@ struct LiveReport {
   // ROI mode: the last frame's box (none when lost) and where it came from (tracker, detector, cached, lost).
   std::optional<cv::Rect2d> roi;
   std::string roi_source;
+  // The multi-rate loop: the age of the features behind this command (seconds since the frame their refresh was
+  // computed on; -1: none or the synchronous loop), the refreshes taken so far in this run, and the frames since
+  // the last one.
+  bool multirate = false;
+  double feature_age_s = -1;
+  int refreshes = 0;
 };
 
 struct LiveOutput {
@@ -69,6 +91,8 @@ struct LiveOutput {
 class LiveServo {
  public:
   LiveServo(std::unique_ptr<ServoMethod> method, const LiveServoConfig& config);
+  LiveServo(const LiveServo&) = delete;  // the multi-rate worker holds `this`
+  LiveServo& operator=(const LiveServo&) = delete;
 
   // The goal view; Error when its image is empty. Replacing it during a run stops the run ("desired_replaced").
   void setDesired(const Frame& desired);
@@ -92,11 +116,22 @@ class LiveServo {
   const LiveReport& report() const { return report_; }
   const ServoMethod& method() const { return *method_; }
   bool running() const;
+  // The multi-rate loop: a computation is in flight and has not ended (its result is taken on the next frame).
+  bool computing() const;
 
  private:
   LiveOutput beginRun(const Frame& frame, const CameraIntrinsics& camera);
   LiveOutput roll();
   LiveOutput servo(const Frame& frame, const CameraIntrinsics& camera, double t);
+  LiveOutput servoMultiRate(const Frame& frame, const CameraIntrinsics& camera, double t);
+  // The law, the stop rules and the grasp start on one frame's matches (both loops). `failed`: this frame counts
+  // towards the no-matches stop; `counts`: it is a method result (the multi-rate loop's frames between refreshes
+  // are not).
+  LiveOutput command(const Frame& frame, double t, const Correspondences& matches, bool tracked,
+                     const std::string& roi_fault, bool counts, bool failed);
+  void controlFor(const CameraIntrinsics& camera, double t);
+  void drain();  // waits for the multi-rate computation in flight, dropping its result
+  void launch(const Frame& frame, int64_t id);
   LiveOutput grasp(double t);
   LiveOutput zero(const std::string& fault);
 
@@ -117,6 +152,18 @@ class LiveServo {
   bool ramp_pending_ = true;  // restart the ramp at the next servo frame (run start, after a fault)
   double roll_target_ = 0, roll_done_ = 0, last_t_ = 0, last_dt_ = 0, last_wz_ = 0;
   bool have_last_t_ = false;
+
+  // The multi-rate loop. The worker alone calls the method while a computation is in flight; this thread waits for
+  // it (drain) before it touches the method again (a new run's setDesired and alignment).
+  struct Refresh {
+    MethodStep step;
+    double compute_s = 0;
+  };
+  std::optional<MatchTracker> tracker_;
+  int64_t frame_id_ = 0, in_flight_frame_ = -1;
+  std::deque<std::pair<int64_t, double>> frame_times_;  // (frame id, t) from the oldest frame still needed
+  // Last member: destroyed first, so that its destructor, which waits for the worker, runs while the method lives.
+  std::future<Refresh> in_flight_;
 };
 
 }  // namespace artvs

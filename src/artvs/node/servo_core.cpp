@@ -44,6 +44,11 @@ LiveServoConfig liveConfig(const ParamLookup& p, const SimRunConfig& sim) {
   c.grasp.nominal_period = c.nominal_period;
   // A benchmark trial's method seed when `index` names one (the pose index of artvs sim), so that a ROS run and
   // `artvs sim --index I --seed S` sample the same correspondences; otherwise the run seed itself.
+  // The multi-rate loop (docs/camera-rate.md): the same settings as artvs sim's (loop, track_min_points,
+  // track_fb_error); the live loop needs no camera clock, its frames bring their own times.
+  c.loop = sim.trial.loop == TrialConfig::Loop::MultiRate ? LiveLoop::MultiRate : LiveLoop::Synchronous;
+  c.tracking = sim.trial.tracking;
+  c.max_feature_age_s = param(p, "max_feature_age", c.max_feature_age_s);
   c.seed = sim.indices.empty() ? sim.seed : methodSeed(sim.seed, sim.indices.front());
   return c;
 }
@@ -73,6 +78,10 @@ nlohmann::json stateJson(const LiveReport& r, StampNs stamp) {
                       {"method_ms", r.method_s * 1e3},
                       {"grasp_stage", r.grasp_stage},
                       {"grasp_descent_m", r.grasp_descent_m}};
+  if (r.multirate) {  // the age of the features behind this command, and the refreshes so far
+    j["feature_age_s"] = r.feature_age_s;
+    j["refreshes"] = r.refreshes;
+  }
   if (!r.roi_source.empty()) {  // ROI mode
     j["roi_source"] = r.roi_source;
     j["roi"] = r.roi ? nlohmann::json{r.roi->x, r.roi->y, r.roi->width, r.roi->height} : nlohmann::json(nullptr);
@@ -83,6 +92,9 @@ nlohmann::json stateJson(const LiveReport& r, StampNs stamp) {
 ServoCore::ServoCore(const ParamLookup& p, Clock now) : now_(std::move(now)) {
   SimSettings settings = settingsFromParams(p);
   if (!settings.count("method")) settings["method"] = "artvs";  // the paper's method on the built-in backbone
+  // artvs sim's multi-rate loop needs its camera clock; a live camera is one (the frames bring their own times).
+  if (settings.count("loop") && settings["loop"] == "multirate" && !settings.count("clock"))
+    settings["clock"] = "camera";
   // ROI mode (docs/ros.md): the desired image's target from a box, a mask or a detector process; giving one turns
   // the mode on.
   const std::string roi_box = param(p, "roi_box", ""), roi_mask = param(p, "roi_mask", ""),
@@ -110,6 +122,8 @@ ServoCore::ServoCore(const ParamLookup& p, Clock now) : now_(std::move(now)) {
     roi_tracking_.prompt = roi_source_.prompt;
     roi_tracking_.cached_frames = param(p, "roi_cached_frames", roi_tracking_.cached_frames);
     roi_mode_ = true;
+    if (sim.trial.loop == TrialConfig::Loop::MultiRate)
+      throw Error("the multi-rate loop (~loop multirate) does not run the ROI mode yet");
   }
   servo_ = std::make_unique<LiveServo>(MethodFactory(sim.method).make(), liveConfig(p, sim));
   autostart_ = param(p, "autostart", false);
