@@ -61,23 +61,18 @@ foreach(node servo_node sim_camera_node ur_twist_adapter)
 endforeach()
 install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/artvs/ros)
 
-# The node's overhead and the loop's latency (a benchmark program, not a test; results/ros_overhead.txt).
+# Benchmark programs (not tests) that start a private rosmaster and the nodes: the node's overhead and the loop's
+# latency (results/ros_overhead.txt); the free-running loop at camera rate, synchronous against multi-rate
+# (results/camera_rate/ros_multirate.txt).
 if(ARTVS_BUILD_BENCH)
-  add_executable(bench_ros_overhead bench/bench_ros_overhead.cpp ${PROJECT_SOURCE_DIR}/tests/ros/ros_harness.cpp
-                                    ${PROJECT_SOURCE_DIR}/tests/common/child_process.cpp)
-  target_include_directories(bench_ros_overhead PRIVATE ${PROJECT_SOURCE_DIR}/tests/ros ${PROJECT_SOURCE_DIR}/tests/common)
-  target_compile_definitions(bench_ros_overhead PRIVATE ARTVS_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  target_compile_options(bench_ros_overhead PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
-  target_link_libraries(bench_ros_overhead PRIVATE artvs_ros_io)
-  set_target_properties(bench_ros_overhead PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin CXX_STANDARD 17)
-  add_dependencies(bench_ros_overhead artvs_servo_node artvs_sim_camera_node)
-  # The free-running loop at camera rate, synchronous against multi-rate (results/camera_rate/ros_multirate.txt).
-  add_executable(bench_ros_multirate bench/bench_ros_multirate.cpp ${PROJECT_SOURCE_DIR}/tests/ros/ros_harness.cpp
-                                     ${PROJECT_SOURCE_DIR}/tests/common/child_process.cpp)
-  target_include_directories(bench_ros_multirate PRIVATE ${PROJECT_SOURCE_DIR}/tests/ros ${PROJECT_SOURCE_DIR}/tests/common)
-  target_compile_definitions(bench_ros_multirate PRIVATE ARTVS_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  target_compile_options(bench_ros_multirate PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
-  target_link_libraries(bench_ros_multirate PRIVATE artvs_ros_io)
-  set_target_properties(bench_ros_multirate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin CXX_STANDARD 17)
-  add_dependencies(bench_ros_multirate artvs_servo_node artvs_sim_camera_node)
+  foreach(bench bench_ros_overhead bench_ros_multirate)
+    add_executable(${bench} bench/${bench}.cpp ${PROJECT_SOURCE_DIR}/tests/ros/ros_harness.cpp
+                            ${PROJECT_SOURCE_DIR}/tests/common/child_process.cpp)
+    target_include_directories(${bench} PRIVATE ${PROJECT_SOURCE_DIR}/tests/ros ${PROJECT_SOURCE_DIR}/tests/common)
+    target_compile_definitions(${bench} PRIVATE ARTVS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    target_compile_options(${bench} PRIVATE ${ARTVS_WARNINGS} ${ARTVS_OPT_FLAGS})
+    target_link_libraries(${bench} PRIVATE artvs_ros_io)
+    set_target_properties(${bench} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin CXX_STANDARD 17)
+    add_dependencies(${bench} artvs_servo_node artvs_sim_camera_node)
+  endforeach()
 endif()

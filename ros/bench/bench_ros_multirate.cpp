@@ -19,19 +19,12 @@
 #include <nlohmann/json.hpp>
 
 #include "ros_harness.h"
+#include "stats.h"
 
 namespace {
 
-double median(std::vector<double> v) {
-  if (v.empty()) return -1;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-double percentile90(std::vector<double> v) {
-  if (v.empty()) return -1;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, v.size() * 9 / 10)];
-}
+using artvs::testing::median;
+double percentile90(std::vector<double> v) { return v.empty() ? -1 : artvs::testing::percentile(std::move(v), 0.9); }
 
 int measure(const std::string& backbone, const std::string& loop, double seconds, std::vector<std::string> extra) {
   artvs::testing::RosWorld world("bench_multirate_" + loop);

@@ -260,7 +260,22 @@ TEST(LiveMultiRate, ARunRestartedWhileTheMethodComputesDropsTheOldResult) {
   EXPECT_TRUE(withinLimits(out.command));
 }
 
-TEST(LiveMultiRate, RefusesTheRoiModeAndABadAge) {
+TEST(LiveMultiRate, AStalledMethodStillEndsTheRunAtMaxIterations) {
+  LiveServoConfig c = multiRateConfig();
+  c.max_iterations = 4;
+  Rig rig(c);  // the first computation is never released
+  for (int j = 1; j <= 3; ++j) {
+    const LiveOutput out = rig.next();
+    EXPECT_EQ(out.report.fault, "waiting_for_features") << j;
+    EXPECT_EQ(out.report.state, LiveState::Servoing) << j;
+  }
+  const LiveOutput out = rig.next();
+  EXPECT_TRUE(out.command.isZero());
+  EXPECT_EQ(out.report.state, LiveState::Stopped);
+  EXPECT_EQ(out.report.stop_reason, "max_iterations");
+}
+
+TEST(LiveMultiRate, RefusesABadAgeOrTrackingScale) {
   LiveServoConfig c = multiRateConfig();
   c.max_feature_age_s = 0;
   EXPECT_THROW(LiveServo(std::make_unique<GatedMethod>(std::make_shared<GatedMethod::Shared>()), c), Error);

@@ -264,7 +264,7 @@ LiveOutput LiveServo::servoMultiRate(const Frame& frame, const CameraIntrinsics&
   frame_times_.emplace_back(id, t);
   // The computation in flight, when it has ended: its matches are brought forward to this frame.
   bool refreshed = false, refresh_failed = false;
-  if (in_flight_.valid() && in_flight_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+  if (in_flight_.valid() && !computing()) {
     refreshed = true;
     Refresh r = in_flight_.get();  // a method error propagates: a zero command with its reason (step)
     ++report_.refreshes;
@@ -289,15 +289,14 @@ LiveOutput LiveServo::servoMultiRate(const Frame& frame, const CameraIntrinsics&
   }
   if (!why.empty()) {
     // A zero command, not a failure of the method: the no-matches stop counts the refreshes that failed only.
-    if (refreshed && monitor_.tooManyFailures(!refresh_failed)) stop("no_matches");
     report_.iteration += 1;
     report_.matches = 0;
-    LiveOutput out = zero(why);
-    return out;
+    if (refreshed && monitor_.tooManyFailures(!refresh_failed)) stop("no_matches");
+    else if (report_.iteration >= config_.max_iterations) stop("max_iterations");  // a stalled method as well
+    return zero(why);
   }
-  const Correspondences matches = tracker_->matches();
-  LiveOutput out = command(frame, t, matches, true, "", refreshed, refresh_failed);
-  out.matches = matches;
+  LiveOutput out = command(frame, t, tracker_->matches(), true, "", refreshed, refresh_failed);
+  out.matches = tracker_->matches();
   return out;
 }
 
