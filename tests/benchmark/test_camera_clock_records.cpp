@@ -19,6 +19,22 @@ TEST(CameraClockSettings, MethodCostNeedsTheCameraClock) {
   EXPECT_THROW(simRunConfigFrom({{"clock", "camera"}, {"method_cost", "-0.1"}}), Error);
 }
 
+// ART-VS's coarse phase can be charged its own cost (one native-resolution pass, not the tiled pass's 36).
+TEST(CameraClockSettings, CoarseCostIsForTheTwoPhaseMethodOnTheCameraClock) {
+  const SimRunConfig c =
+      simRunConfigFrom({{"method", "artvs"}, {"clock", "camera"}, {"method_cost", "0.72"}, {"coarse_cost", "0.025"}});
+  EXPECT_EQ(c.trial.clock.coarse_cost_s, 0.025);
+  EXPECT_EQ(c.trial.clock.cost(1.0, true), 0.025);
+  EXPECT_EQ(c.trial.clock.cost(1.0, false), 0.72);
+  EXPECT_EQ(trialToJson(TrialResult{}, c, 0)["coarse_cost"], 0.025);
+  EXPECT_LT(simRunConfigFrom({{"method", "artvs"}, {"clock", "camera"}}).trial.clock.coarse_cost_s, 0);
+  EXPECT_FALSE(trialToJson(TrialResult{}, simRunConfigFrom({{"method", "artvs"}, {"clock", "camera"}}), 0)
+                   .contains("coarse_cost"));
+  EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"coarse_cost", "0.025"}}), Error);  // fixed clock
+  EXPECT_THROW(simRunConfigFrom({{"method", "orb"}, {"clock", "camera"}, {"coarse_cost", "0.025"}}), Error);
+  EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"clock", "camera"}, {"coarse_cost", "-1"}}), Error);
+}
+
 // The camera clock's fields are in its records only: a record of the other clocks keeps exactly its keys.
 TEST(CameraClockSettings, RecordsNameTheCostAndSimulatedTime) {
   TrialResult r;

@@ -431,7 +431,7 @@ TEST(ReplaySlow, CommittedTrialsGiveTheirRecords) {
        5, true},
       {"results/camera_rate/artvs.builtin.sync.g2.clean.s5.jsonl",
        "--method artvs --backbone builtin --label artvs-builtin-sync-g2 --clock camera:15 --method-cost 0.72 "
-       "--loop sync --gain 2.0 --ema-alpha 0.4 --poster ../shared/benchmark/hollywood/poster.png",
+       "--coarse-cost 0.025 --loop sync --gain 2.0 --ema-alpha 0.4 --poster ../shared/benchmark/hollywood/poster.png",
        5, true}};
   for (const Case& c : cases) {
     if (c.needs_shared) {

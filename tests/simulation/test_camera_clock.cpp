@@ -68,9 +68,16 @@ TEST(CameraClock, Parsing) {
   EXPECT_THROW(SimClock::parseCost("-1"), Error);
   EXPECT_THROW(SimClock::parseCost("fast"), Error);
   SimClock c = SimClock::parse("camera");
-  EXPECT_EQ(c.cost(0.3), 0.3);
+  EXPECT_EQ(c.cost(0.3, false), 0.3);
+  EXPECT_EQ(c.cost(0.3, true), 0.3);
+  c.coarse_cost_s = 0.025;  // the coarse phase given, the tiled one measured
+  EXPECT_EQ(c.cost(0.3, true), 0.025);
+  EXPECT_EQ(c.cost(0.3, false), 0.3);
   c.cost_s = 0.72;
-  EXPECT_EQ(c.cost(0.3), 0.72);
+  EXPECT_EQ(c.cost(0.3, false), 0.72);
+  EXPECT_EQ(c.cost(0.3, true), 0.025);
+  c.coarse_cost_s = -1;  // not given: the coarse phase costs what the tiled one does
+  EXPECT_EQ(c.cost(0.3, true), 0.72);
 }
 
 // The synchronous loop at the DINOv3-S bf16 cost: each computation runs on the newest frame at the end of the

@@ -93,6 +93,7 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
   if (c.trial.clock.mode == SimClock::Mode::Camera) {  // absent for the other clocks (every older record)
     if (c.trial.clock.cost_s >= 0) j["method_cost"] = c.trial.clock.cost_s;
     else j["method_cost"] = "measured";
+    if (c.trial.clock.coarse_cost_s >= 0) j["coarse_cost"] = c.trial.clock.coarse_cost_s;  // absent: method_cost
     j["sim_time_s"] = r.sim_time_s;
     j["goal_time_s"] = r.goal_time_s;
     j["latency_s"] = r.latency_s;

@@ -44,6 +44,9 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
        "computation starts, on a camera that moved meanwhile)"},
       {"method_cost",
        "camera clock: seconds from a computation's start to its result, or measured (its compute time; default)"},
+      {"coarse_cost",
+       "camera clock, method artvs: the same for a coarse-phase computation (default: method_cost; DINOv3-S bf16 "
+       "costs 0.025 s coarse against 0.72 s tiled)"},
       {"loop",
        "camera clock: sync (the law once per method result) | multirate (the method back to back on the newest "
        "frame, its matches carried to every frame by point tracking, the law on every frame; docs/camera-rate.md)"},
@@ -176,7 +179,7 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
   applyMethodDefaults(c.method, named("alignment", defaultAlignmentPreset(c.method.backbone)));
   c.trial.ibvs.robust = defaultRobustControl(c.method.method, c.method.backbone);  // method_factory.h
   c.trial.ibvs.robust_residual = defaultRobustResidual(c.method.method, c.method.backbone);
-  std::optional<double> method_cost;  // applied after the clock, whatever the order
+  std::optional<double> method_cost, coarse_cost;  // applied after the clock, whatever the order
   for (const auto& [key, v] : settings) {
     if (key == "alignment") continue;
     if (key == "method") c.method.method = v;
@@ -215,6 +218,7 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "roi_detector") c.roi_detector = v;
     else if (key == "clock") c.trial.clock = SimClock::parse(v);
     else if (key == "method_cost") method_cost = SimClock::parseCost(v);
+    else if (key == "coarse_cost") coarse_cost = SimClock::parseCost(v);
     else if (key == "max_iterations") c.trial.max_iterations = static_cast<int>(toInt(key, v));
     else if (key == "gain") c.trial.ibvs.gain = toDouble(key, v);
     else if (key == "ema_alpha") c.trial.ibvs.ema_alpha = toDouble(key, v);
@@ -279,6 +283,12 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     if (c.trial.clock.mode != SimClock::Mode::Camera)
       throw Error("setting 'method_cost' needs the camera clock (clock camera or camera:F)");
     c.trial.clock.cost_s = *method_cost;
+  }
+  if (coarse_cost) {
+    if (c.trial.clock.mode != SimClock::Mode::Camera)
+      throw Error("setting 'coarse_cost' needs the camera clock (clock camera or camera:F)");
+    if (c.method.method != "artvs") throw Error("setting 'coarse_cost' is for the two-phase method (method artvs)");
+    c.trial.clock.coarse_cost_s = *coarse_cost;
   }
   validate(c);
   return c;

@@ -17,6 +17,10 @@ struct SimClock {
   // Camera: seconds from the start of a computation to its result (a given method cost, e.g. the DINOv3-S tiled
   // iteration measured by bench_servo_cost); negative: the iteration's measured compute time.
   double cost_s = -1;
+  // Camera: the cost of a computation in ART-VS's coarse phase, when given (>= 0). A coarse iteration is one
+  // forward pass at native resolution against the tiled pass's 36 (DINOv3-S bf16: 25 ms against 720 ms,
+  // bench_servo_cost), so charging it the tiled cost would make the coarse phase 29 times slower than it is.
+  double coarse_cost_s = -1;
 
   // Parses "fixed", "wall", "fps:F" or "camera[:F]" (F > 0, camera default 15); Error otherwise.
   static SimClock parse(const std::string& text);
@@ -25,8 +29,11 @@ struct SimClock {
   static double parseCost(const std::string& text);
   // Seconds of simulated motion for an iteration that took compute_s to compute (not the camera clock).
   double step(double compute_s) const { return mode == Mode::Wall ? compute_s : 1.0 / fps; }
-  // Camera: the delay of a result that took compute_s to compute.
-  double cost(double compute_s) const { return cost_s >= 0 ? cost_s : compute_s; }
+  // Camera: the delay of a result that took compute_s to compute, in the coarse phase or not.
+  double cost(double compute_s, bool coarse) const {
+    const double given = coarse && coarse_cost_s >= 0 ? coarse_cost_s : cost_s;
+    return given >= 0 ? given : compute_s;
+  }
 };
 
 // The robot of the camera clock: it executes each command from the time it arrives until the next one arrives

@@ -114,7 +114,7 @@ void runMultiRate(TrialResult& res, ServoMethod& method, const Frame& desired, c
     res.compute_s += method_s;
     res.detect_s += in_flight.detect_s;
     res.match_s += method_s - in_flight.detect_s;
-    schedule.setCost(config.clock.cost(method_s));
+    schedule.setCost(config.clock.cost(method_s, in_flight.phase == Phase::Coarse));
     if (in_flight.phase == Phase::Tiled && res.switch_iteration < 0) res.switch_iteration = res.iterations;
     if (in_flight.phase == Phase::Tiled) ++res.tiled_steps, res.tiles_computed += in_flight.tiles;
     if (in_flight.coarse_fallback && res.fallback_iteration < 0) res.fallback_iteration = res.iterations;
@@ -297,7 +297,7 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     }
     double arrival = 0;
     if (timeline) {
-      const double cost = config.clock.cost(compute_s);
+      const double cost = config.clock.cost(compute_s, step.phase == Phase::Coarse);
       arrival = slot.start + cost;
       timeline->deliver(out.command, cost);
       res.latency_s += arrival - slot.frame_time;
