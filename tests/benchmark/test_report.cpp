@@ -125,7 +125,7 @@ TEST(Report, PostersAndClocksAreSeparateRows) {
   EXPECT_NE(md.find("| orb @ hollywood/poster.png [fixed] | no | 1 |"), std::string::npos) << md;
   // One poster and one clock per label: the Method cell is the bare label.
   EXPECT_NE(reportMarkdown({rows[0]}).find("| orb | no | 2 |"), std::string::npos);
-  EXPECT_NE(reportCsv(rows).find(",fixed\n"), std::string::npos);
+  EXPECT_NE(reportCsv(rows).find(",fixed,0,-1,"), std::string::npos);  // no camera-clock timing
 }
 
 TEST(Report, AlignmentIsJudgedAgainstTheIdealRotation) {
@@ -178,4 +178,47 @@ TEST(Report, MalformedLinesAreErrorsNamingFileAndLine) {
   }
   EXPECT_THROW(readTrialRecords({path}), Error);
   EXPECT_THROW(readTrialRecords({(dir / "missing.jsonl").string()}), Error);
+}
+
+// Camera-clock rows (docs/camera-rate.md) get their timing in simulated seconds: time-to-goal over the converged
+// trials only, latency over all, and the multi-rate loop's refresh figures; other clocks have no timing table.
+TEST(Report, CameraClockRowsSummariseTimeToGoalAndRefreshes) {
+  auto timed = [](int index, const std::string& label, bool converged, double goal, double latency) {
+    nlohmann::json j = record(index, label, false, converged, converged ? 0.01 : 80.0, 0.01, 300, 3.0);
+    j["clock"] = "camera:15";
+    j["sim_time_s"] = 20.0;
+    j["goal_time_s"] = converged ? goal : -1.0;
+    j["latency_s"] = latency;
+    return j;
+  };
+  std::vector<nlohmann::json> recs = {timed(0, "sync", true, 2.0, 0.7), timed(5, "sync", false, -1, 0.9),
+                                      timed(0, "multirate", true, 2.0, 0), timed(5, "multirate", true, 3.0, 0)};
+  for (int i : {2, 3}) {
+    recs[static_cast<size_t>(i)]["loop"] = "multirate";
+    recs[static_cast<size_t>(i)]["refresh_age_s"] = i == 2 ? 1.0 : 1.2;
+    recs[static_cast<size_t>(i)]["refreshes"] = i == 2 ? 30 : 40;
+    recs[static_cast<size_t>(i)]["tracked_points"] = 23.0;
+  }
+  recs.push_back(record(0, "orb", false, true, 0.5, 0.5, 100, 1.0));
+  const auto rows = summarise(recs);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].timed, 2);
+  EXPECT_DOUBLE_EQ(rows[0].goal_time_mean, 2.0);  // the diverged trial has no time-to-goal
+  EXPECT_DOUBLE_EQ(rows[0].latency_mean, 0.8);
+  EXPECT_EQ(rows[0].multirate, 0);
+  EXPECT_DOUBLE_EQ(rows[1].goal_time_mean, 2.5);
+  EXPECT_DOUBLE_EQ(rows[1].goal_time_std, 0.5);
+  EXPECT_DOUBLE_EQ(rows[1].refresh_age_mean, 1.1);
+  EXPECT_DOUBLE_EQ(rows[1].refreshes_mean, 35.0);
+  EXPECT_DOUBLE_EQ(rows[1].tracked_points_mean, 23.0);
+  EXPECT_EQ(rows[2].timed, 0);
+  EXPECT_EQ(rows[2].goal_time_mean, -1.0);
+  const std::string md = reportMarkdown(rows);
+  EXPECT_NE(md.find("Camera clock timing"), std::string::npos) << md;
+  EXPECT_NE(md.find("| sync | no | 2 | 1 | 2.00 +- 0.00 | 0.800 | - | - | - |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| multirate | no | 2 | 2 | 2.50 +- 0.50 | 0.000 | 1.100 | 35.0 | 23.0 |"), std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("| orb | no | 1 | 1 |"), std::string::npos) << md;  // not in the timing table
+  EXPECT_TRUE(timingMarkdown({rows[2]}).empty());
+  EXPECT_EQ(reportJson(rows)[1]["goal_time_mean"], 2.5);
 }

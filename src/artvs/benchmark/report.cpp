@@ -108,8 +108,8 @@ std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records) {
     ReportRow r;
     std::tie(r.label, r.perturbed, r.poster, r.clock) = key;
     r.duplicates = duplicates[key];
-    std::vector<double> et, er;
-    double iters = 0, compute = 0, switch_sum = 0;
+    std::vector<double> et, er, goal;
+    double iters = 0, compute = 0, switch_sum = 0, latency = 0, refresh_age = 0, refreshes = 0, tracked = 0;
     for (const auto* j : groups[key]) {
       ++r.trials;
       iters += (*j)["iterations"].get<double>();
@@ -118,6 +118,17 @@ std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records) {
         ++r.converged;
         et.push_back((*j)["et_cm"].get<double>());
         er.push_back((*j)["er_deg"].get<double>());
+      }
+      if (j->contains("sim_time_s")) {  // the camera clock
+        ++r.timed;
+        latency += j->value("latency_s", 0.0);
+        if ((*j)["converged"].get<bool>() && j->value("goal_time_s", -1.0) >= 0) goal.push_back((*j)["goal_time_s"].get<double>());
+        if (j->value("loop", "") == "multirate") {
+          ++r.multirate;
+          refresh_age += j->value("refresh_age_s", 0.0);
+          refreshes += j->value("refreshes", 0.0);
+          tracked += j->value("tracked_points", 0.0);
+        }
       }
       const int sw = j->value("switch_iteration", -1);
       if (sw >= 0) {
@@ -142,6 +153,13 @@ std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records) {
     r.iterations_mean = r.trials ? iters / r.trials : 0;
     r.switch_mean = r.switched ? switch_sum / r.switched : -1;
     r.effective_fps = compute > 0 ? iters / compute : 0;
+    if (!goal.empty()) meanStd(goal, r.goal_time_mean, r.goal_time_std);
+    if (r.timed) r.latency_mean = latency / r.timed;
+    if (r.multirate) {
+      r.refresh_age_mean = refresh_age / r.multirate;
+      r.refreshes_mean = refreshes / r.multirate;
+      r.tracked_points_mean = tracked / r.multirate;
+    }
     rows.push_back(r);
   }
   return rows;
@@ -214,6 +232,32 @@ std::vector<std::string> reportCells(const ReportRow& r, const std::vector<Repor
           aligned};
 }
 
+std::string timingMarkdown(const std::vector<ReportRow>& rows) {
+  std::ostringstream s;
+  auto number = [](double v, const char* fmt) {
+    if (v < 0) return std::string("-");
+    char b[64];
+    std::snprintf(b, sizeof b, fmt, v);
+    return std::string(b);
+  };
+  bool any = false;
+  for (const auto& r : rows) {
+    if (!r.timed) continue;
+    if (!any) {
+      s << "| Method | Perturbed | Trials | Converged | Time-to-goal [s] | Latency [s] | Refresh age [s] | Refreshes "
+           "| Tracked points |\n|---|---|---|---|---|---|---|---|---|\n";
+      any = true;
+    }
+    char goal[96] = "-";
+    if (r.goal_time_mean >= 0) std::snprintf(goal, sizeof goal, "%.2f +- %.2f", r.goal_time_mean, r.goal_time_std);
+    s << "| " << methodCell(r, rows) << " | " << (r.perturbed ? "yes" : "no") << " | " << r.timed << " | "
+      << r.converged << " | " << goal << " | " << number(r.latency_mean, "%.3f") << " | "
+      << number(r.refresh_age_mean, "%.3f") << " | " << number(r.refreshes_mean, "%.1f") << " | "
+      << number(r.tracked_points_mean, "%.1f") << " |\n";
+  }
+  return s.str();
+}
+
 std::string reportMarkdown(const std::vector<ReportRow>& rows) {
   std::ostringstream s;
   auto line = [&s](const std::vector<std::string>& cells) {
@@ -224,18 +268,23 @@ std::string reportMarkdown(const std::vector<ReportRow>& rows) {
   for (size_t i = 0; i < reportColumns().size(); ++i) s << "|---";
   s << "|\n";
   for (const auto& r : rows) line(reportCells(r, rows));
+  // The camera clock's rows: time as a robot sees it (simulated seconds), below the table.
+  if (const std::string timing = timingMarkdown(rows); !timing.empty()) s << "\nCamera clock timing:\n\n" << timing;
   return s.str();
 }
 
 std::string reportCsv(const std::vector<ReportRow>& rows) {
   std::ostringstream s;
   s << "label,perturbed,trials,converged,rate,rate_lo,rate_hi,et_mean,et_std,er_mean,er_std,iterations_mean,"
-       "switch_mean,switched,effective_fps,peak_rss_mb,aligned,alignment_judged,poster,clock\n";
+       "switch_mean,switched,effective_fps,peak_rss_mb,aligned,alignment_judged,poster,clock,timed,goal_time_mean,"
+       "goal_time_std,latency_mean,refresh_age_mean,refreshes_mean,tracked_points_mean\n";
   for (const auto& r : rows)
     s << r.label << ',' << (r.perturbed ? 1 : 0) << ',' << r.trials << ',' << r.converged << ',' << r.rate << ','
       << r.rate_lo << ',' << r.rate_hi << ',' << r.et_mean << ',' << r.et_std << ',' << r.er_mean << ',' << r.er_std
       << ',' << r.iterations_mean << ',' << r.switch_mean << ',' << r.switched << ',' << r.effective_fps << ','
-      << r.peak_rss_mb << ',' << r.aligned << ',' << r.alignment_judged << ',' << r.poster << ',' << r.clock << '\n';
+      << r.peak_rss_mb << ',' << r.aligned << ',' << r.alignment_judged << ',' << r.poster << ',' << r.clock << ','
+      << r.timed << ',' << r.goal_time_mean << ',' << r.goal_time_std << ',' << r.latency_mean << ','
+      << r.refresh_age_mean << ',' << r.refreshes_mean << ',' << r.tracked_points_mean << '\n';
   return s.str();
 }
 
@@ -262,7 +311,14 @@ nlohmann::json reportJson(const std::vector<ReportRow>& rows) {
                  {"aligned", r.aligned},
                  {"alignment_judged", r.alignment_judged},
                  {"poster", r.poster},
-                 {"clock", r.clock}});
+                 {"clock", r.clock},
+                 {"timed", r.timed},
+                 {"goal_time_mean", r.goal_time_mean},
+                 {"goal_time_std", r.goal_time_std},
+                 {"latency_mean", r.latency_mean},
+                 {"refresh_age_mean", r.refresh_age_mean},
+                 {"refreshes_mean", r.refreshes_mean},
+                 {"tracked_points_mean", r.tracked_points_mean}});
   return a;
 }
 

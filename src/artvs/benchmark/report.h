@@ -28,6 +28,12 @@ struct ReportRow {
   int duplicates = 0;  // repeated trial indices dropped while merging
   // Rotation alignment against its ground truth (idealRotationDeg), over the trials of methods that align.
   int aligned = 0, alignment_judged = 0;
+  // The camera clock's timing (docs/camera-rate.md), over the trials that carry it (timed; 0: another clock).
+  int timed = 0;
+  double goal_time_mean = -1, goal_time_std = 0;  // simulated seconds, over the converged timed trials
+  double latency_mean = -1;                       // frame age behind each command (the synchronous loop)
+  int multirate = 0;                              // trials of the multi-rate loop, which add:
+  double refresh_age_mean = -1, refreshes_mean = -1, tracked_points_mean = -1;
 };
 
 // Reads JSONL files (shards of one or several runs); a malformed line is an Error naming file and line.
@@ -42,6 +48,9 @@ std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records);
 const std::vector<std::string>& reportColumns();
 std::vector<std::string> reportCells(const ReportRow& row, const std::vector<ReportRow>& rows);
 
+// The camera clock's timing table (time-to-goal, latency, refreshes), for the rows that carry timing; empty when
+// none does. reportMarkdown appends it below Table I.
+std::string timingMarkdown(const std::vector<ReportRow>& rows);
 std::string reportMarkdown(const std::vector<ReportRow>& rows);
 std::string reportCsv(const std::vector<ReportRow>& rows);
 nlohmann::json reportJson(const std::vector<ReportRow>& rows);
