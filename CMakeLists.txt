@@ -24,6 +24,7 @@ find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
+find_package(embree 3 REQUIRED)  # ray casting of the 3D scenes (simulation/mesh_renderer.h)
 # oneDNN in Debian runs on OpenMP (libgomp); our own loops use the same runtime so that one thread count governs both.
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 

@@ -1,12 +1,15 @@
 // Renderer throughput at 1440 x 1080 with depth (SIMULATION.md "Speed": at least 150 frames/s on 2 cores), next
 // to cv::warpPerspective alone on the same texture and machine, which is the practical bound. Each render
-// benchmark reports its time relative to that bare warp as `x_warp`. Also: the per-trial texture perturbation.
+// benchmark reports its time relative to that bare warp as `x_warp`. Also: the per-trial texture perturbation, and
+// the 3D mesh renderer (Embree ray casting, issue 42: at least 30 frames/s with depth and masks) on the poster as
+// two quads and on a tabletop of objects with relief.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <opencv2/imgproc.hpp>
 
 #include "artvs/simulation/cluttered_scene.h"
+#include "artvs/simulation/mesh_renderer.h"
 #include "artvs/simulation/perturbation.h"
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/renderer.h"
@@ -109,6 +112,72 @@ void BM_RenderCluttered(benchmark::State& state) {
   if (warpSecondsPerFrame() > 0) state.counters["x_warp"] = seconds / warpSecondsPerFrame();
 }
 
+// The poster scene as two quads (the planar renderer's scene), for the ratio of ray casting to the planar warp.
+const MeshRenderer& posterMeshRenderer() {
+  static const MeshRenderer renderer = [] {
+    const PosterScene& s = scene();
+    TexturedMesh ground = quadMesh({-50, -50, s.ground_z}, {100, 0, 0}, {0, 100, 0});
+    const Eigen::Vector3d o = posterPointFromTexel(s, 0, 0);
+    TexturedMesh poster =
+        quadMesh(o, posterPointFromTexel(s, s.texture.cols, 0) - o, posterPointFromTexel(s, 0, s.texture.rows) - o);
+    poster.texture = s.texture;
+    poster.object_id = 2;
+    return MeshRenderer({ground, poster}, simulationCamera());
+  }();
+  return renderer;
+}
+
+// A tabletop: a textured table, five bottle-like surfaces of revolution (48 profile points x 96 facets), two boxes
+// and a sphere, about 50 000 triangles: more relief than a grasping scene needs.
+const MeshRenderer& tabletopRenderer() {
+  static const MeshRenderer renderer = [] {
+    std::vector<TexturedMesh> meshes;
+    TexturedMesh table = quadMesh({-0.6, -0.8, 0}, {1.2, 0, 0}, {0, 1.6, 0});
+    table.texture = scene().texture;
+    meshes.push_back(table);
+    uint16_t id = 2;
+    for (int b = 0; b < 5; ++b) {
+      std::vector<Eigen::Vector2d> profile;
+      for (int i = 0; i < 48; ++i) {
+        const double z = 0.22 * i / 47.0;
+        profile.emplace_back(z < 0.14 ? 0.035 : 0.035 - 0.022 * std::sin((z - 0.14) / 0.08 * M_PI / 2), z);
+      }
+      Pose wMo = Pose::Identity();
+      wMo.translation() = Eigen::Vector3d(-0.15 + 0.08 * b, 0.12 * (b % 2) - 0.06, 0);
+      TexturedMesh bottle = revolutionMesh(profile, 96, wMo);
+      bottle.texture = scene().texture;
+      bottle.object_id = id++;
+      meshes.push_back(bottle);
+    }
+    for (int k = 0; k < 2; ++k) {
+      Pose wMo = Pose::Identity();
+      wMo.translation() = Eigen::Vector3d(0.12, -0.2 + 0.4 * k, 0);
+      TexturedMesh box = boxMesh({0.10, 0.16, 0.06}, wMo);
+      box.texture = scene().texture;
+      box.object_id = id++;
+      meshes.push_back(box);
+    }
+    TexturedMesh ball = sphereMesh({-0.2, 0.2, 0.05}, 0.05, 32, 64);
+    ball.object_id = id;
+    meshes.push_back(ball);
+    return MeshRenderer(std::move(meshes), simulationCamera());
+  }();
+  return renderer;
+}
+
+void BM_RenderMeshPoster(benchmark::State& state) {
+  static const std::vector<InitialPose> poses = sampleInitialPoses();
+  renderAt(state, posterMeshRenderer(),
+           state.range(0) < 0 ? desiredCameraPose() : poses[static_cast<size_t>(state.range(0))].wMc);
+}
+
+void BM_RenderMeshTabletop(benchmark::State& state) {
+  static const std::vector<InitialPose> poses = sampleInitialPoses();
+  state.counters["triangles"] = static_cast<double>(tabletopRenderer().triangles());
+  renderAt(state, tabletopRenderer(),
+           state.range(0) < 0 ? desiredCameraPose() : poses[static_cast<size_t>(state.range(0))].wMc);
+}
+
 void BM_PerturbTexture(benchmark::State& state) {
   // Once per perturbed trial, on the default poster's 1948 x 1461 texture.
   Rng rng(7);
@@ -133,6 +202,21 @@ BENCHMARK(BM_RenderCluttered)
     ->Args({0, 0})
     ->Args({250, 0})
     ->Args({0, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+
+BENCHMARK(BM_RenderMeshPoster)
+    ->ArgName("pose")
+    ->Arg(-1)
+    ->Arg(250)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+BENCHMARK(BM_RenderMeshTabletop)
+    ->ArgName("pose")
+    ->Arg(-1)
+    ->Arg(250)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(1.0);

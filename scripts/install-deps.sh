@@ -8,6 +8,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   ocl-icd-opencl-dev opencl-headers libgtest-dev libgmock-dev libbenchmark-dev
   libvisp-dev visp-images-data  # ocl-icd: the Debian oneDNN CMake package requires OpenCL
+  libembree-dev  # ray casting of the 3D scenes (src/artvs/simulation/mesh_renderer.h)
   python3-matplotlib  # figures (scripts/plot-results.py)
   clang-format cppcheck  # make lint
   chromium  # the HTML report's test opens it headless (tests/browser)

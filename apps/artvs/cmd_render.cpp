@@ -57,7 +57,7 @@ void renderView(const RenderOptions& options) {
     for (size_t i = 0; i < f.boxes.size(); ++i)
       std::cout << "object " << i << (i == 0 ? " (target)" : "") << ": box " << f.boxes[i] << ", visible "
                 << f.visible[i] << "\n";
-    frame = {f.image, f.depth};
+    frame = {f.image, f.depth, cv::Mat()};
   } else {
     frame = Renderer(scene, simulationCamera()).render(wMc);
   }

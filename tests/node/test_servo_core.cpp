@@ -76,7 +76,9 @@ TEST(ServoCoreMultiRate, ZeroTwistsUntilTheFirstResultThenATwistOnEveryFrame) {
       continue;
     }
     if (!refreshed) refreshed = r.state["refreshes"].get<int>() > 0;
-    if (!refreshed) EXPECT_EQ(fault, "waiting_for_features") << "frame " << frames;
+    if (!refreshed) {
+      EXPECT_EQ(fault, "waiting_for_features") << "frame " << frames;
+    }
     if (fault == "waiting_for_features") {
       ++waiting;
       EXPECT_EQ(r.twist->twist.norm(), 0.0);

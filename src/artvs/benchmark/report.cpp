@@ -122,7 +122,8 @@ std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records) {
       if (j->contains("sim_time_s")) {  // the camera clock
         ++r.timed;
         latency += j->value("latency_s", 0.0);
-        if ((*j)["converged"].get<bool>() && j->value("goal_time_s", -1.0) >= 0) goal.push_back((*j)["goal_time_s"].get<double>());
+        if ((*j)["converged"].get<bool>() && j->value("goal_time_s", -1.0) >= 0)
+          goal.push_back((*j)["goal_time_s"].get<double>());
         if (j->value("loop", "") == "multirate") {
           ++r.multirate;
           refresh_age += j->value("refresh_age_s", 0.0);

@@ -1,1 +1,1 @@
-artvs_module(simulation DEPS artvs_servoing)
+artvs_module(simulation DEPS artvs_servoing LIBS embree)

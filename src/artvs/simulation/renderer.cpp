@@ -62,11 +62,6 @@ bool hitsPoster(const Eigen::Matrix3d& G, const PosterScene& scene, double u, do
   return col >= 0 && row >= 0 && col <= scene.texture.cols && row <= scene.texture.rows;
 }
 
-int levelForMinification(double texels_per_pixel, int level_count) {
-  const int level = static_cast<int>(std::lround(std::log2(std::max(texels_per_pixel, 1e-12))));
-  return std::clamp(level, 0, level_count - 1);
-}
-
 // World ray directions along one image row, affine in the column u: d(u) = d0 + u du.
 struct RowRays {
   float dx0, dy0, dz0, dxu, dyu, dzu;
@@ -115,19 +110,29 @@ cv::Range quadColumns(const std::array<Eigen::Vector2d, 4>& quad, double y0, dou
 
 }  // namespace
 
+int levelForMinification(double texels_per_pixel, int level_count) {
+  const int level = static_cast<int>(std::lround(std::log2(std::max(texels_per_pixel, 1e-12))));
+  return std::clamp(level, 0, level_count - 1);
+}
+
+std::vector<cv::Mat> buildMipmaps(const cv::Mat& texture) {
+  // Exact box halvings (INTER_AREA keeps texel centres aligned: level texel i covers level-0 coordinates
+  // [i s, (i + 1) s) with s = cols / level cols).
+  std::vector<cv::Mat> mipmaps{texture};
+  while (std::min(mipmaps.back().cols, mipmaps.back().rows) / 2 >= kMinMipSide) {
+    const cv::Mat& prev = mipmaps.back();
+    cv::Mat next;
+    cv::resize(prev, next, cv::Size((prev.cols + 1) / 2, (prev.rows + 1) / 2), 0, 0, cv::INTER_AREA);
+    mipmaps.push_back(next);
+  }
+  return mipmaps;
+}
+
 Renderer::Renderer(const PosterScene& scene, const CameraIntrinsics& camera) : scene_(scene), camera_(camera) {
   if (scene_.texture.empty()) throw Error("renderer: the poster texture is empty");
   if (scene_.texture.type() != CV_8UC3) throw Error("renderer: the poster texture must be 8-bit BGR (CV_8UC3)");
   if (!camera_.valid()) throw Error("renderer: invalid camera intrinsics");
-  // Mipmaps by exact box halvings (INTER_AREA keeps texel centres aligned: level texel i covers level-0
-  // coordinates [i s, (i + 1) s) with s = cols / level cols), built once per texture.
-  mipmaps_.push_back(scene_.texture);
-  while (std::min(mipmaps_.back().cols, mipmaps_.back().rows) / 2 >= kMinMipSide) {
-    const cv::Mat& prev = mipmaps_.back();
-    cv::Mat next;
-    cv::resize(prev, next, cv::Size((prev.cols + 1) / 2, (prev.rows + 1) / 2), 0, 0, cv::INTER_AREA);
-    mipmaps_.push_back(next);
-  }
+  mipmaps_ = buildMipmaps(scene_.texture);
 }
 
 RenderedFrame Renderer::render(const Pose& wMc) const {

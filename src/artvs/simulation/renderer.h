@@ -12,7 +12,14 @@ namespace artvs {
 struct RenderedFrame {
   cv::Mat image;  // CV_8UC3 BGR
   cv::Mat depth;  // CV_32F metres; NaN where the ray misses the ground
+  cv::Mat mask;   // CV_16U object ids, 0 where nothing is hit (MeshRenderer); empty for the planar renderers
 };
+
+// Mip pyramid of an 8-bit texture by exact box halvings, level 0 the texture itself, built once per texture.
+std::vector<cv::Mat> buildMipmaps(const cv::Mat& texture);
+// The mip level for `texels_per_pixel` texels of level 0 per image pixel (the longer screen derivative of the
+// texture coordinate: the OpenGL rule), in [0, level_count).
+int levelForMinification(double texels_per_pixel, int level_count);
 
 // What a simulated trial renders its frames with: the poster scene (Renderer) or a cluttered scene
 // (cluttered_scene.h).
