@@ -2,7 +2,8 @@
 // Renders textured triangle meshes (mesh.h) from a camera pose by ray casting with Embree (Debian's libembree-dev):
 // one primary ray per pixel through the simulation camera's pinhole, as the planar renderer (renderer.h) casts
 // them, so that both give the same colour, depth and pixel geometry on a planar scene. Gives colour (mipmapped
-// bilinear texture sampling, the level chosen per pixel by the OpenGL rule the planar renderer uses per band),
+// bilinear texture sampling, the level chosen by the OpenGL rule the planar renderer uses per band, here per run of
+// 8 pixels),
 // depth (metres along the optical axis: the ray direction has z = 1 in the camera frame, so the hit distance is the
 // depth) and the mask of object ids (0 where nothing is hit, where the depth is NaN and the colour the background).
 #include <memory>
