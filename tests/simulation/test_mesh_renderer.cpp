@@ -248,3 +248,36 @@ TEST(MeshRenderer, BadMeshesAndCamerasAreRefused) {
   empty.render(Pose::Identity(), f);
   EXPECT_EQ(cv::countNonZero(f.mask), 0);
 }
+
+TEST(MeshRenderer, LightingShadesByTheSmoothNormalAndAddsHighlights) {
+  TexturedMesh ball = sphereMesh({0, 0, 0}, 0.1, 64, 128);
+  ball.colour = cv::Vec3b(100, 100, 100);
+  const CameraIntrinsics k = smallCamera();
+  const Pose above = lookAt({0, 0, 1}, {0, 0, 0}, {1, 0, 0});
+  MeshLighting light;
+  light.enabled = true;
+  light.towards_light = {0, 0, 1};
+  light.ambient = 0.5;
+  light.diffuse = 0.5;
+  auto render = [&](const TexturedMesh& mesh, const MeshLighting& l) {
+    const MeshRenderer renderer({mesh}, k, {0, 0, 0}, l);
+    RenderedFrame f;
+    renderer.render(above, f);
+    return f;
+  };
+  // The sphere's top faces the light (gain 1); near its silhouette the normal is horizontal (gain 0.5).
+  RenderedFrame f = render(ball, light);
+  const Eigen::Vector2d flank = k.project(above.inverse() * Eigen::Vector3d(0.099, 0, 0.014));
+  EXPECT_NEAR(f.image.at<cv::Vec3b>(120, 160)[0], 100, 1);
+  EXPECT_NEAR(f.image.at<cv::Vec3b>(static_cast<int>(flank.y()), static_cast<int>(flank.x()))[0], 57, 6);
+  light.intensity = 0.5;
+  EXPECT_NEAR(render(ball, light).image.at<cv::Vec3b>(120, 160)[0], 50, 1);
+  light.intensity = 1;
+  TexturedMesh glossy = ball;
+  glossy.specular = 0.8f;
+  EXPECT_EQ(render(glossy, light).image.at<cv::Vec3b>(120, 160)[0], 255);  // the highlight, mirrored to the camera
+  // Off (the default), the albedo as it is.
+  EXPECT_EQ(render(glossy, MeshLighting{}).image.at<cv::Vec3b>(120, 160)[0], 100);
+  light.towards_light = Eigen::Vector3d::Zero();
+  EXPECT_THROW(render(ball, light), Error);
+}

@@ -15,6 +15,12 @@ void validateMesh(const TexturedMesh& mesh) {
     if (!v.allFinite()) throw Error("mesh: a vertex is not finite");
   for (const auto& t : mesh.uv)
     if (!t.allFinite()) throw Error("mesh: a texture coordinate is not finite");
+  if (!mesh.normals.empty() && mesh.normals.size() != mesh.vertices.size())
+    throw Error("mesh: " + std::to_string(mesh.normals.size()) + " normals for " +
+                std::to_string(mesh.vertices.size()) + " vertices");
+  for (const auto& n : mesh.normals)
+    if (!n.allFinite()) throw Error("mesh: a normal is not finite");
+  if (!(mesh.specular >= 0) || !(mesh.shininess > 0)) throw Error("mesh: specular must be >= 0 and shininess > 0");
   const auto n = static_cast<int>(mesh.vertices.size());
   for (const auto& t : mesh.triangles)
     if (t.minCoeff() < 0 || t.maxCoeff() >= n) throw Error("mesh: a triangle's vertex index is outside the mesh");
@@ -28,6 +34,7 @@ void append(TexturedMesh& to, const TexturedMesh& from) {
   const auto offset = static_cast<int>(to.vertices.size());
   to.vertices.insert(to.vertices.end(), from.vertices.begin(), from.vertices.end());
   to.uv.insert(to.uv.end(), from.uv.begin(), from.uv.end());
+  to.normals.insert(to.normals.end(), from.normals.begin(), from.normals.end());
   for (const auto& t : from.triangles) to.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
 }
 
@@ -35,12 +42,19 @@ Eigen::Vector3f world(const Pose& wMo, double x, double y, double z) {
   return (wMo * Eigen::Vector3d(x, y, z)).cast<float>();
 }
 
-// A fan from `centre` to the ring of vertices first .. first + count - 1 (the caps of a surface of revolution).
-void addCap(TexturedMesh& m, const Eigen::Vector3f& centre, float row, int first, int count) {
+// A fan from `centre` to a copy of the ring of vertices first .. first + count - 1 (a cap of a surface of
+// revolution), with the cap's own flat normal `n` and the texture row `row`.
+void addCap(TexturedMesh& m, const Eigen::Vector3f& centre, const Eigen::Vector3f& n, float row, int first, int count) {
   const auto c = static_cast<int>(m.vertices.size());
   m.vertices.push_back(centre);
   m.uv.emplace_back(0.5f, row);
-  for (int j = 0; j + 1 < count; ++j) m.triangles.emplace_back(c, first + j, first + j + 1);
+  m.normals.push_back(n);
+  for (int j = 0; j < count; ++j) {
+    m.vertices.push_back(m.vertices[static_cast<size_t>(first + j)]);
+    m.uv.emplace_back(m.uv[static_cast<size_t>(first + j)].x(), row);
+    m.normals.push_back(n);
+  }
+  for (int j = 0; j + 1 < count; ++j) m.triangles.emplace_back(c, c + 1 + j, c + 2 + j);
 }
 
 }  // namespace
@@ -66,9 +80,16 @@ TexturedMesh revolutionMesh(const std::vector<Eigen::Vector2d>& profile, int seg
   TexturedMesh m;
   for (int i = 0; i < rings; ++i) {
     const auto& p = profile[static_cast<size_t>(i)];
+    // The profile's outward normal in the (radius, height) plane, from its neighbours' chord.
+    const Eigen::Vector2d chord =
+        profile[static_cast<size_t>(std::min(i + 1, rings - 1))] - profile[static_cast<size_t>(std::max(i - 1, 0))];
+    const Eigen::Vector2d n2 =
+        chord.norm() > 0 ? Eigen::Vector2d(chord.y(), -chord.x()).normalized() : Eigen::Vector2d(1, 0);
     for (int j = 0; j <= segments; ++j) {  // the seam's vertices twice: columns 0 and 1 meet there
       const double a = 2 * M_PI * j / segments;
       m.vertices.push_back(world(wMo, p.x() * std::cos(a), p.x() * std::sin(a), p.y()));
+      m.normals.push_back(
+          (wMo.linear() * Eigen::Vector3d(n2.x() * std::cos(a), n2.x() * std::sin(a), n2.y())).cast<float>());
       m.uv.emplace_back(static_cast<float>(j) / static_cast<float>(segments),
                         static_cast<float>(1.0 - arc[static_cast<size_t>(i)] / length));
     }
@@ -80,8 +101,9 @@ TexturedMesh revolutionMesh(const std::vector<Eigen::Vector2d>& profile, int seg
       m.triangles.emplace_back(a, b, d);
       m.triangles.emplace_back(a, d, c);
     }
-  if (profile.front().x() > 0) addCap(m, world(wMo, 0, 0, profile.front().y()), 1.0f, 0, ring);
-  if (profile.back().x() > 0) addCap(m, world(wMo, 0, 0, profile.back().y()), 0.0f, (rings - 1) * ring, ring);
+  const Eigen::Vector3f up = (wMo.linear() * Eigen::Vector3d::UnitZ()).cast<float>();
+  if (profile.front().x() > 0) addCap(m, world(wMo, 0, 0, profile.front().y()), -up, 1.0f, 0, ring);
+  if (profile.back().x() > 0) addCap(m, world(wMo, 0, 0, profile.back().y()), up, 0.0f, (rings - 1) * ring, ring);
   return m;
 }
 
@@ -99,6 +121,7 @@ TexturedMesh sphereMesh(const Eigen::Vector3d& centre, double radius, int rings,
       const Eigen::Vector3d p = centre + radius * Eigen::Vector3d(std::sin(polar) * std::cos(a),
                                                                   std::sin(polar) * std::sin(a), std::cos(polar));
       m.vertices.push_back(p.cast<float>());
+      m.normals.push_back(((p - centre) / radius).cast<float>());
       m.uv.emplace_back(static_cast<float>(j) / static_cast<float>(segments),
                         static_cast<float>(i) / static_cast<float>(rings));
     }

@@ -15,13 +15,17 @@ struct TexturedMesh {
   std::vector<Eigen::Vector3f> vertices;   // world frame, metres
   std::vector<Eigen::Vector2f> uv;         // per vertex: texture coordinates in [0, 1] (column, row fractions)
   std::vector<Eigen::Vector3i> triangles;  // vertex indices
-  cv::Mat texture;                         // CV_8UC3 BGR; empty: the mesh is drawn in `colour`
+  // Per-vertex unit normals for smooth shading under a light (MeshLighting); empty: each triangle's own normal.
+  std::vector<Eigen::Vector3f> normals;
+  cv::Mat texture;  // CV_8UC3 BGR; empty: the mesh is drawn in `colour`
   cv::Vec3b colour{128, 128, 128};
+  // Under a light: the strength of its highlight (0: matte; a glossy bottle 0.5-0.8) and how tight it is.
+  float specular = 0, shininess = 40;
   uint16_t object_id = 1;  // the value of its pixels in the renderer's mask (0 is reserved for nothing hit)
 };
 
-// Error when an index is outside the vertices, uv and vertices differ in count, a coordinate is not finite, the
-// texture is neither empty nor CV_8UC3, or object_id is 0.
+// Error when an index is outside the vertices, uv (or non-empty normals) and vertices differ in count, a coordinate is
+// not finite, the texture is neither empty nor CV_8UC3, or object_id is 0.
 void validateMesh(const TexturedMesh& mesh);
 
 // The parallelogram origin, origin + u, origin + u + v, origin + v; texture columns run along u, rows along v.
@@ -29,6 +33,7 @@ TexturedMesh quadMesh(const Eigen::Vector3d& origin, const Eigen::Vector3d& u, c
 
 // A surface of revolution about the z axis of `wMo`: profile points (radius, height) from bottom to top, each ring
 // `segments` facets around; closed by flat caps at the first and last profile point where their radius is > 0.
+// Smooth normals on the side, flat ones on the caps.
 // Texture columns run around (from the object's +x axis, counter-clockwise seen from +z), rows from the top of the
 // profile down, over the side; the caps take the texture's first and last row.
 TexturedMesh revolutionMesh(const std::vector<Eigen::Vector2d>& profile, int segments, const Pose& wMo);

@@ -29,8 +29,10 @@ struct MeshData {
   cv::Vec3b colour;
   uint16_t id = 1;
   std::vector<Eigen::Vector2f> uv;
+  std::vector<Eigen::Vector3f> normals;  // per vertex; empty: the triangles' own
   std::vector<Eigen::Vector3i> triangles;
   std::vector<TriangleShading> shading;
+  float specular = 0, shininess = 40;
 };
 
 void throwOnDeviceError(RTCDevice device, const char* what) {
@@ -96,9 +98,13 @@ struct MeshRenderer::Impl {
   }
 };
 
-MeshRenderer::MeshRenderer(std::vector<TexturedMesh> meshes, const CameraIntrinsics& camera, cv::Vec3b background)
-    : impl_(std::make_unique<Impl>()), camera_(camera) {
+MeshRenderer::MeshRenderer(std::vector<TexturedMesh> meshes, const CameraIntrinsics& camera, cv::Vec3b background,
+                           const MeshLighting& lighting)
+    : impl_(std::make_unique<Impl>()), camera_(camera), lighting_(lighting) {
   if (!camera_.valid()) throw Error("mesh renderer: invalid camera intrinsics");
+  if (lighting_.enabled && (!lighting_.towards_light.allFinite() || lighting_.towards_light.norm() < 1e-9 ||
+                            !(lighting_.ambient >= 0) || !(lighting_.diffuse >= 0) || !(lighting_.intensity >= 0)))
+    throw Error("mesh renderer: the light needs a direction and non-negative ambient, diffuse and intensity");
   for (const auto& m : meshes) validateMesh(m);
   impl_->background = background;
   impl_->device = rtcNewDevice(nullptr);
@@ -128,6 +134,9 @@ MeshRenderer::MeshRenderer(std::vector<TexturedMesh> meshes, const CameraIntrins
     d.shading.reserve(m.triangles.size());
     for (const auto& t : m.triangles) d.shading.push_back(shadingOf(m, t));
     d.uv = std::move(m.uv);
+    d.normals = std::move(m.normals);
+    d.specular = m.specular;
+    d.shininess = m.shininess;
     d.triangles = std::move(m.triangles);
     impl_->triangles += d.triangles.size();
     impl_->meshes.push_back(std::move(d));
@@ -153,6 +162,10 @@ void MeshRenderer::render(const Pose& wMc, RenderedFrame& frame) const {
   const Eigen::Vector3f d_dv = wRc.col(1) / static_cast<float>(camera_.fy);
   const Eigen::Vector3f d_origin = wRc * Eigen::Vector3f(static_cast<float>(-camera_.cx / camera_.fx),
                                                          static_cast<float>(-camera_.cy / camera_.fy), 1.0f);
+  const Eigen::Vector3f light = lighting_.towards_light.normalized().cast<float>();
+  const auto ambient = static_cast<float>(lighting_.ambient * lighting_.intensity);
+  const auto diffuse = static_cast<float>(lighting_.diffuse * lighting_.intensity);
+  const auto highlight = static_cast<float>(255.0 * lighting_.intensity);
   const Impl& impl = *impl_;
   cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
     RTCIntersectContext context;
@@ -203,35 +216,52 @@ void MeshRenderer::render(const Pose& wMc, RenderedFrame& frame) const {
           const float t = packet.ray.tfar[k];
           depth[u] = t;
           mask[u] = m.id;
-          if (m.mipmaps.empty()) {
-            pixels[u] = m.colour;
-            continue;
-          }
           const unsigned p = packet.hit.primID[k];
           const Eigen::Vector3i& tri = m.triangles[p];
-          const float bu = packet.hit.u[k], bv = packet.hit.v[k];
-          const Eigen::Vector2f uv = (1 - bu - bv) * m.uv[static_cast<size_t>(tri[0])] +
-                                     bu * m.uv[static_cast<size_t>(tri[1])] + bv * m.uv[static_cast<size_t>(tri[2])];
-          if (g != level_geom) {
-            // Minification: the screen derivatives of the hit point within the triangle's plane, dP/du =
-            // t (d_u - (n . d_u / n . d) d), through the texture Jacobian; the longer one picks the level.
-            const TriangleShading& s = m.shading[p];
-            const Eigen::Vector3f d(packet.ray.dir_x[k], packet.ray.dir_y[k], packet.ray.dir_z[k]);
-            const float nd = s.normal.dot(d);
-            float texels_per_pixel = 1.0f;
-            if (std::abs(nd) > 1e-12f) {
-              const Eigen::Vector3f dp_du = t * (d_du - (s.normal.dot(d_du) / nd) * d);
-              const Eigen::Vector3f dp_dv = t * (d_dv - (s.normal.dot(d_dv) / nd) * d);
-              texels_per_pixel = std::max((s.texels_per_metre * dp_du).norm(), (s.texels_per_metre * dp_dv).norm());
+          const float bu = packet.hit.u[k], bv = packet.hit.v[k], bw = 1 - bu - bv;
+          const TriangleShading& s = m.shading[p];
+          const Eigen::Vector3f d(packet.ray.dir_x[k], packet.ray.dir_y[k], packet.ray.dir_z[k]);
+          cv::Vec3b albedo = m.colour;
+          if (!m.mipmaps.empty()) {
+            const Eigen::Vector2f uv = bw * m.uv[static_cast<size_t>(tri[0])] + bu * m.uv[static_cast<size_t>(tri[1])] +
+                                       bv * m.uv[static_cast<size_t>(tri[2])];
+            if (g != level_geom) {
+              // Minification: the screen derivatives of the hit point within the triangle's plane, dP/du =
+              // t (d_u - (n . d_u / n . d) d), through the texture Jacobian; the longer one picks the level.
+              const float nd = s.normal.dot(d);
+              float texels_per_pixel = 1.0f;
+              if (std::abs(nd) > 1e-12f) {
+                const Eigen::Vector3f dp_du = t * (d_du - (s.normal.dot(d_du) / nd) * d);
+                const Eigen::Vector3f dp_dv = t * (d_dv - (s.normal.dot(d_dv) / nd) * d);
+                texels_per_pixel = std::max((s.texels_per_metre * dp_du).norm(), (s.texels_per_metre * dp_dv).norm());
+              }
+              level = levelForMinification(texels_per_pixel, static_cast<int>(m.mipmaps.size()));
+              level_geom = g;
             }
-            level = levelForMinification(texels_per_pixel, static_cast<int>(m.mipmaps.size()));
-            level_geom = g;
+            const cv::Mat& mip = m.mipmaps[static_cast<size_t>(level)];
+            // Level-0 continuous coordinates (texel centres at +0.5) to this level's texel indices.
+            albedo = sampleBilinear(mip, uv.x() * static_cast<float>(mip.cols) - 0.5f,
+                                    uv.y() * static_cast<float>(mip.rows) - 0.5f);
           }
-          const cv::Mat& mip = m.mipmaps[static_cast<size_t>(level)];
-          // Level-0 continuous coordinates (texel centres at +0.5) to this level's texel indices.
-          const float x = uv.x() * static_cast<float>(mip.cols) - 0.5f;
-          const float y = uv.y() * static_cast<float>(mip.rows) - 0.5f;
-          pixels[u] = sampleBilinear(mip, x, y);
+          if (!lighting_.enabled) {
+            pixels[u] = albedo;
+            continue;
+          }
+          Eigen::Vector3f n = s.normal;
+          if (!m.normals.empty())
+            n = (bw * m.normals[static_cast<size_t>(tri[0])] + bu * m.normals[static_cast<size_t>(tri[1])] +
+                 bv * m.normals[static_cast<size_t>(tri[2])])
+                    .normalized();
+          if (n.dot(d) > 0) n = -n;  // two-sided: the face the ray sees
+          const float lambert = std::max(0.0f, n.dot(light));
+          float spec = 0;
+          if (m.specular > 0 && lambert > 0) {
+            const Eigen::Vector3f half = (light - d.normalized()).normalized();
+            spec = m.specular * std::pow(std::max(0.0f, n.dot(half)), m.shininess) * highlight;
+          }
+          const float gain = ambient + diffuse * lambert;
+          for (int c = 0; c < 3; ++c)
+            pixels[u][c] = cv::saturate_cast<uchar>(static_cast<float>(albedo[c]) * gain + spec);
         }
       }
     }

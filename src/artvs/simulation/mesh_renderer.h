@@ -16,12 +16,21 @@
 
 namespace artvs {
 
+// A directional light. Off by default: every mesh shows its texture or colour as it is, as the planar renderer
+// draws the poster. On: albedo x (ambient + diffuse max(0, n . l)) + a Blinn-Phong highlight of the mesh's
+// `specular`, all times `intensity` (what varies between the desired view and a trial).
+struct MeshLighting {
+  bool enabled = false;
+  Eigen::Vector3d towards_light{0.3, -0.2, 1.0};  // world direction from the scene towards the light
+  double ambient = 0.55, diffuse = 0.45, intensity = 1.0;
+};
+
 class MeshRenderer : public FrameRenderer {
  public:
   // Builds the ray-casting structure and the textures' mip pyramids once. Error when a mesh is invalid
-  // (validateMesh), the camera is not, or Embree fails.
-  MeshRenderer(std::vector<TexturedMesh> meshes, const CameraIntrinsics& camera,
-               cv::Vec3b background = {128, 128, 128});
+  // (validateMesh), the camera or the light is not, or Embree fails.
+  MeshRenderer(std::vector<TexturedMesh> meshes, const CameraIntrinsics& camera, cv::Vec3b background = {128, 128, 128},
+               const MeshLighting& lighting = {});
   ~MeshRenderer() override;
   MeshRenderer(const MeshRenderer&) = delete;
   MeshRenderer& operator=(const MeshRenderer&) = delete;
@@ -35,6 +44,7 @@ class MeshRenderer : public FrameRenderer {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   CameraIntrinsics camera_;
+  MeshLighting lighting_;
 };
 
 }  // namespace artvs
