@@ -222,3 +222,27 @@ TEST(Report, CameraClockRowsSummariseTimeToGoalAndRefreshes) {
   EXPECT_TRUE(timingMarkdown({rows[2]}).empty());
   EXPECT_EQ(reportJson(rows)[1]["goal_time_mean"], 2.5);
 }
+
+// Tabletop trials: the grasp table counts grasps with their interval and the failures by reason.
+TEST(Report, TabletopRowsSummariseGraspsAndTheirFailures) {
+  std::vector<nlohmann::json> recs;
+  const char* reasons[] = {"ok", "ok", "ok", "not_converged", "yaw"};
+  for (int i = 0; i < 5; ++i) {
+    nlohmann::json j = record(i, "artvs-bottle-wood", false, i < 4, 0.5, 0.5, 100, 1.0);
+    j["grasp_success"] = i < 3;
+    j["grasp_reason"] = reasons[i];
+    recs.push_back(j);
+  }
+  recs.push_back(record(0, "orb", false, true, 0.5, 0.5, 100, 1.0));  // a poster row: no grasp table row
+  const auto rows = summarise(recs);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].grasp_trials, 5);
+  EXPECT_EQ(rows[0].grasped, 3);
+  EXPECT_EQ(rows[0].grasp_failures.at("yaw"), 1);
+  EXPECT_EQ(rows[1].grasp_trials, 0);
+  const std::string md = reportMarkdown(rows);
+  EXPECT_NE(md.find("Grasps:"), std::string::npos) << md;
+  EXPECT_NE(md.find("| artvs-bottle-wood | 5 | 4 | 3 = 60.0 ("), std::string::npos) << md;
+  EXPECT_NE(md.find("| not_converged 1, yaw 1 |"), std::string::npos) << md;
+  EXPECT_TRUE(graspMarkdown({rows[1]}).empty());
+}

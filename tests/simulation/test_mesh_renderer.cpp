@@ -281,3 +281,30 @@ TEST(MeshRenderer, LightingShadesByTheSmoothNormalAndAddsHighlights) {
   light.towards_light = Eigen::Vector3d::Zero();
   EXPECT_THROW(render(ball, light), Error);
 }
+
+TEST(MeshRenderer, RepeatedTexturesWrapAndClampedOnesDoNot) {
+  cv::Mat stripes(1, 2, CV_8UC3);
+  stripes.at<cv::Vec3b>(0, 0) = cv::Vec3b(0, 0, 0);
+  stripes.at<cv::Vec3b>(0, 1) = cv::Vec3b(255, 255, 255);
+  TexturedMesh quad = quadMesh({-0.1, -0.1, 0}, {0.2, 0, 0}, {0, 0.2, 0});
+  quad.texture = stripes;
+  for (auto& uv : quad.uv) uv *= 2;  // two periods across the quad
+  const CameraIntrinsics k = smallCamera();
+  const Pose above = lookAt({0, 0, 0.5}, {0, 0, 0}, {0, 1, 0});
+  auto valueAt = [&](const MeshRenderer& r, double x) {
+    RenderedFrame f;
+    r.render(above, f);
+    const Eigen::Vector2d p = k.project(above.inverse() * Eigen::Vector3d(x, 0, 0));
+    return f.image.at<cv::Vec3b>(static_cast<int>(std::lround(p.y())), static_cast<int>(std::lround(p.x())))[0];
+  };
+  quad.repeat = true;
+  const MeshRenderer repeated({quad}, k);
+  // Texel centres of each period at 1/4 and 3/4 of it: black, white, black, white across the quad.
+  EXPECT_LT(valueAt(repeated, -0.075), 30);
+  EXPECT_GT(valueAt(repeated, -0.025), 225);
+  EXPECT_LT(valueAt(repeated, 0.025), 30);
+  EXPECT_GT(valueAt(repeated, 0.075), 225);
+  quad.repeat = false;  // clamped: the second period is the edge texel, white
+  const MeshRenderer clamped({quad}, k);
+  EXPECT_GT(valueAt(clamped, 0.025), 225);
+}

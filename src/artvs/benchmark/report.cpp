@@ -119,6 +119,11 @@ std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records) {
         et.push_back((*j)["et_cm"].get<double>());
         er.push_back((*j)["er_deg"].get<double>());
       }
+      if (j->contains("grasp_success")) {  // a tabletop trial's grasp
+        ++r.grasp_trials;
+        if ((*j)["grasp_success"].get<bool>()) ++r.grasped;
+        else ++r.grasp_failures[j->value("grasp_reason", "?")];
+      }
       if (j->contains("sim_time_s")) {  // the camera clock
         ++r.timed;
         latency += j->value("latency_s", 0.0);
@@ -155,6 +160,9 @@ std::vector<ReportRow> summarise(const std::vector<nlohmann::json>& records) {
     r.switch_mean = r.switched ? switch_sum / r.switched : -1;
     r.effective_fps = compute > 0 ? iters / compute : 0;
     if (!goal.empty()) meanStd(goal, r.goal_time_mean, r.goal_time_std);
+    const auto [glo, ghi] = wilsonInterval(r.grasped, r.grasp_trials);
+    r.grasp_lo = 100 * glo;
+    r.grasp_hi = 100 * ghi;
     if (r.timed) r.latency_mean = latency / r.timed;
     if (r.multirate) {
       r.refresh_age_mean = refresh_age / r.multirate;
@@ -259,6 +267,27 @@ std::string timingMarkdown(const std::vector<ReportRow>& rows) {
   return s.str();
 }
 
+std::string graspMarkdown(const std::vector<ReportRow>& rows) {
+  std::ostringstream s;
+  bool any = false;
+  for (const auto& r : rows) {
+    if (!r.grasp_trials) continue;
+    if (!any) {
+      s << "| Method | Trials | Converged | Grasped [%] (95% CI) | Failures |\n|---|---|---|---|---|\n";
+      any = true;
+    }
+    std::string failures;
+    for (const auto& [reason, n] : r.grasp_failures)
+      failures += (failures.empty() ? "" : ", ") + reason + " " + std::to_string(n);
+    char rate[96];
+    std::snprintf(rate, sizeof rate, "%d = %.1f (%.1f-%.1f)", r.grasped, 100.0 * r.grasped / r.grasp_trials, r.grasp_lo,
+                  r.grasp_hi);
+    s << "| " << methodCell(r, rows) << " | " << r.grasp_trials << " | " << r.converged << " | " << rate << " | "
+      << (failures.empty() ? "-" : failures) << " |\n";
+  }
+  return s.str();
+}
+
 std::string reportMarkdown(const std::vector<ReportRow>& rows) {
   std::ostringstream s;
   auto line = [&s](const std::vector<std::string>& cells) {
@@ -271,6 +300,7 @@ std::string reportMarkdown(const std::vector<ReportRow>& rows) {
   for (const auto& r : rows) line(reportCells(r, rows));
   // The camera clock's rows: time as a robot sees it (simulated seconds), below the table.
   if (const std::string timing = timingMarkdown(rows); !timing.empty()) s << "\nCamera clock timing:\n\n" << timing;
+  if (const std::string grasps = graspMarkdown(rows); !grasps.empty()) s << "\nGrasps:\n\n" << grasps;
   return s.str();
 }
 
@@ -319,7 +349,10 @@ nlohmann::json reportJson(const std::vector<ReportRow>& rows) {
                  {"latency_mean", r.latency_mean},
                  {"refresh_age_mean", r.refresh_age_mean},
                  {"refreshes_mean", r.refreshes_mean},
-                 {"tracked_points_mean", r.tracked_points_mean}});
+                 {"tracked_points_mean", r.tracked_points_mean},
+                 {"grasp_trials", r.grasp_trials},
+                 {"grasped", r.grasped},
+                 {"grasp_failures", r.grasp_failures}});
   return a;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Table I from trial JSONL files: convergence rate with a 95% Wilson interval, final position and orientation
 // errors (mean +- std over converged trials), iterations, phase switch, effective FPS and peak memory.
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -34,6 +35,10 @@ struct ReportRow {
   double latency_mean = -1;                       // frame age behind each command (the synchronous loop)
   int multirate = 0;                              // trials of the multi-rate loop, which add:
   double refresh_age_mean = -1, refreshes_mean = -1, tracked_points_mean = -1;
+  // Tabletop grasp trials (docs/grasping.md): trials with a grasp judgement, of them grasped, and the others by reason.
+  int grasp_trials = 0, grasped = 0;
+  double grasp_lo = 0, grasp_hi = 0;  // percent, Wilson 95 %
+  std::map<std::string, int> grasp_failures;
 };
 
 // Reads JSONL files (shards of one or several runs); a malformed line is an Error naming file and line.
@@ -51,6 +56,9 @@ std::vector<std::string> reportCells(const ReportRow& row, const std::vector<Rep
 // The camera clock's timing table (time-to-goal, latency, refreshes), for the rows that carry timing; empty when
 // none does. reportMarkdown appends it below Table I.
 std::string timingMarkdown(const std::vector<ReportRow>& rows);
+// The grasping table (grasp success with its interval and the failures by reason) for the rows of tabletop trials;
+// empty when none has any. reportMarkdown appends it too.
+std::string graspMarkdown(const std::vector<ReportRow>& rows);
 std::string reportMarkdown(const std::vector<ReportRow>& rows);
 std::string reportCsv(const std::vector<ReportRow>& rows);
 nlohmann::json reportJson(const std::vector<ReportRow>& rows);

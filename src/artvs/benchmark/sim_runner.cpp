@@ -1,5 +1,7 @@
 #include "artvs/benchmark/sim_runner.h"
 
+#include <opencv2/imgproc.hpp>
+
 #include <unistd.h>
 
 #include <cstdio>
@@ -18,9 +20,11 @@
 #include "artvs/engine/machine_precision.h"
 #include "artvs/roi/box_tracker.h"
 #include "artvs/roi/feature_detector.h"
+#include "artvs/simulation/mesh_renderer.h"
 #include "artvs/simulation/oracle_method.h"
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/scene.h"
+#include "artvs/simulation/tabletop_scene.h"
 
 namespace artvs {
 
@@ -34,10 +38,12 @@ void validate(const SimRunConfig& c) {
   for (int i : c.indices)
     if (i < 0 || i >= c.trials) throw Error("trial index " + std::to_string(i) + " outside [0, trials)");
   if (c.trial.max_iterations < 1) throw Error("--max-iterations must be at least 1");
-  if (c.scene != "poster" && c.scene != "cluttered")
-    throw Error("--scene must be poster or cluttered, got '" + c.scene + "'");
-  if (c.scene == "cluttered" && (c.perturb || c.method.method == "oracle"))
-    throw Error("--scene cluttered: no --perturb and no oracle method (both belong to the poster scene)");
+  if (c.scene != "poster" && c.scene != "cluttered" && c.scene != "tabletop")
+    throw Error("--scene must be poster, cluttered or tabletop, got '" + c.scene + "'");
+  if (c.scene != "poster" && (c.perturb || c.method.method == "oracle"))
+    throw Error("--scene " + c.scene + ": no --perturb and no oracle method (both belong to the poster scene)");
+  if (c.test_instance < 0 || c.test_instance > 5) throw Error("--tabletop-instance must be 0-5 (0: the reference)");
+  if (c.tabletop.distractors < 0 || c.tabletop.distractors > 8) throw Error("--tabletop-distractors must be 0-8");
   if (c.method.vit.roi && !isVitMethod(c.method.method)) throw Error("--roi applies to vitvs and artvs");
   if (c.method.vit.roi) {
     parseTrackerKind(c.roi_tracker);
@@ -112,10 +118,27 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
   if (c.trial.ibvs.robust && c.trial.ibvs.robust_residual != RobustResidual::Error)
     j["robust_residual"] = robustResidualName(c.trial.ibvs.robust_residual);  // absent: error, as before
   j["poster"] = recordedPoster(c);
-  if (c.scene != "poster") {
+  if (c.scene == "cluttered") {
     j["scene"] = c.scene;
     j["clutter_objects"] = c.clutter.objects;
     j["clutter_moved"] = c.clutter.moved_distractors;
+  } else if (c.scene == "tabletop") {
+    j["scene"] = c.scene;
+    j["tabletop_category"] = categoryName(c.tabletop.category);
+    j["tabletop_background"] = backgroundName(c.tabletop.background);
+    j["tabletop_instance"] = c.test_instance;
+    j["tabletop_distractors"] = c.tabletop.distractors;
+    j["clutter_moved"] = c.clutter.moved_distractors;
+    if (r.grasp) {
+      j["grasp_success"] = r.grasp->success;
+      j["grasp_reason"] = r.grasp->reason;
+      j["grasp_yaw_deg"] = r.grasp->yaw_error_deg;
+      j["grasp_axial_m"] = r.grasp->axial_m;
+      j["grasp_lateral_m"] = r.grasp->lateral_m;
+      j["grasp_tip_height_m"] = r.grasp->tip_height_m;
+      j["grasp_descent_m"] = r.grasp_descent_m;
+      j["grasp_median_depth_m"] = r.grasp_median_depth_m;
+    }
   }
   j["seed"] = c.seed;
   j["trials"] = c.trials;
@@ -244,8 +267,8 @@ PoseSamplerParams poseSetOf(const SimRunConfig& config) {
 SimRunConfig withLabel(SimRunConfig config) {
   validate(config);
   // A simulated run's rule (the settings alone may turn the ROI mode on for a robot or a script).
-  if (config.method.vit.roi && config.scene != "cluttered")
-    throw Error("--roi needs --scene cluttered (the simulator knows the target's box there)");
+  if (config.method.vit.roi && config.scene == "poster")
+    throw Error("--roi needs --scene cluttered or tabletop (the simulator knows the target's box there)");
   if (config.label.empty()) config.label = config.method.method;
   return config;
 }
@@ -312,8 +335,61 @@ TrialResult SimTrials::runCluttered(int index, const IterationObserver& observe)
   return r;
 }
 
+TrialResult SimTrials::runTabletop(int index, const IterationObserver& observe) const {
+  if (index < 0 || index >= static_cast<int>(poses_.size()))
+    throw Error("trial index " + std::to_string(index) + " outside [0, trials)");
+  const uint64_t seed = clutterSeed(index);
+  TabletopParams params = config_.tabletop;
+  params.instance = 0;  // the desired view shows the reference
+  const TabletopScene reference = makeTabletopScene(seed, params);
+  TabletopScene run = withTestObject(reference, config_.test_instance, seed, config_.grasp.target_shift,
+                                     config_.grasp.target_yaw_deg, params);
+  if (config_.clutter.moved_distractors) run = moveDistractors(run, seed, params);
+  // The goal: the grasp view, at the benchmark's height, relative to the object wherever it now lies; the start:
+  // the benchmark pose's displacement from the benchmark's desired pose, applied to that goal.
+  const Pose desired_view = graspViewPose(reference.objects[0], reference.table_z, desired_wMc_.translation().z());
+  const Pose goal = run.objects[0].grasp.wMo * reference.objects[0].grasp.wMo.inverse() * desired_view;
+  const Pose initial = goal * desired_wMc_.inverse() * poses_[static_cast<size_t>(index)].wMc;
+  const MeshRenderer desired_renderer(sceneMeshes(reference), camera_, {128, 128, 128}, reference.lighting);
+  RenderedFrame d;
+  desired_renderer.render(desired_view, d);
+  Frame desired(d.image, d.depth, desired_view);
+  desired.camera = camera_;
+  const cv::Mat target_mask = d.mask == reference.objects[0].mesh.object_id;
+  const cv::Rect target_box = cv::boundingRect(target_mask);
+  std::unique_ptr<RoiTracking> tracking;
+  if (config_.method.vit.roi) {
+    desired.roi = cv::Rect2d(target_box);
+    desired.roi_mask = target_mask;
+    const auto detector = std::make_shared<BuiltinTargetDetector>(d.image, target_mask);
+    tracking = std::make_unique<RoiTracking>(makeBoxTracker(parseTrackerKind(config_.roi_tracker)), detector);
+  }
+  const MeshRenderer run_renderer(sceneMeshes(run), camera_, {128, 128, 128}, varyLighting(run.lighting, seed));
+  const std::unique_ptr<ServoMethod> method = factory_.make();
+  TrialResult r = runTrial(*method, desired, goal, run_renderer, initial, methodSeed(config_.seed, index),
+                           config_.trial, tracking.get(), observe);
+  r.index = index;
+  // The grasp, once the servo settled by its own stop rules (what a robot knows), from where it ended, with the
+  // target's median depth inside the goal view's target box. A run that did not settle tries no grasp.
+  const bool settled =
+      r.stop_reason == "converged_pose" || r.stop_reason == "converged_pixels" || r.stop_reason == "velocity_settled";
+  GraspJudgement not_tried;
+  not_tried.reason = "servo_" + r.stop_reason;
+  r.grasp = not_tried;
+  if (settled) {
+    RenderedFrame last;
+    run_renderer.render(r.final_wMc, last);
+    const GraspOutcome g = graspFrom(r.final_wMc, last.depth, target_box, run, config_.grasp);
+    r.grasp = g.judgement;
+    r.grasp_descent_m = g.descent_m;
+    r.grasp_median_depth_m = g.median_depth_m;
+  }
+  return r;
+}
+
 TrialResult SimTrials::run(int index, const IterationObserver& observe) const {
   if (cluttered()) return runCluttered(index, observe);
+  if (tabletop()) return runTabletop(index, observe);
   const Setup s = setup(index);
   const std::unique_ptr<ServoMethod> method = factory_.make();
   TrialResult r = runTrial(*method, desired_, desired_wMc_, *s.renderer, s.initial_wMc, s.method_seed, config_.trial,

@@ -10,6 +10,7 @@
 
 #include "artvs/servoing/method_factory.h"
 #include "artvs/simulation/cluttered_scene.h"
+#include "artvs/simulation/grasp_trial.h"
 #include "artvs/simulation/perturbation.h"
 #include "artvs/simulation/poses.h"
 #include "artvs/simulation/renderer.h"
@@ -35,8 +36,14 @@ struct SimRunConfig {
   std::string poster;  // empty: the default poster
   // "poster" (SIMULATION.md) or "cluttered": per trial its own cluttered scene (seed, index), the target among
   // distractors (cluttered_scene.h).
+  // "tabletop" (issue 42): per trial a 3D tabletop scene (tabletop_scene.h): the desired view shows the category's
+  // reference instance from its grasp view, the run the test instance moved (clutter.moved_distractors: the
+  // distractors too) under a varied light; a converged run ends with the grasp, judged by geometry.
   std::string scene = "poster";
   ClutterParams clutter;
+  TabletopParams tabletop;  // category, background, distractors (its instance is the reference's, 0)
+  int test_instance = 0;    // tabletop: 0 instance level (the reference, moved); 1-5 category level
+  GraspTrialParams grasp;
   // ROI mode (METHOD.md section 7; method.vit.roi): the desired frame's target box and mask are the scene's exact
   // ones (what the paper's segmenter gives), the current frames' boxes come from this tracker and detector.
   std::string roi_tracker = "csrt";
@@ -96,10 +103,12 @@ class SimTrials {
   // The trial's JSONL record, under the run's label (the method's name when unset), with the peak RSS so far.
   nlohmann::json record(const TrialResult& result) const;
   bool cluttered() const { return config_.scene == "cluttered"; }
+  bool tabletop() const { return config_.scene == "tabletop"; }
   const SimRunConfig& config() const { return config_; }
 
  private:
   TrialResult runCluttered(int index, const IterationObserver& observe) const;
+  TrialResult runTabletop(int index, const IterationObserver& observe) const;
 
   SimRunConfig config_;  // label filled in
   std::vector<InitialPose> poses_;

@@ -32,10 +32,16 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"overflow", "8-bit overflow of the perturbation: wrap | clip"},
       {"seed", "run seed (perturbations, correspondence sampling)"},
       {"poster", "poster image (default: Solvay 1927 from visp-images-data)"},
-      {"scene", "poster (SIMULATION.md) | cluttered (per trial: the target among distractors, ROI mode)"},
+      {"scene",
+       "poster (SIMULATION.md) | cluttered (per trial: the target among distractors, ROI mode) | tabletop (3D "
+       "objects, the grasp judged by geometry: docs/grasping.md)"},
+      {"tabletop_category", "tabletop scene: the target's category, bottle | box"},
+      {"tabletop_instance", "tabletop scene: the run's test object, 0 (the reference, moved) | 1-5 (another)"},
+      {"tabletop_background", "tabletop scene: wood | foil | kraft | towel"},
+      {"tabletop_distractors", "tabletop scene: distractor objects (default 4)"},
       {"clutter_objects", "cluttered scene: objects, the target included (default 5)"},
-      {"clutter_moved", "cluttered scene: the distractors moved between the desired view and the run (true/false)"},
-      {"roi", "ViT methods: ROI mode, match inside the target's tracked box (true/false; needs scene cluttered)"},
+      {"clutter_moved", "cluttered and tabletop scenes: the distractors moved between the desired view and the run"},
+      {"roi", "ViT methods: ROI mode, match inside the target's tracked box (true/false; scene cluttered or tabletop)"},
       {"roi_tracker", "ROI mode's box tracker: csrt | kcf | mil | flow"},
       {"roi_current_padding", "ROI mode: pad the tracked box by this fraction of its size (0: the reference)"},
       {"roi_detector", "ROI mode's detector for the start and re-detection: builtin"},
@@ -212,6 +218,10 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "scene") c.scene = v;
     else if (key == "clutter_objects") c.clutter.objects = static_cast<int>(toInt(key, v));
     else if (key == "clutter_moved") c.clutter.moved_distractors = toBool(key, v);
+    else if (key == "tabletop_category") c.tabletop.category = parseCategory(v);
+    else if (key == "tabletop_instance") c.test_instance = static_cast<int>(toInt(key, v));
+    else if (key == "tabletop_background") c.tabletop.background = parseBackground(v);
+    else if (key == "tabletop_distractors") c.tabletop.distractors = static_cast<int>(toInt(key, v));
     else if (key == "roi") c.method.vit.roi = toBool(key, v);
     else if (key == "roi_tracker") c.roi_tracker = v;
     else if (key == "roi_current_padding") c.method.vit.roi_current_padding = toDouble(key, v);

@@ -17,7 +17,8 @@ struct TexturedMesh {
   std::vector<Eigen::Vector3i> triangles;  // vertex indices
   // Per-vertex unit normals for smooth shading under a light (MeshLighting); empty: each triangle's own normal.
   std::vector<Eigen::Vector3f> normals;
-  cv::Mat texture;  // CV_8UC3 BGR; empty: the mesh is drawn in `colour`
+  cv::Mat texture;      // CV_8UC3 BGR; empty: the mesh is drawn in `colour`
+  bool repeat = false;  // texture coordinates outside [0, 1] wrap (a table tiled by its texture); false: clamped
   cv::Vec3b colour{128, 128, 128};
   // Under a light: the strength of its highlight (0: matte; a glossy bottle 0.5-0.8) and how tight it is.
   float specular = 0, shininess = 40;

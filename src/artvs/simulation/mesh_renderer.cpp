@@ -33,6 +33,7 @@ struct MeshData {
   std::vector<Eigen::Vector3i> triangles;
   std::vector<TriangleShading> shading;
   float specular = 0, shininess = 40;
+  bool repeat = false;
 };
 
 void throwOnDeviceError(RTCDevice device, const char* what) {
@@ -65,15 +66,30 @@ TriangleShading shadingOf(const TexturedMesh& m, const Eigen::Vector3i& t) {
   return s;
 }
 
-// Bilinear sample at texel-index coordinates (x, y), clamped to the edge; 8-bit weights in fixed point (OpenCV's
-// warps use 5 bits).
-cv::Vec3b sampleBilinear(const cv::Mat& image, float x, float y) {
-  x = std::clamp(x, 0.0f, static_cast<float>(image.cols - 1));
-  y = std::clamp(y, 0.0f, static_cast<float>(image.rows - 1));
-  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
-  const int x1 = std::min(x0 + 1, image.cols - 1), y1 = std::min(y0 + 1, image.rows - 1);
-  const int ax = static_cast<int>((x - static_cast<float>(x0)) * 256.0f + 0.5f);
-  const int ay = static_cast<int>((y - static_cast<float>(y0)) * 256.0f + 0.5f);
+// Bilinear sample at texel-index coordinates (x, y), clamped to the edge or wrapped around it (`repeat`); 8-bit
+// weights in fixed point (OpenCV's warps use 5 bits).
+cv::Vec3b sampleBilinear(const cv::Mat& image, float x, float y, bool repeat) {
+  int x0, y0, x1, y1;
+  float fx, fy;
+  if (repeat) {
+    const float cols = static_cast<float>(image.cols), rows = static_cast<float>(image.rows);
+    x -= std::floor(x / cols) * cols;
+    y -= std::floor(y / rows) * rows;
+    x0 = std::min(static_cast<int>(x), image.cols - 1);
+    y0 = std::min(static_cast<int>(y), image.rows - 1);
+    x1 = (x0 + 1) % image.cols;
+    y1 = (y0 + 1) % image.rows;
+  } else {
+    x = std::clamp(x, 0.0f, static_cast<float>(image.cols - 1));
+    y = std::clamp(y, 0.0f, static_cast<float>(image.rows - 1));
+    x0 = static_cast<int>(x);
+    y0 = static_cast<int>(y);
+    x1 = std::min(x0 + 1, image.cols - 1);
+    y1 = std::min(y0 + 1, image.rows - 1);
+  }
+  fx = x - static_cast<float>(x0);
+  fy = y - static_cast<float>(y0);
+  const int ax = static_cast<int>(fx * 256.0f + 0.5f), ay = static_cast<int>(fy * 256.0f + 0.5f);
   const int w00 = (256 - ax) * (256 - ay), w01 = ax * (256 - ay), w10 = (256 - ax) * ay, w11 = ax * ay;
   const auto* r0 = image.ptr<cv::Vec3b>(y0);
   const auto* r1 = image.ptr<cv::Vec3b>(y1);
@@ -136,6 +152,7 @@ MeshRenderer::MeshRenderer(std::vector<TexturedMesh> meshes, const CameraIntrins
     d.uv = std::move(m.uv);
     d.normals = std::move(m.normals);
     d.specular = m.specular;
+    d.repeat = m.repeat;
     d.shininess = m.shininess;
     d.triangles = std::move(m.triangles);
     impl_->triangles += d.triangles.size();
@@ -241,7 +258,7 @@ void MeshRenderer::render(const Pose& wMc, RenderedFrame& frame) const {
             const cv::Mat& mip = m.mipmaps[static_cast<size_t>(level)];
             // Level-0 continuous coordinates (texel centres at +0.5) to this level's texel indices.
             albedo = sampleBilinear(mip, uv.x() * static_cast<float>(mip.cols) - 0.5f,
-                                    uv.y() * static_cast<float>(mip.rows) - 0.5f);
+                                    uv.y() * static_cast<float>(mip.rows) - 0.5f, m.repeat);
           }
           if (!lighting_.enabled) {
             pixels[u] = albedo;

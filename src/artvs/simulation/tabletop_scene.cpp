@@ -39,7 +39,10 @@ namespace {
 
 constexpr int kInstances = 6;       // 0: the reference, 1-5: the test instances
 constexpr int kGlossyInstance = 5;  // the nearly textureless, glossy bottle
-constexpr double kTableX = 1.2, kTableY = 0.9;
+// The table: 3.6 x 2.7 m, its texture repeated 3 x 3 (1.2 x 0.9 m a tile, 0.6 mm a texel): no view of the
+// benchmark's poses reaches its edge.
+constexpr double kTableX = 3.6, kTableY = 2.7;
+constexpr float kTableRepeat = 3;
 
 // A crop of the label image, resized to `size`, from the instance's own stream.
 cv::Mat labelCrop(const cv::Mat& source, Rng& rng, cv::Size size) {
@@ -273,6 +276,8 @@ TabletopScene makeTabletopScene(uint64_t seed, const TabletopParams& params) {
   s.background = params.background;
   s.table = quadMesh({-kTableX / 2, -kTableY / 2, s.table_z}, {kTableX, 0, 0}, {0, kTableY, 0});
   s.table.texture = tableTexture(params.background, seed);
+  s.table.repeat = true;
+  for (auto& uv : s.table.uv) uv *= kTableRepeat;
   s.table.object_id = 1;
   s.lighting.enabled = true;
   const double tx = rng.uniform(-params.target_spread, params.target_spread);
@@ -298,6 +303,39 @@ TabletopScene moveDistractors(const TabletopScene& scene, uint64_t seed, const T
     kinds.emplace_back(scene.objects[i].category, scene.objects[i].instance);
   Rng rng = Rng::forStream(seed, 0x3073D);
   placeDistractors(s, kinds, rng, params, labelSource(params.label_image));
+  return s;
+}
+
+TabletopScene withTestObject(const TabletopScene& scene, int instance, uint64_t seed, double shift, double yaw_deg,
+                             const TabletopParams& params) {
+  const cv::Mat labels = labelSource(params.label_image);
+  const TabletopObject& reference = scene.objects[static_cast<size_t>(scene.target)];
+  const Eigen::Vector3d at = reference.grasp.wMo.translation();
+  const double yaw0 = std::atan2(reference.grasp.wMo.linear()(1, 0), reference.grasp.wMo.linear()(0, 0));
+  Rng rng = Rng::forStream(seed, 0x7E57);
+  TabletopScene s = scene;
+  auto fits = [&](const TabletopObject& o) {
+    for (size_t i = 0; i < s.objects.size(); ++i)
+      if (static_cast<int>(i) != s.target &&
+          (o.grasp.wMo.translation() - s.objects[i].grasp.wMo.translation()).head<2>().norm() <
+              footprint(o) + footprint(s.objects[i]) + params.min_gap)
+        return false;
+    return true;
+  };
+  TabletopObject test = makeTabletopObject(reference.category, instance, reference.grasp.wMo, labels);
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const double r = shift * std::sqrt(rng.uniform01()), a = rng.uniform(0, 2 * M_PI);
+    const double yaw = yaw0 + rng.uniform(-yaw_deg, yaw_deg) * M_PI / 180;
+    TabletopObject o =
+        makeTabletopObject(reference.category, instance,
+                           placedAt(at.x() + r * std::cos(a), at.y() + r * std::sin(a), yaw, at.z()), labels);
+    if (fits(o)) {
+      test = std::move(o);
+      break;
+    }
+  }
+  test.mesh.object_id = reference.mesh.object_id;
+  s.objects[static_cast<size_t>(s.target)] = std::move(test);
   return s;
 }
 

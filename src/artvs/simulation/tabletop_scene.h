@@ -68,6 +68,11 @@ cv::Mat tableTexture(TableBackground background, uint64_t seed, cv::Size size = 
 TabletopScene makeTabletopScene(uint64_t seed, const TabletopParams& params = {});
 // The same scene with every distractor placed anew (the target and table unchanged), for moved-clutter trials.
 TabletopScene moveDistractors(const TabletopScene& scene, uint64_t seed, const TabletopParams& params = {});
+// The scene of a grasp trial: the target replaced by `instance` of its category (the reference itself for
+// instance-level trials), its place moved by up to `shift` metres and its yaw by up to `yaw_deg`, without touching a
+// distractor (up to 100 draws, else it stays where the reference was).
+TabletopScene withTestObject(const TabletopScene& scene, int instance, uint64_t seed, double shift, double yaw_deg,
+                             const TabletopParams& params = {});
 // The light of a trial: the scene's with its intensity scaled by 0.85-1.15 and its direction turned by up to 15
 // degrees, from the seed (mild lighting variation between the desired view and the trial).
 MeshLighting varyLighting(const MeshLighting& lighting, uint64_t seed);

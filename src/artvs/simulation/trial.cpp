@@ -68,6 +68,7 @@ namespace {
 // The result of a trial that ended after its loop: early stops are judged like every other ending (the reference
 // marks them converged without checking).
 void judgeEnd(TrialResult& res, const Pose& wMc, const Pose& desired_wMc, bool diverged) {
+  res.final_wMc = wMc;
   if (res.iterations == 0) {
     res.et_cm = translationErrorCm(wMc, desired_wMc);
     res.er_deg = rotationErrorDeg(wMc, desired_wMc);

@@ -13,6 +13,7 @@
 #include "artvs/servoing/match_tracking.h"
 #include "artvs/servoing/servo_method.h"
 #include "artvs/simulation/clock.h"
+#include "artvs/simulation/grasp_geometry.h"
 #include "artvs/simulation/renderer.h"
 
 namespace artvs {
@@ -78,10 +79,15 @@ struct TrialResult {
   bool converged = false;
   std::string stop_reason;  // converged_pose, converged_pixels, velocity_settled, max_iterations, diverged, no_matches
   int iterations = 0;
-  double et0_cm = 0, er0_deg = 0;  // of the sampled pose, before rotation alignment
-  double et_cm = 0, er_deg = 0;    // final
-  double rotation_deg = 0;         // chosen alignment angle a (the camera rolled by -a)
-  int ideal_rotation_deg = -1;     // the right quarter turn a (idealRotationDeg); -1 when the method does not align
+  double et0_cm = 0, er0_deg = 0;     // of the sampled pose, before rotation alignment
+  double et_cm = 0, er_deg = 0;       // final
+  Pose final_wMc = Pose::Identity();  // the camera where the trial ended (the grasp descends from it)
+  // Tabletop scenes (issue 42): the grasp after the run, judged by geometry; reason servo_<stop_reason> when the servo
+  // did not settle by its own stop rules (no grasp is tried), and the descent it made.
+  std::optional<GraspJudgement> grasp;
+  double grasp_descent_m = 0, grasp_median_depth_m = -1;
+  double rotation_deg = 0;      // chosen alignment angle a (the camera rolled by -a)
+  int ideal_rotation_deg = -1;  // the right quarter turn a (idealRotationDeg); -1 when the method does not align
   std::optional<RotationAlignment> alignment;  // the method's candidates, scores and spacing, when it aligned
   double residual_roll_deg = 0;  // after the roll by -a (residualRollDeg); meaningful when `alignment` is set
   int switch_iteration = -1;     // first tiled iteration, -1 if never
