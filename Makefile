@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= reports/demo
 
-.PHONY: deps configure build demo test bench asan fuzz lint clean
+.PHONY: deps configure build demo test bench asan tsan fuzz lint clean
 
 deps:
 	@./scripts/install-deps.sh
@@ -42,6 +42,15 @@ asan: deps
 	@cmake --build build-asan -j $(JOBS)
 	@cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS) -E "Slow\.|^Install\.|^Campaign\.|^Docs\.|^Ros\.|^Ros2(Node|Args|MoveitServo|FastDds|Security)\."
 
+# Data races in the threaded live loop (LiveLoop::MultiRate: the method on a worker thread) and the node logic
+# around it, under ThreadSanitizer. Not in CI (a third full build of the library); run it after changing either.
+tsan: deps
+	@test -f build-tsan/build.ninja || cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_CXX_FLAGS=-fsanitize=thread \
+	  -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread -DARTVS_BUILD_BENCH=OFF
+	@cmake --build build-tsan -j $(JOBS) --target test_live test_node
+	@build-tsan/tests/test_live --gtest_filter='LiveMultiRate*:LiveServo*' && build-tsan/tests/test_node --gtest_filter='ServoCore*'
+
 # Layout (.clang-format) and static analysis (cppcheck) of the library and the CLI; CI runs it first. Findings are
 # fixed, or suppressed inline with the reason beside them.
 lint: deps
@@ -53,4 +62,4 @@ fuzz: deps
 	@./scripts/run-fuzz.sh
 
 clean:
-	rm -rf $(BUILD) build-asan build-fuzz
+	rm -rf $(BUILD) build-asan build-tsan build-fuzz
