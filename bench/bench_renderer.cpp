@@ -165,17 +165,12 @@ const MeshRenderer& tabletopRenderer() {
   return renderer;
 }
 
-void BM_RenderMeshPoster(benchmark::State& state) {
+// scene 0: the poster as two quads; 1: the tabletop. pose -1: the desired pose, else that benchmark pose.
+void BM_RenderMesh(benchmark::State& state) {
   static const std::vector<InitialPose> poses = sampleInitialPoses();
-  renderAt(state, posterMeshRenderer(),
-           state.range(0) < 0 ? desiredCameraPose() : poses[static_cast<size_t>(state.range(0))].wMc);
-}
-
-void BM_RenderMeshTabletop(benchmark::State& state) {
-  static const std::vector<InitialPose> poses = sampleInitialPoses();
-  state.counters["triangles"] = static_cast<double>(tabletopRenderer().triangles());
-  renderAt(state, tabletopRenderer(),
-           state.range(0) < 0 ? desiredCameraPose() : poses[static_cast<size_t>(state.range(0))].wMc);
+  const MeshRenderer& renderer = state.range(0) == 0 ? posterMeshRenderer() : tabletopRenderer();
+  state.counters["triangles"] = static_cast<double>(renderer.triangles());
+  renderAt(state, renderer, state.range(1) < 0 ? desiredCameraPose() : poses[static_cast<size_t>(state.range(1))].wMc);
 }
 
 void BM_PerturbTexture(benchmark::State& state) {
@@ -206,17 +201,12 @@ BENCHMARK(BM_RenderCluttered)
     ->UseRealTime()
     ->MinTime(1.0);
 
-BENCHMARK(BM_RenderMeshPoster)
-    ->ArgName("pose")
-    ->Arg(-1)
-    ->Arg(250)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MinTime(1.0);
-BENCHMARK(BM_RenderMeshTabletop)
-    ->ArgName("pose")
-    ->Arg(-1)
-    ->Arg(250)
+BENCHMARK(BM_RenderMesh)
+    ->ArgNames({"scene", "pose"})
+    ->Args({0, -1})
+    ->Args({0, 250})
+    ->Args({1, -1})
+    ->Args({1, 250})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(1.0);
