@@ -10,6 +10,12 @@ set -euo pipefail
 jobs=${1:?usage: scripts/run-campaign.sh JOBS [WORKERS] [BUILD]}; workers=${2:-2}; build=${3:-build}
 artvs="$build/bin/artvs"
 [ -x "$artvs" ] || { echo "run-campaign: $artvs not built (make build)" >&2; exit 2; }
+# The jobs run a private copy of the binary: a rebuild of the tree during a campaign of hours would otherwise make
+# every job that starts while the linker writes it fail ("Permission denied").
+bin_copy=$(mktemp -d)
+trap 'rm -rf "$bin_copy"' EXIT
+cp "$artvs" "$bin_copy/artvs"
+artvs="$bin_copy/artvs"
 run_job() {
   local artvs=$1; shift
   local out shard
