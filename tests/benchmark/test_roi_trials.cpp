@@ -68,7 +68,7 @@ TEST(RoiTrials, SettingsThatCannotWorkAreErrors) {
   }
   expectError({{"method", "orb"}, {"scene", "cluttered"}, {"roi", "true"}}, "vitvs and artvs");
   expectError({{"method", "artvs"}, {"scene", "cluttered"}, {"perturb", "true"}}, "no --perturb");
-  expectError({{"method", "artvs"}, {"scene", "table"}}, "poster or cluttered");
+  expectError({{"method", "artvs"}, {"scene", "table"}}, "poster, cluttered or tabletop");
   expectError({{"method", "artvs"}, {"scene", "cluttered"}, {"roi", "true"}, {"roi_tracker", "lighttrack"}},
               "csrt, kcf, mil or flow");
   expectError({{"method", "artvs"}, {"scene", "cluttered"}, {"roi", "true"}, {"roi_detector", "sam3"}}, "builtin");
