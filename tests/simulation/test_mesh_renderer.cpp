@@ -94,10 +94,16 @@ TEST(MeshRenderer, PosterAsTwoQuadsMatchesThePlanarRenderer) {
       acc += hist[static_cast<size_t>(p99)];
     EXPECT_LT(sum / n, wMc.isApprox(desiredCameraPose()) ? 0.2 : 1.5) << "mean colour difference on the poster";
     EXPECT_LE(p99, 12) << "99th percentile of the colour difference on the poster";
-    // Depth equal wherever both see a surface; NaN in the same places.
+    // Depth equal wherever both see a surface; NaN in the same places. Rays that graze the poster's edge may meet
+    // the poster in one renderer and the ground 1 cm below in the other (float rounding differs between builds):
+    // the 2-pixel band around the outline is left out.
+    cv::Mat outline;
+    cv::dilate(on_poster, outline, cv::Mat::ones(5, 5, CV_8U));
+    outline &= ~inner;
     int compared = 0;
     for (int r = 0; r < a.depth.rows; ++r)
       for (int c = 0; c < a.depth.cols; ++c) {
+        if (outline.at<uint8_t>(r, c)) continue;
         const float za = a.depth.at<float>(r, c), zb = b.depth.at<float>(r, c);
         if (std::isnan(za) || std::isnan(zb)) {
           ASSERT_EQ(std::isnan(za), std::isnan(zb)) << r << "," << c;
