@@ -251,20 +251,24 @@ cv::Mat labelSource(const std::string& path) {
 void placeDistractors(TabletopScene& s, std::vector<std::pair<ObjectCategory, int>> kinds, Rng& rng,
                       const TabletopParams& params, const cv::Mat& labels) {
   s.objects.resize(1);
-  for (const auto& [category, instance] : kinds)
+  for (const auto& [category, instance] : kinds) {
+    // An instance's size is fixed: its footprint is known before any place is drawn, and the mesh (and its
+    // label texture) is built once, where it fits.
+    const double radius = footprint(makeTabletopObject(category, instance, Pose::Identity(), labels));
     for (int attempt = 0; attempt < 200; ++attempt) {
       const double x = rng.uniform(-params.spread, params.spread), y = rng.uniform(-params.spread, params.spread);
-      TabletopObject o =
-          makeTabletopObject(category, instance, placedAt(x, y, rng.uniform(0, M_PI), s.table_z), labels);
+      const double yaw = rng.uniform(0, M_PI);
       bool free = true;
       for (const auto& other : s.objects)
-        free = free && (o.grasp.wMo.translation() - other.grasp.wMo.translation()).head<2>().norm() >=
-                           footprint(o) + footprint(other) + params.min_gap;
+        free = free && (Eigen::Vector2d(x, y) - other.grasp.wMo.translation().head<2>()).norm() >=
+                           radius + footprint(other) + params.min_gap;
       if (!free) continue;
+      TabletopObject o = makeTabletopObject(category, instance, placedAt(x, y, yaw, s.table_z), labels);
       o.mesh.object_id = static_cast<uint16_t>(s.objects.size() + 2);
       s.objects.push_back(std::move(o));
       break;
     }
+  }
 }
 
 }  // namespace
@@ -314,26 +318,26 @@ TabletopScene withTestObject(const TabletopScene& scene, int instance, uint64_t 
   const double yaw0 = std::atan2(reference.grasp.wMo.linear()(1, 0), reference.grasp.wMo.linear()(0, 0));
   Rng rng = Rng::forStream(seed, 0x7E57);
   TabletopScene s = scene;
-  auto fits = [&](const TabletopObject& o) {
+  const double radius = footprint(makeTabletopObject(reference.category, instance, Pose::Identity(), labels));
+  auto fits = [&](double x, double y) {
     for (size_t i = 0; i < s.objects.size(); ++i)
       if (static_cast<int>(i) != s.target &&
-          (o.grasp.wMo.translation() - s.objects[i].grasp.wMo.translation()).head<2>().norm() <
-              footprint(o) + footprint(s.objects[i]) + params.min_gap)
+          (Eigen::Vector2d(x, y) - s.objects[i].grasp.wMo.translation().head<2>()).norm() <
+              radius + footprint(s.objects[i]) + params.min_gap)
         return false;
     return true;
   };
-  TabletopObject test = makeTabletopObject(reference.category, instance, reference.grasp.wMo, labels);
+  Pose wMo = reference.grasp.wMo;  // where the reference lay, when no moved place fits
   for (int attempt = 0; attempt < 100; ++attempt) {
     const double r = shift * std::sqrt(rng.uniform01()), a = rng.uniform(0, 2 * M_PI);
     const double yaw = yaw0 + rng.uniform(-yaw_deg, yaw_deg) * M_PI / 180;
-    TabletopObject o =
-        makeTabletopObject(reference.category, instance,
-                           placedAt(at.x() + r * std::cos(a), at.y() + r * std::sin(a), yaw, at.z()), labels);
-    if (fits(o)) {
-      test = std::move(o);
+    const double x = at.x() + r * std::cos(a), y = at.y() + r * std::sin(a);
+    if (fits(x, y)) {
+      wMo = placedAt(x, y, yaw, at.z());
       break;
     }
   }
+  TabletopObject test = makeTabletopObject(reference.category, instance, wMo, labels);
   test.mesh.object_id = reference.mesh.object_id;
   s.objects[static_cast<size_t>(s.target)] = std::move(test);
   return s;
