@@ -26,6 +26,10 @@ TEST(CameraClockSettings, CoarseCostIsForTheTwoPhaseMethodOnTheCameraClock) {
   EXPECT_EQ(c.trial.clock.coarse_cost_s, 0.025);
   EXPECT_EQ(c.trial.clock.cost(1.0, true), 0.025);
   EXPECT_EQ(c.trial.clock.cost(1.0, false), 0.72);
+  // A scheduled tiled pass is charged its share of the given full pass; the coarse cost and a measured cost are not.
+  EXPECT_DOUBLE_EQ(c.trial.clock.cost(1.0, false, 0.5), 0.36);
+  EXPECT_EQ(c.trial.clock.cost(1.0, true, 0.5), 0.025);
+  EXPECT_EQ(simRunConfigFrom({{"clock", "camera"}}).trial.clock.cost(1.5, false, 0.5), 1.5);
   EXPECT_EQ(trialToJson(TrialResult{}, c, 0)["coarse_cost"], 0.025);
   EXPECT_LT(simRunConfigFrom({{"method", "artvs"}, {"clock", "camera"}}).trial.clock.coarse_cost_s, 0);
   EXPECT_FALSE(trialToJson(TrialResult{}, simRunConfigFrom({{"method", "artvs"}, {"clock", "camera"}}), 0)

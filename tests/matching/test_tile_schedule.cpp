@@ -2,6 +2,7 @@
 // the scheduler computes the feeders plus a rotating share, and a full pass when the kept set degrades.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 
 #include "artvs/core/error.h"
@@ -115,6 +116,42 @@ TEST(TileSchedule, SchedulesFeedersAndARotatingShareWithFullPassesWhenTheSetDegr
   s.observe(keptFrom({1, 2, 3}, 0.8), 24);  // fewer than K kept
   EXPECT_EQ(count(s.next()), 36);
   EXPECT_THROW(TileScheduler(0, p), Error);
+}
+
+TEST(TileSchedule, ASeedIsTheFirstPassAndTheReferenceUntilTheFirstFullPass) {
+  TileScheduler s(36, TileScheduleParams{});
+  std::vector<bool> seed(36, false);
+  for (int t : {3, 4, 9, 10, 15, 16}) seed[static_cast<size_t>(t)] = true;
+  EXPECT_THROW(s.seed(std::vector<bool>(35, true)), Error);
+  s.seed(seed);
+  EXPECT_EQ(s.next(), seed);  // the seed alone, no share
+  EXPECT_FALSE(s.lastWasFull());
+  std::vector<int> fed;
+  for (int i = 0; i < 24; ++i) fed.push_back(std::vector<int>{3, 4, 9, 10, 15, 16}[static_cast<size_t>(i % 6)]);
+  s.observe(keptFrom(fed, 0.8), 24);
+  std::vector<bool> a = s.next();  // feeders and the share, no full pass
+  EXPECT_FALSE(s.lastWasFull());
+  EXPECT_EQ(count(a), 6 + 6);
+  s.observe(keptFrom(fed, 0.7), 24);  // 0.1 below the seeded pass's mean cosine: a full pass
+  EXPECT_EQ(count(s.next()), 36);
+  s.seed(seed);  // a pass has run: ignored
+  s.observe(keptFrom(fed, 0.8), 24);
+  EXPECT_NE(s.next(), seed);
+
+  TileScheduler none(36, TileScheduleParams{});
+  none.seed(std::vector<bool>(36, false));  // an empty seed: the first pass stays full
+  EXPECT_EQ(count(none.next()), 36);
+}
+
+TEST(TileGrid, TileAtMapsImagePixelsThroughTheCanvas) {
+  const TileGrid grid{6, 6, 256, {1440, 1080}};  // canvas 1536 x 1536
+  EXPECT_EQ(grid.tileAt(0, 0), 0);
+  EXPECT_EQ(grid.tileAt(1439.9, 1079.9), 35);
+  EXPECT_EQ(grid.tileAt(239.0, 0), 0);   // 239 px -> 254.9 on the canvas: tile column 0
+  EXPECT_EQ(grid.tileAt(241.0, 0), 1);   // 257.1 on the canvas
+  EXPECT_EQ(grid.tileAt(0, 181.0), 6);   // 257.4 on the canvas: tile row 1
+  EXPECT_EQ(grid.tileAt(-5, 2000), 30);  // clamped to the grid
+  EXPECT_EQ(grid.tileAt(std::nan(""), 10), -1);
 }
 
 }  // namespace

@@ -533,3 +533,36 @@ TEST(RoiMode, MissingBoxesAndBadMasksAreClearErrors) {
   bad.roi_max_side = 0;
   EXPECT_THROW(ArtVsMethod(backbone, bad), Error);
 }
+
+TEST(ArtVsMethod, ScheduledFirstTiledPassEncodesOnlyTheTilesOfTheSwitchingCoarseMatches) {
+  VitMethodParams p = exactParams();
+  p.matches = 8;  // 2 x 2 tiles, K_t = 4: the fewest tiles for 8 matches are 2, the seed at most 4
+  p.tile_schedule = true;
+  auto backbone = std::make_shared<BlockCodeBackbone>();
+  ArtVsMethod m(backbone, p);
+  m.setDesired(frame(shiftedImage(0, 0)), 3);
+  m.match(frame(shiftedImage(4, 0)));  // e_0 = 64
+  cv::Mat left_only = shiftedImage(0, 0);
+  left_only(cv::Rect(kSide / 2, 0, kSide / 2, kSide)).setTo(cv::Scalar(0, 0, 255));  // the right half shows junk
+  MethodStep s = m.match(frame(left_only));  // e = 0: switches, with matches in the left tiles (0 and 2) only
+  ASSERT_EQ(m.phase(), Phase::Tiled);
+  for (const Correspondence& c : s.matches) ASSERT_LT(c.desired.x(), kSide / 2);
+
+  s = m.match(frame(shiftedImage(0, 0)));
+  EXPECT_EQ(s.phase, Phase::Tiled);
+  EXPECT_EQ(s.tiles_total, 4);
+  EXPECT_EQ(s.tiles, 2);
+  EXPECT_DOUBLE_EQ(s.tileShare(), 0.5);
+  ASSERT_EQ(s.matches.size(), 8u);
+  for (const Correspondence& c : s.matches) EXPECT_TRUE(c.tile == 0 || c.tile == 2) << c.tile;
+
+  // Without the schedule the first tiled pass encodes every tile.
+  p.tile_schedule = false;
+  ArtVsMethod all(std::make_shared<BlockCodeBackbone>(), p);
+  all.setDesired(frame(shiftedImage(0, 0)), 3);
+  all.match(frame(shiftedImage(4, 0)));
+  all.match(frame(left_only));
+  s = all.match(frame(shiftedImage(0, 0)));
+  EXPECT_EQ(s.tiles, 4);
+  EXPECT_DOUBLE_EQ(s.tileShare(), 1.0);
+}

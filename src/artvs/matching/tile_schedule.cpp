@@ -14,7 +14,21 @@ TileScheduler::TileScheduler(int tiles, const TileScheduleParams& params)
   if (params.full_every < 1) throw Error("tile schedule: full_every must be at least 1");
 }
 
+void TileScheduler::seed(const std::vector<bool>& tiles) {
+  if (static_cast<int>(tiles.size()) != tiles_) throw Error("tile schedule: the seed does not have one flag per tile");
+  if (started_ || std::find(tiles.begin(), tiles.end(), true) == tiles.end()) return;
+  feeders_ = tiles;
+  seed_due_ = true;
+}
+
 std::vector<bool> TileScheduler::next() {
+  started_ = true;
+  last_seed_ = seed_due_;
+  if (seed_due_) {
+    seed_due_ = false;
+    last_full_ = false;
+    return feeders_;
+  }
   last_full_ = full_due_ || since_full_ + 1 >= params_.full_every;
   if (last_full_) return std::vector<bool>(static_cast<size_t>(tiles_), true);
   std::vector<bool> active = feeders_;
@@ -36,7 +50,7 @@ void TileScheduler::observe(const Correspondences& kept, int k) {
     cosine += m.score;
   }
   cosine = kept.empty() ? 0 : cosine / static_cast<double>(kept.size());
-  if (last_full_) {
+  if (last_full_ || last_seed_) {
     full_cosine_ = cosine;
     since_full_ = 0;
   } else {

@@ -4,6 +4,8 @@
 // fed the last kept set plus a rotating share of the others (coverage: a tile that would now win gets its turn), and
 // a full pass whenever the kept set degrades: fewer than K kept, their mean cosine fallen by more than cosine_drop
 // below the last full pass's, or full_every passes since the last full one. Off in the paper presets.
+// The first pass may be seeded (seed()): only the tiles that hold the coarse phase's last matches. The first tiled
+// result then comes in a fraction of a full pass's time, which is what the multi-rate loop waits for at the switch.
 #include <vector>
 
 #include "artvs/core/correspondence.h"
@@ -20,6 +22,9 @@ class TileScheduler {
  public:
   TileScheduler(int tiles, const TileScheduleParams& params);
 
+  // Before the first pass: compute only `tiles` in it (no share), as the reference the kept set is held to until the
+  // first full pass. Ignored once a pass has run.
+  void seed(const std::vector<bool>& tiles);
   // The tiles to compute in this pass (all of them when a full pass is due).
   std::vector<bool> next();
   // The pass's kept matches (Correspondence::tile and score set) out of k wanted.
@@ -32,6 +37,8 @@ class TileScheduler {
   std::vector<bool> feeders_;  // the tiles of the last kept set
   bool full_due_ = true;
   bool last_full_ = false;
+  bool seed_due_ = false, last_seed_ = false;
+  bool started_ = false;  // a pass has run
   int since_full_ = 0;
   int cursor_ = 0;  // the round-robin share's next tile
   double full_cosine_ = 0;

@@ -3,6 +3,7 @@
 #include "artvs/core/image_resize.h"
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 
 #include <opencv2/imgproc.hpp>
@@ -22,6 +23,15 @@ void checkTileSize(int tile_size) {
 
 cv::Rect TileGrid::tileRect(int t) const {
   return {(t % cols) * tile_size, (t / cols) * tile_size, tile_size, tile_size};
+}
+
+int TileGrid::tileAt(double u, double v) const {
+  if (!std::isfinite(u) || !std::isfinite(v) || image.width <= 0 || image.height <= 0 || tile_size <= 0) return -1;
+  const auto cell = [this](double x, int extent, int canvas_extent, int cells) {
+    const int c = static_cast<int>(std::floor(x * canvas_extent / extent / tile_size));
+    return std::clamp(c, 0, cells - 1);
+  };
+  return cell(v, image.height, canvas().height, rows) * cols + cell(u, image.width, canvas().width, cols);
 }
 
 PatchGeometry TileGrid::patchGeometry(int t, int patch_size) const {

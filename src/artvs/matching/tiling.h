@@ -23,6 +23,8 @@ struct TileGrid {
   cv::Size canvas() const { return {cols * tile_size, rows * tile_size}; }
   // Tile t (row-major) on the canvas.
   cv::Rect tileRect(int t) const;
+  // The tile that holds pixel (u, v) of the original image (clamped to the grid), or -1 for a non-finite point.
+  int tileAt(double u, double v) const;
   // Patch centres of tile t in original pixels: tile-local centre + (col S, row S), rescaled from canvas to W x H.
   PatchGeometry patchGeometry(int t, int patch_size) const;
 };

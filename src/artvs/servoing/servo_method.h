@@ -43,6 +43,10 @@ struct MethodStep {
   double match_s = 0;            // time in matching and sampling
   bool coarse_fallback = false;  // ART-VS: this coarse step ran at the fallback input (coarse_fallback_size)
   int tiles = 0;                 // ART-VS tiled phase: tiles encoded in this step (all of them unless scheduled)
+  int tiles_total = 0;           // ART-VS tiled phase: tiles in the grid
+
+  // The share of the grid's tiles this step encoded (1 outside a scheduled tiled pass).
+  double tileShare() const { return tiles_total > 0 ? static_cast<double>(tiles) / tiles_total : 1.0; }
 };
 
 const char* phaseName(Phase phase);  // "coarse", "tiled"

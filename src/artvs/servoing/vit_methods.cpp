@@ -191,6 +191,30 @@ void shiftToImage(Correspondences& matches, const RoiTarget& desired, const Curr
   }
 }
 
+// The first scheduled tiled pass (OURS, docs/camera-rate.md "Tile scheduling"): the tiles that hold the desired
+// points of the coarse step that switched, the ones holding most first, as many as twice the fewest tiles whose
+// quotas give k matches (12 for K = 24, K_t = 4). After an 80 % drop the current points lie near their desired ones,
+// so those tiles hold the scene's most matchable texture. Fewer such tiles than the fewest needed: no seed (a full
+// pass), since the pass could not keep k matches.
+std::vector<bool> seedTiles(const Correspondences& coarse, const TileGrid& grid, cv::Point2d offset, int k) {
+  std::vector<int> count(static_cast<size_t>(grid.count()), 0);
+  for (const Correspondence& m : coarse) {
+    const int t = grid.tileAt(m.desired.x() - offset.x, m.desired.y() - offset.y);
+    if (t >= 0) ++count[static_cast<size_t>(t)];
+  }
+  std::vector<int> order;
+  for (int t = 0; t < grid.count(); ++t)
+    if (count[static_cast<size_t>(t)] > 0) order.push_back(t);
+  const int fewest = (k + tileQuota(k, grid.count()) - 1) / tileQuota(k, grid.count());
+  std::vector<bool> seed(static_cast<size_t>(grid.count()), false);
+  if (static_cast<int>(order.size()) < fewest) return seed;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return count[static_cast<size_t>(a)] > count[static_cast<size_t>(b)]; });
+  order.resize(std::min(order.size(), static_cast<size_t>(2 * fewest)));
+  for (int t : order) seed[static_cast<size_t>(t)] = true;
+  return seed;
+}
+
 // The coarse grid's patches on the target (ROI mode with a mask), empty otherwise.
 std::vector<bool> coarseKeep(const RoiTarget& t, const FeatureGrid& grid) {
   if (t.mask.empty()) return {};
@@ -329,6 +353,7 @@ void ArtVsMethod::setDesired(const Frame& desired, uint64_t seed) {
   }
   desired_tile_features_.clear();
   scheduler_.reset();
+  switch_matches_.clear();
   phase_ = params_.phase;
   e0_.reset();
   fallback_input_ = {params_.coarse_fallback_size, params_.coarse_fallback_size};
@@ -389,6 +414,7 @@ MethodStep ArtVsMethod::matchCoarse(const Frame& current) {
     e0_ = e;
   } else if (e < params_.tau * *e0_) {
     phase_ = Phase::Tiled;  // permanent; this step's matches are still the coarse ones
+    if (params_.tile_schedule) switch_matches_ = step.matches;
   }
   return step;
 }
@@ -408,7 +434,10 @@ MethodStep ArtVsMethod::matchTiled(const Frame& current) {
   std::vector<FeatureGrid> tiles;
   if (params_.tile_schedule) {
     // Only the scheduled tiles go through the backbone; the others stay empty grids that matching skips.
-    if (!scheduler_) scheduler_.emplace(current_tiles.count(), TileScheduleParams{});
+    if (!scheduler_) {
+      scheduler_.emplace(current_tiles.count(), TileScheduleParams{});
+      scheduler_->seed(seedTiles(switch_matches_, desired_tiles_, target_.offset, params_.matches));
+    }
     tile_options_.active = scheduler_->next();
     std::vector<cv::Mat> wanted;
     for (size_t t = 0; t < cut.size(); ++t)
@@ -423,6 +452,7 @@ MethodStep ArtVsMethod::matchTiled(const Frame& current) {
     tiles = tiled_backbone_->extract(cut, {current_tiles.tile_size, current_tiles.tile_size});
     step.tiles = static_cast<int>(cut.size());
   }
+  step.tiles_total = static_cast<int>(cut.size());
   step.detect_s = clock.seconds();
   clock.restart();
   TiledMatching m = matchTiles(desired_tile_features_, tiles, desired_tiles_, current_tiles,

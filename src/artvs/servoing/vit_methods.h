@@ -161,6 +161,7 @@ class ArtVsMethod : public ServoMethod {
   TileGrid desired_tiles_;
   std::vector<FeatureGrid> desired_tile_features_;  // cached at the first tiled iteration
   std::optional<TileScheduler> scheduler_;          // tile_schedule: made at the first tiled iteration
+  Correspondences switch_matches_;                  // the coarse step that switched (tile_schedule: the seed)
   Phase phase_ = Phase::Coarse;
   std::optional<double> e0_;
   // The coarse fallback (coarse_fallback_size): its input and desired grid (encoded when it starts), whether it has

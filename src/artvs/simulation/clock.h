@@ -29,10 +29,12 @@ struct SimClock {
   static double parseCost(const std::string& text);
   // Seconds of simulated motion for an iteration that took compute_s to compute (not the camera clock).
   double step(double compute_s) const { return mode == Mode::Wall ? compute_s : 1.0 / fps; }
-  // Camera: the delay of a result that took compute_s to compute, in the coarse phase or not.
-  double cost(double compute_s, bool coarse) const {
-    const double given = coarse && coarse_cost_s >= 0 ? coarse_cost_s : cost_s;
-    return given >= 0 ? given : compute_s;
+  // Camera: the delay of a result that took compute_s to compute, in the coarse phase or not. A given tiled cost is
+  // for the pass over every tile; a scheduled pass that encodes a share of them is charged that share of it (the
+  // backbone is 98 % of a tiled DINOv3-S pass, 705.8 of 719.6 ms, and matching skips the tiles not encoded too).
+  double cost(double compute_s, bool coarse, double tile_share = 1.0) const {
+    if (coarse && coarse_cost_s >= 0) return coarse_cost_s;
+    return cost_s >= 0 ? cost_s * (coarse ? 1.0 : tile_share) : compute_s;
   }
 };
 

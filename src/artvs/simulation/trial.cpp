@@ -115,7 +115,7 @@ void runMultiRate(TrialResult& res, ServoMethod& method, const Frame& desired, c
     res.compute_s += method_s;
     res.detect_s += in_flight.detect_s;
     res.match_s += method_s - in_flight.detect_s;
-    schedule.setCost(config.clock.cost(method_s, in_flight.phase == Phase::Coarse));
+    schedule.setCost(config.clock.cost(method_s, in_flight.phase == Phase::Coarse, in_flight.tileShare()));
     if (in_flight.phase == Phase::Tiled && res.switch_iteration < 0) res.switch_iteration = res.iterations;
     if (in_flight.phase == Phase::Tiled) ++res.tiled_steps, res.tiles_computed += in_flight.tiles;
     if (in_flight.coarse_fallback && res.fallback_iteration < 0) res.fallback_iteration = res.iterations;
@@ -298,7 +298,7 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
     }
     double arrival = 0;
     if (timeline) {
-      const double cost = config.clock.cost(compute_s, step.phase == Phase::Coarse);
+      const double cost = config.clock.cost(compute_s, step.phase == Phase::Coarse, step.tileShare());
       arrival = slot.start + cost;
       timeline->deliver(out.command, cost);
       res.latency_s += arrival - slot.frame_time;
