@@ -280,6 +280,53 @@ TEST(MultiRateClock, TrialRunsTheLawOnEveryFrameAndConvergesAtTheRobotsGain) {
   EXPECT_EQ(again.er_deg, mr.er_deg);
 }
 
+// The oracle's steps reported as a scheduled tiled pass that encoded `tiles` of 36.
+class ScheduledTiles : public ServoMethod {
+ public:
+  ScheduledTiles(ServoMethod& inner, int tiles) : inner_(inner), tiles_(tiles) {}
+  std::string name() const override { return "scheduled-tiles"; }
+  void setDesired(const Frame& desired, uint64_t seed) override { inner_.setDesired(desired, seed); }
+  MethodStep match(const Frame& current) override {
+    MethodStep s = inner_.match(current);
+    s.phase = Phase::Tiled;
+    s.tiles = tiles_;
+    s.tiles_total = 36;
+    return s;
+  }
+
+ private:
+  ServoMethod& inner_;
+  int tiles_;
+};
+
+// A given tiled cost is the full pass's: a pass that encoded 9 of 36 tiles is charged a quarter of it (0.18 s), so
+// the multi-rate loop takes its first refresh on frame 3 (0.2 s), not 11; the trace says how many tiles it encoded.
+TEST(MultiRateClock, AScheduledPassIsChargedItsShareOfTheGivenTiledCost) {
+  const auto& w = world();
+  TrialConfig cfg;
+  cfg.max_iterations = 40;
+  cfg.record_trace = true;
+  cfg.rotation_alignment = false;
+  cfg.loop = TrialConfig::Loop::MultiRate;
+  cfg.clock = SimClock::parse("camera:15");
+  cfg.clock.cost_s = 0.72;
+  Pose start = desiredCameraPose();
+  start.translation() += Eigen::Vector3d(0.03, -0.02, 0.05);
+  for (const int tiles : {36, 9}) {
+    OracleMethod oracle(w.scene, w.camera);
+    ScheduledTiles method(oracle, tiles);
+    const TrialResult r = runTrial(method, w.desired(), w.desired_wMc, w.renderer, start, 3, cfg);
+    ASSERT_FALSE(r.trace.empty());
+    int first = -1;
+    for (const IterationTrace& t : r.trace) {
+      EXPECT_EQ(t.tiles, tiles);
+      if (first < 0 && t.source_frame >= 0) first = t.frame;
+    }
+    EXPECT_EQ(first, tiles == 36 ? 11 : 3) << tiles << " tiles";
+    EXPECT_EQ(r.tiles_computed, tiles * r.tiled_steps);
+  }
+}
+
 TEST(MultiRateClock, NeedsTheCameraClock) {
   const auto& w = world();
   TrialConfig cfg;

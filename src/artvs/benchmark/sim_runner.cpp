@@ -220,13 +220,14 @@ void writeTrace(const std::string& dir, const TrialResult& r) {
   // The camera clock adds when each command was computed and when it acted (the other clocks' traces as before).
   const bool camera = !r.trace.empty() && r.trace.front().frame >= 0;
   out << "iteration,et_cm,er_deg,vx,vy,vz,wx,wy,wz,matches,candidates,phase,mean_px,compute_s,correct"
-      << (camera ? ",frame,frame_t,arrival_t,source_frame\n" : "\n");
+      << (camera ? ",frame,frame_t,arrival_t,source_frame,tiles\n" : "\n");
   for (const auto& t : r.trace) {
     out << t.iteration << ',' << t.et_cm << ',' << t.er_deg;
     for (int i = 0; i < 6; ++i) out << ',' << t.command[i];
     out << ',' << t.matches << ',' << t.candidates << ',' << t.phase << ',' << t.mean_px << ',' << t.compute_s << ','
         << t.correct;
-    if (camera) out << ',' << t.frame << ',' << t.frame_t << ',' << t.arrival_t << ',' << t.source_frame;
+    if (camera)
+      out << ',' << t.frame << ',' << t.frame_t << ',' << t.arrival_t << ',' << t.source_frame << ',' << t.tiles;
     out << '\n';
   }
 }

@@ -178,7 +178,7 @@ void runMultiRate(TrialResult& res, ServoMethod& method, const Frame& desired, c
                            in_flight.candidates, static_cast<int>(in_flight.phase), mean_px, control_s,
                            countCorrectMatches(features, tracker.matches(), *frame.ground_truth_wMc, desired_wMc,
                                                current_renderer.camera()),
-                           j, t, t, static_cast<int>(tracker.sourceFrame())});
+                           j, t, t, static_cast<int>(tracker.sourceFrame()), in_flight.tiles});
       if (observe) observe({desired.image, frame.image, tracker.matches(), res.trace.back()});
       if (!config.record_trace) res.trace.pop_back();  // the row was for the observer only
     }
@@ -318,7 +318,7 @@ TrialResult runTrial(ServoMethod& method, const Frame& desired, const Pose& desi
           {it, res.et_cm, res.er_deg, out.command, static_cast<int>(step.matches.size()), step.candidates,
            static_cast<int>(step.phase), mean_px, compute_s,
            countCorrectMatches(features, step.matches, *frame.ground_truth_wMc, desired_wMc, current_renderer.camera()),
-           timeline ? slot.frame : -1, timeline ? slot.frame_time : 0.0, arrival, -1});
+           timeline ? slot.frame : -1, timeline ? slot.frame_time : 0.0, arrival, -1, step.tiles});
       if (observe) observe({desired.image, frame.image, step.matches, res.trace.back()});
       if (!config.record_trace) res.trace.pop_back();  // the row was for the observer only
     }

@@ -59,6 +59,9 @@ struct IterationTrace {
   double frame_t = 0, arrival_t = 0;
   // Multi-rate loop: the frame of the refresh behind this command (-1: none yet).
   int source_frame = -1;
+  // Camera clock, ART-VS tiled phase: tiles the latest computation encoded (scheduled: fewer than the grid's; 0 in
+  // the coarse phase).
+  int tiles = 0;
 };
 
 // What one iteration saw, for an observer that draws it (the video of a run, benchmark/run_video.h): the goal image,
