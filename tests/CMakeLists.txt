@@ -91,6 +91,10 @@ if(ARTVS_DEBIAN_PYTHON)
                    $<TARGET_FILE:artvs_cli> ${PROJECT_SOURCE_DIR}/scripts/summarise-results.sh)
   set_tests_properties(SummariseResults.SummaryFollowsTheResultFilesAndSurvivesABadOne PROPERTIES TIMEOUT 300
                        SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+  add_test(NAME CameraRatePaired.PairsTimeToGoalOverTheTrialsBothConverged
+           COMMAND ${ARTVS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_camera_rate_paired.py
+                   ${PROJECT_SOURCE_DIR}/scripts/camera-rate-paired.py)
+  set_tests_properties(CameraRatePaired.PairsTimeToGoalOverTheTrialsBothConverged PROPERTIES TIMEOUT 120)
   # Campaigns (scripts/campaign.py): on this machine and bad input always; as a Slurm job array on a private
   # single-node Slurm that the test starts and stops, skipped (visibly) where Slurm cannot start unless CI=true.
   set(ARTVS_CAMPAIGN_TEST ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_campaign.py $<TARGET_FILE:artvs_cli>

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "artvs/benchmark/sim_runner.h"
 #include "artvs/benchmark/sim_settings.h"
 #include "artvs/core/error.h"
 #include "artvs/servoing/method_factory.h"
@@ -291,6 +292,16 @@ TEST(SimSettings, MultiRateLoopAndSmoothingKeys) {
   EXPECT_EQ(c.trial.loop, TrialConfig::Loop::MultiRate);
   EXPECT_EQ(c.trial.ibvs.ema_alpha, 0.4);
   EXPECT_TRUE(c.method.vit.tile_schedule);
+  EXPECT_DOUBLE_EQ(c.method.vit.tile_schedule_params.share, 1.0 / 6);  // the defaults
+  EXPECT_EQ(c.method.vit.tile_schedule_params.full_every, 10);
+  const SimRunConfig lean = simRunConfigFrom(
+      {{"method", "artvs"}, {"tile_schedule", "true"}, {"tile_share", "0.08"}, {"tile_full_every", "20"}});
+  EXPECT_EQ(lean.method.vit.tile_schedule_params.share, 0.08);
+  EXPECT_EQ(lean.method.vit.tile_schedule_params.full_every, 20);
+  EXPECT_EQ(trialToJson(TrialResult{}, lean, 0)["tile_share"], 0.08);
+  EXPECT_EQ(trialToJson(TrialResult{}, lean, 0)["tile_full_every"], 20);
+  EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"tile_share", "1.5"}}), Error);
+  EXPECT_THROW(simRunConfigFrom({{"method", "artvs"}, {"tile_full_every", "0"}}), Error);
   EXPECT_EQ(c.trial.tracking.min_points, 8);
   EXPECT_EQ(c.trial.tracking.lk.max_fb_error_px, 0.5);
   EXPECT_EQ(simRunConfigFrom({{"clock", "camera"}, {"loop", "sync"}}).trial.loop, TrialConfig::Loop::Synchronous);

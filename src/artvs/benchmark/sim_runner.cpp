@@ -185,6 +185,8 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
     j["tau"] = c.method.vit.tau;
     if (c.method.vit.tile_schedule) {  // absent: every tile every pass (every older record)
       j["tile_schedule"] = true;
+      j["tile_share"] = c.method.vit.tile_schedule_params.share;  // absent: 1/6 and 10 (the first records)
+      j["tile_full_every"] = c.method.vit.tile_schedule_params.full_every;
       j["tiled_steps"] = r.tiled_steps;
       j["mean_tiles"] = r.tiled_steps > 0 ? static_cast<double>(r.tiles_computed) / r.tiled_steps : 0.0;
     }

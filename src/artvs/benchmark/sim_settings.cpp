@@ -82,6 +82,8 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"tile_schedule",
        "ART-VS tiled phase: compute only the tiles that fed the last kept matches plus a rotating share, a full pass "
        "when the kept set degrades (true/false; false: every tile, the paper)"},
+      {"tile_share", "ART-VS tile schedule: the rotating share of the tiles added to a scheduled pass (default 1/6)"},
+      {"tile_full_every", "ART-VS tile schedule: a full pass at least every this many passes (default 10)"},
       {"grid", "ART-VS tile grid n (0: from the image size)"},
       {"size", "single-pass input WxH or S of ViT-VS and of the ART-VS coarse phase (default: backbone native)"},
       {"binning", "3x3 descriptor binning (true/false)"},
@@ -244,6 +246,8 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "ratio") c.method.classical.ratio = toDouble(key, v);
     else if (key == "tau") c.method.vit.tau = toDouble(key, v);
     else if (key == "tile_schedule") c.method.vit.tile_schedule = toBool(key, v);
+    else if (key == "tile_share") c.method.vit.tile_schedule_params.share = toDouble(key, v);
+    else if (key == "tile_full_every") c.method.vit.tile_schedule_params.full_every = static_cast<int>(toInt(key, v));
     else if (key == "grid") c.method.vit.grid = static_cast<int>(toInt(key, v));
     else if (key == "align_matches") c.method.vit.align_matches = static_cast<int>(toInt(key, v));
     else if (key == "min_matches") c.method.vit.min_matches = static_cast<int>(toInt(key, v));

@@ -20,6 +20,9 @@ void validate(const VitMethodParams& p) {
   if (p.align_matches <= 0) throw Error("ViT method: align_matches must be positive");
   if (!(p.tau > 0 && p.tau < 1)) throw Error("ViT method: tau must lie in (0, 1)");
   if (p.grid < 0) throw Error("ViT method: grid must be 0 (paper eq. 5) or positive");
+  if (!(p.tile_schedule_params.share >= 0 && p.tile_schedule_params.share <= 1))
+    throw Error("ViT method: tile_share must lie in [0, 1]");
+  if (p.tile_schedule_params.full_every < 1) throw Error("ViT method: tile_full_every must be at least 1");
   if (!(p.filter_tolerance > 0)) throw Error("ViT method: filter_tolerance must be positive");
   if (p.align_size < 0) throw Error("ViT method: align_size must be 0 (the single-pass input) or positive");
   if (p.min_matches < 1) throw Error("ViT method: min_matches must be at least 1");
@@ -435,7 +438,7 @@ MethodStep ArtVsMethod::matchTiled(const Frame& current) {
   if (params_.tile_schedule) {
     // Only the scheduled tiles go through the backbone; the others stay empty grids that matching skips.
     if (!scheduler_) {
-      scheduler_.emplace(current_tiles.count(), TileScheduleParams{});
+      scheduler_.emplace(current_tiles.count(), params_.tile_schedule_params);
       scheduler_->seed(seedTiles(switch_matches_, desired_tiles_, target_.offset, params_.matches));
     }
     tile_options_.active = scheduler_->next();

@@ -64,6 +64,7 @@ struct VitMethodParams {
   // ART-VS tiled phase, OURS (tile_schedule.h): compute only the tiles that fed the last kept set plus a rotating
   // share, with a full pass when the kept set degrades; off: every tile every pass (the paper).
   bool tile_schedule = false;
+  TileScheduleParams tile_schedule_params;  // its share and full-pass period (settings tile_share, tile_full_every)
 };
 
 // The checks every ViT method applies (the ones that need no backbone); an Error naming the key.
