@@ -19,6 +19,17 @@ namespace {
 using World = artvs::testing::PosterWorld;
 const World& world() { return artvs::testing::posterWorld(); }
 
+// A traced trial on the camera clock at 15 Hz with a given cost of 0.72 s, without rotation alignment.
+TrialConfig cameraTrial(int max_iterations) {
+  TrialConfig cfg;
+  cfg.max_iterations = max_iterations;
+  cfg.record_trace = true;
+  cfg.rotation_alignment = false;
+  cfg.clock = SimClock::parse("camera:15");
+  cfg.clock.cost_s = 0.72;
+  return cfg;
+}
+
 // The oracle, remembering the camera pose of every frame it was shown.
 class RecordingOracle final : public ServoMethod {
  public:
@@ -133,12 +144,7 @@ TEST(CameraClock, CommandActsFromItsArrivalOn) {
 // command arrives at 0.72 s), frame 21 with the camera moved by the first command since its arrival; deterministic.
 TEST(CameraClock, TrialFramesAreTheNewestAndCommandsActLate) {
   const auto& w = world();
-  TrialConfig cfg;
-  cfg.max_iterations = 8;
-  cfg.record_trace = true;
-  cfg.rotation_alignment = false;
-  cfg.clock = SimClock::parse("camera:15");
-  cfg.clock.cost_s = 0.72;
+  const TrialConfig cfg = cameraTrial(8);
   RecordingOracle m(w);
   const Pose start = nearGoal();
   const TrialResult r = runTrial(m, w.desired(), w.desired_wMc, w.renderer, start, 1, cfg);
@@ -236,14 +242,9 @@ TEST(MultiRateClock, MethodOfKnownCostComputesOnTheNewestFrame) {
 // cost and gain does not; deterministic.
 TEST(MultiRateClock, TrialRunsTheLawOnEveryFrameAndConvergesAtTheRobotsGain) {
   const auto& w = world();
-  TrialConfig cfg;
-  cfg.max_iterations = 600;
-  cfg.record_trace = true;
-  cfg.rotation_alignment = false;
+  TrialConfig cfg = cameraTrial(600);
   cfg.ibvs.gain = 2.0;
   cfg.ibvs.ema_alpha = 0.4;
-  cfg.clock = SimClock::parse("camera:15");
-  cfg.clock.cost_s = 0.72;
   TrialConfig multi = cfg;
   multi.loop = TrialConfig::Loop::MultiRate;
   Pose start = rollAboutOpticalAxis(desiredCameraPose(), 0.2);
@@ -303,13 +304,8 @@ class ScheduledTiles : public ServoMethod {
 // the multi-rate loop takes its first refresh on frame 3 (0.2 s), not 11; the trace says how many tiles it encoded.
 TEST(MultiRateClock, AScheduledPassIsChargedItsShareOfTheGivenTiledCost) {
   const auto& w = world();
-  TrialConfig cfg;
-  cfg.max_iterations = 40;
-  cfg.record_trace = true;
-  cfg.rotation_alignment = false;
+  TrialConfig cfg = cameraTrial(40);
   cfg.loop = TrialConfig::Loop::MultiRate;
-  cfg.clock = SimClock::parse("camera:15");
-  cfg.clock.cost_s = 0.72;
   Pose start = desiredCameraPose();
   start.translation() += Eigen::Vector3d(0.03, -0.02, 0.05);
   for (const int tiles : {36, 9}) {
