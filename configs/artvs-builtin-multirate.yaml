@@ -3,7 +3,8 @@
 # iteration's costs in bf16 measured on our 2-core machine (0.72 s tiled, 0.025 s coarse: bench_servo_cost
 # --precision bf16; the built-in backbone gives the real features, the costs are the checkpoint's), its matches
 # carried to every frame by pyramidal Lucas-Kanade tracking, the law on every frame at the reference robot's gains
-# (ur_realsense.launch). On a robot the cost is the method's own: drop method_cost and coarse_cost (measured).
+# (ur_realsense.launch), and tile scheduling (its first tiled pass seeded by the coarse phase: the law waits for
+# that pass at the switch). On a robot the cost is the method's own: drop method_cost and coarse_cost (measured).
 label: artvs-builtin-multirate
 method: artvs
 backbone: builtin
@@ -13,3 +14,4 @@ coarse_cost: 0.025
 loop: multirate
 gain: 2.0
 ema_alpha: 0.4
+tile_schedule: true
