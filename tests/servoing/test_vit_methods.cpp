@@ -566,3 +566,37 @@ TEST(ArtVsMethod, ScheduledFirstTiledPassEncodesOnlyTheTilesOfTheSwitchingCoarse
   EXPECT_EQ(s.tiles, 4);
   EXPECT_DOUBLE_EQ(s.tileShare(), 1.0);
 }
+
+// Issue 44: the tiled phase's candidates filtered by one homography. The current view shows the desired image except
+// for its rightmost 8 block columns: the last 4 show the 4 before them, which show junk (a region that moved on its
+// own: its best buddies are exact but agree with no single motion of the rest). Unfiltered, the kept set holds some
+// of them; filtered, only pairs of the common (identity) motion.
+TEST(ArtVsMethod, TiledFilterKeepsTheMatchesOfOneHomography) {
+  cv::Mat current = shiftedImage(0, 0);
+  for (int bx = kBlocks - 8; bx < kBlocks; ++bx)
+    for (int by = 0; by < kBlocks; ++by)
+      current(cv::Rect(bx * kBlockPx, by * kBlockPx, kBlockPx, kBlockPx))
+          .setTo(bx < kBlocks - 4 ? cv::Scalar(0, 0, 255) : cv::Scalar(8 * (bx - 4), 8 * by, 0));
+  const auto run = [&](MatchFilter filter) {
+    VitMethodParams p = exactParams();
+    p.phase = Phase::Tiled;
+    p.tiled_filter = filter;
+    ArtVsMethod m(std::make_shared<BlockCodeBackbone>(), p);
+    m.setDesired(frame(shiftedImage(0, 0)), 7);
+    return m.match(frame(current));
+  };
+  const auto moved = [](const MethodStep& s) {
+    int n = 0;
+    for (const Correspondence& c : s.matches) n += (c.desired - c.current).norm() > 1e-9;
+    return n;
+  };
+  const MethodStep plain = run(MatchFilter::None), filtered = run(MatchFilter::Homography);
+  ASSERT_EQ(plain.matches.size(), 24u);
+  EXPECT_GT(moved(plain), 0);  // the region's pairs make it into the K
+  ASSERT_GE(filtered.matches.size(), 8u);
+  EXPECT_LE(filtered.matches.size(), 24u);
+  EXPECT_EQ(moved(filtered), 0);
+  VitMethodParams bad = exactParams();
+  bad.tiled_filter_tolerance = 0;
+  EXPECT_THROW(ArtVsMethod(std::make_shared<BlockCodeBackbone>(), bad), Error);
+}

@@ -197,6 +197,10 @@ nlohmann::json trialToJson(const TrialResult& r, const SimRunConfig& c, double p
     if (rescored) j["align_rescore"] = c.method.vit.align_rescore;  // absent: off
     if (c.method.vit.align_rectify) j["align_rectify"] = true;      // absent: off
     j["match_filter"] = matchFilterName(c.method.vit.match_filter);
+    if (c.method.vit.tiled_filter != MatchFilter::None) {  // absent: none (every older record)
+      j["tiled_filter"] = matchFilterName(c.method.vit.tiled_filter);
+      j["tiled_filter_tolerance"] = c.method.vit.tiled_filter_tolerance;
+    }
     j["refine_matches"] = c.method.vit.refine_matches;
     j["grid"] = c.method.vit.grid;
     j["roi"] = c.method.vit.roi;

@@ -80,8 +80,9 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
       {"coarse_fallback_after", "ART-VS: coarse iterations at the native input before the fallback starts"},
       {"tau", "ART-VS phase switch threshold"},
       {"tile_schedule",
-       "ART-VS tiled phase: compute only the tiles that fed the last kept matches plus a rotating share, a full pass "
-       "when the kept set degrades (true/false; false: every tile, the paper)"},
+       "ART-VS tiled phase: compute only the tiles that fed the last kept matches plus a rotating share (the first "
+       "pass: the tiles of the switching coarse matches), a full pass when the kept set degrades (true/false; false: "
+       "every tile, the paper)"},
       {"tile_share", "ART-VS tile schedule: the rotating share of the tiles added to a scheduled pass (default 1/6)"},
       {"tile_full_every", "ART-VS tile schedule: a full pass at least every this many passes (default 10)"},
       {"grid", "ART-VS tile grid n (0: from the image size)"},
@@ -103,6 +104,9 @@ const std::vector<std::pair<std::string, std::string>>& simSettingKeys() {
        "and intrinsics; ROI mode scores the crops as they are)"},
       {"match_filter", "ViT methods: filter the single pass's best buddies: none | homography (RANSAC)"},
       {"filter_tolerance", "match_filter's RANSAC tolerance in single-pass patches"},
+      {"tiled_filter",
+       "ART-VS tiled phase: filter the pooled tile candidates before the K best are kept: none | homography (RANSAC)"},
+      {"tiled_filter_tolerance", "tiled_filter's RANSAC tolerance in tile patches"},
       {"refine_matches",
        "ART-VS tiled phase: refine each match to subpixel by normalised cross-correlation (true/false; default true "
        "for the built-in backbones, false for checkpoints)"},
@@ -276,7 +280,12 @@ SimRunConfig simRunConfigFrom(const SimSettings& settings) {
     else if (key == "align_rescore") c.method.vit.align_rescore = static_cast<int>(toInt(key, v));
     else if (key == "align_rectify") c.method.vit.align_rectify = toBool(key, v);
     else if (key == "filter_tolerance") c.method.vit.filter_tolerance = toDouble(key, v);
-    else if (key == "refine_matches") c.method.vit.refine_matches = toBool(key, v);
+    else if (key == "tiled_filter_tolerance") c.method.vit.tiled_filter_tolerance = toDouble(key, v);
+    else if (key == "tiled_filter") {
+      if (v == "none") c.method.vit.tiled_filter = MatchFilter::None;
+      else if (v == "homography") c.method.vit.tiled_filter = MatchFilter::Homography;
+      else throw Error("setting 'tiled_filter': expected none or homography, got '" + v + "'");
+    } else if (key == "refine_matches") c.method.vit.refine_matches = toBool(key, v);
     else if (key == "match_filter") {
       if (v == "none") c.method.vit.match_filter = MatchFilter::None;
       else if (v == "homography") c.method.vit.match_filter = MatchFilter::Homography;

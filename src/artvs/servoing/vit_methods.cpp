@@ -24,6 +24,7 @@ void validate(const VitMethodParams& p) {
     throw Error("ViT method: tile_share must lie in [0, 1]");
   if (p.tile_schedule_params.full_every < 1) throw Error("ViT method: tile_full_every must be at least 1");
   if (!(p.filter_tolerance > 0)) throw Error("ViT method: filter_tolerance must be positive");
+  if (!(p.tiled_filter_tolerance > 0)) throw Error("ViT method: tiled_filter_tolerance must be positive");
   if (p.align_size < 0) throw Error("ViT method: align_size must be 0 (the single-pass input) or positive");
   if (p.min_matches < 1) throw Error("ViT method: min_matches must be at least 1");
   if (!(p.roi_padding >= 0 && p.roi_padding <= 1)) throw Error("ViT method: roi_padding must lie in [0, 1]");
@@ -458,8 +459,22 @@ MethodStep ArtVsMethod::matchTiled(const Frame& current) {
   step.tiles_total = static_cast<int>(cut.size());
   step.detect_s = clock.seconds();
   clock.restart();
-  TiledMatching m = matchTiles(desired_tile_features_, tiles, desired_tiles_, current_tiles,
-                               tiled_backbone_->patchSize(), params_.matches, params_.binning, rng_, tile_options_);
+  // With the filter the whole pool is drawn (every tile's K_t), filtered, and cut to K below; without it, the K
+  // best straight away (the same K: the pool is sorted best first either way).
+  const bool filter = params_.tiled_filter == MatchFilter::Homography;
+  const int quota = tile_options_.quota > 0 ? tile_options_.quota : tileQuota(params_.matches, current_tiles.count());
+  TiledMatching m =
+      matchTiles(desired_tile_features_, tiles, desired_tiles_, current_tiles, tiled_backbone_->patchSize(),
+                 filter ? quota * current_tiles.count() : params_.matches, params_.binning, rng_, tile_options_);
+  if (filter) {
+    const double patch_px =
+        static_cast<double>(tiled_backbone_->patchSize()) * current_tiles.image.width / current_tiles.canvas().width;
+    const std::vector<bool> inlier = homographyInliers(m.matches, params_.tiled_filter_tolerance * patch_px);
+    Correspondences kept;
+    for (size_t i = 0; i < m.matches.size() && static_cast<int>(kept.size()) < params_.matches; ++i)
+      if (inlier[i]) kept.push_back(m.matches[i]);
+    m.matches = std::move(kept);
+  }
   if (scheduler_) scheduler_->observe(m.matches, params_.matches);
   step.candidates = m.candidates;
   shiftToImage(m.matches, target_, view);

@@ -33,6 +33,12 @@ struct VitMethodParams {
   // The coarse single pass's best buddies, filtered before the K are drawn (geometric_filter.h); none: the paper.
   MatchFilter match_filter = MatchFilter::None;
   double filter_tolerance = 1.0;  // in patches of the single pass (their size in original-image pixels)
+  // ART-VS's tiled phase, OURS (issue 44): every tile's sampled candidates (K_t each) pooled, those off one RANSAC
+  // homography dropped, then the K best kept. On an aliased or perturbed view the tiles' best buddies can hold many
+  // wrong pairs that agree with no single motion, and a law on half-wrong points stalls far from the goal; none:
+  // the K best of the pool as they are (the paper).
+  MatchFilter tiled_filter = MatchFilter::None;
+  double tiled_filter_tolerance = 0.8;  // in patches of the tiles (their size in original-image pixels)
   // ART-VS's tiled phase: move each current point to its best normalised cross-correlation with the desired
   // image around the desired point, to a fraction of a pixel (subpixel_refinement.h); off: the paper.
   bool refine_matches = false;
