@@ -4,7 +4,8 @@
 # --precision bf16; the built-in backbone gives the real features, the costs are the checkpoint's), its matches
 # carried to every frame by pyramidal Lucas-Kanade tracking, the law on every frame at the reference robot's gains
 # (ur_realsense.launch), and tile scheduling (its first tiled pass seeded by the coarse phase: the law waits for
-# that pass at the switch). On a robot the cost is the method's own: drop method_cost and coarse_cost (measured).
+# that pass at the switch) with a lean share: 13.6-13.9 tiles of 36 a pass, 2.6x cheaper, converging as often as
+# every tile (docs/camera-rate.md). On a robot the cost is the method's own: drop method_cost and coarse_cost (measured).
 label: artvs-builtin-multirate
 method: artvs
 backbone: builtin
@@ -15,3 +16,5 @@ loop: multirate
 gain: 2.0
 ema_alpha: 0.4
 tile_schedule: true
+tile_share: 0.08
+tile_full_every: 20

@@ -425,8 +425,8 @@ TEST(ReplaySlow, CommittedTrialsGiveTheirRecords) {
        330, true},
       // Issue 45 on the camera clock at the DINOv3-S cost and the robot's gains: the multi-rate loop, replayed from
       // its preset, and the synchronous loop beside it; their simulated times are compared too.
-      {"results/camera_rate/artvs.builtin.multirate-ts.g2.clean.s5.jsonl",
-       "--config configs/artvs-builtin-multirate.yaml --label artvs-builtin-multirate-ts-g2 "
+      {"results/camera_rate/artvs.builtin.multirate-ts-lean.g2.clean.s5.jsonl",
+       "--config configs/artvs-builtin-multirate.yaml --label artvs-builtin-multirate-ts-lean-g2 "
        "--poster ../shared/benchmark/hollywood/poster.png",
        5, true},
       {"results/camera_rate/artvs.builtin.sync.g2.clean.s5.jsonl",

@@ -272,6 +272,8 @@ TEST(SimSettings, EveryShippedPresetLoads) {
       EXPECT_EQ(c.trial.ibvs.gain, 2.0);
       EXPECT_EQ(c.trial.ibvs.ema_alpha, 0.4);
       EXPECT_TRUE(c.method.vit.tile_schedule);  // the seeded first tiled pass: the law waits for it at the switch
+      EXPECT_EQ(c.method.vit.tile_schedule_params.share, 0.08);  // the lean schedule measured for it
+      EXPECT_EQ(c.method.vit.tile_schedule_params.full_every, 20);
       continue;
     }
     EXPECT_EQ(c.trial.clock.mode, SimClock::Mode::Fps) << e.path();  // Table I rows run at the paper's FPS
