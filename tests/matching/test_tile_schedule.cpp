@@ -147,10 +147,11 @@ TEST(TileGrid, TileAtMapsImagePixelsThroughTheCanvas) {
   const TileGrid grid{6, 6, 256, {1440, 1080}};  // canvas 1536 x 1536
   EXPECT_EQ(grid.tileAt(0, 0), 0);
   EXPECT_EQ(grid.tileAt(1439.9, 1079.9), 35);
-  EXPECT_EQ(grid.tileAt(239.0, 0), 0);   // 239 px -> 254.9 on the canvas: tile column 0
-  EXPECT_EQ(grid.tileAt(241.0, 0), 1);   // 257.1 on the canvas
-  EXPECT_EQ(grid.tileAt(0, 181.0), 6);   // 257.4 on the canvas: tile row 1
-  EXPECT_EQ(grid.tileAt(-5, 2000), 30);  // clamped to the grid
+  EXPECT_EQ(grid.tileAt(239.0, 0), 0);       // 239 px -> 254.9 on the canvas: tile column 0
+  EXPECT_EQ(grid.tileAt(241.0, 0), 1);       // 257.1 on the canvas
+  EXPECT_EQ(grid.tileAt(0, 181.0), 6);       // 257.4 on the canvas: tile row 1
+  EXPECT_EQ(grid.tileAt(-5, 2000), 30);      // clamped to the grid
+  EXPECT_EQ(grid.tileAt(1e300, -1e300), 5);  // far off, still clamped (no integer overflow)
   EXPECT_EQ(grid.tileAt(std::nan(""), 10), -1);
 }
 

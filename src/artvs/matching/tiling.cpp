@@ -28,8 +28,9 @@ cv::Rect TileGrid::tileRect(int t) const {
 int TileGrid::tileAt(double u, double v) const {
   if (!std::isfinite(u) || !std::isfinite(v) || image.width <= 0 || image.height <= 0 || tile_size <= 0) return -1;
   const auto cell = [this](double x, int extent, int canvas_extent, int cells) {
-    const int c = static_cast<int>(std::floor(x * canvas_extent / extent / tile_size));
-    return std::clamp(c, 0, cells - 1);
+    // Clamped as a double: a far-off point must not overflow the conversion to int.
+    const double c = std::floor(x * canvas_extent / extent / tile_size);
+    return static_cast<int>(std::clamp(c, 0.0, static_cast<double>(cells - 1)));
   };
   return cell(v, image.height, canvas().height, rows) * cols + cell(u, image.width, canvas().width, cols);
 }
